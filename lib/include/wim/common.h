@@ -1,0 +1,34 @@
+/* wim/common.h: conventions shared by the whole core: error returns, diagnostics, time.
+ * Functions return 0 or a negative errno value; outputs are named ret_* and are left
+ * untouched on failure. Times are int64_t nanoseconds since the Unix epoch (t_ns). */
+#ifndef WIM_COMMON_H
+#define WIM_COMMON_H
+
+#include <errno.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#define WIM_ARRAY_SIZE(a) (sizeof(a) / sizeof((a)[0]))
+#define WIM_NS_PER_S INT64_C(1000000000)
+
+/* A diagnostic attached to a failure in user-supplied input (configuration, parameter
+ * or scenario files): where it is and what is wrong. line/column are 1-based, 0 if unknown. */
+struct wim_diag {
+	char file[256];
+	int line;
+	int column;
+	char msg[512];
+};
+
+/* Fill a diagnostic (printf-style); a NULL diag is accepted and ignored. Returns err so that
+ * callers can write `return wim_diag_set(d, -EINVAL, ...)`. */
+int wim_diag_set(struct wim_diag *d, int err, const char *file, int line, int column, const char *fmt, ...)
+	__attribute__((format(printf, 6, 7)));
+
+/* "file:line:column: message" (or less when parts are unknown) into buf. */
+const char *wim_diag_format(const struct wim_diag *d, char *buf, size_t len);
+
+/* strerror for the negative errno values the library returns. */
+const char *wim_strerror(int err);
+
+#endif

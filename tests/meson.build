@@ -1,0 +1,22 @@
+# tests/: cmocka unit tests of lib/ (suite 'unit'), integration tests that run the real
+# binaries (suite 'integration'), golden-output regression tests (suite 'regression'),
+# brief fuzz runs (suite 'fuzz') and the formatting check (suite 'style').
+cmocka_dep = dependency('cmocka')
+unit_tests = [
+  'stream',
+  'yamldoc',
+  'meta',
+]
+foreach t : unit_tests
+  exe = executable('test_' + t, 'unit/test_' + t + '.c',
+    dependencies : [wim_dep, cmocka_dep])
+  test(t, exe, suite : 'unit', timeout : 120)
+endforeach
+
+subdir('fuzz')
+
+clang_format = find_program('clang-format', required : false)
+if clang_format.found()
+  test('clang-format', find_program('check-format'),
+    args : [meson.project_source_root()], suite : 'style')
+endif
