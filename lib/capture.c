@@ -2,6 +2,7 @@
 #include "wim/capture.h"
 
 #include <errno.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -123,41 +124,90 @@ int wim_capture_write_raw(struct wim_capture_writer *w, const uint8_t *frame, si
 	return 0;
 }
 
+int wim_frame_encode_values(const struct wim_frame_header *hin, const float *values, const double *scale,
+			    uint8_t *buf, size_t cap, size_t *ret_len)
+{
+	struct wim_frame_header h = *hin;
+	h.version = WIM_FRAME_VERSION;
+	h.type = WIM_FRAME_SAMPLES;
+	size_t n = (size_t)h.channel_count * h.samples_per_channel;
+	h.payload_len = (uint32_t)(n * 4u);
+	if (n == 0 || h.channel_count > WIM_FRAME_MAX_CHANNELS || h.payload_len > WIM_FRAME_MAX_PAYLOAD)
+		return -EINVAL;
+	if (cap < wim_frame_len(h.payload_len))
+		return -ENOSPC;
+	/* encode the payload in place after the header, then let the codec frame it */
+	uint8_t *pl = buf + WIM_FRAME_HEADER_LEN;
+	for (size_t i = 0; i < n; i++) {
+		uint32_t u;
+		if (h.encoding == WIM_ENC_I32_COUNTS) {
+			double c = values[i] / scale[i % h.channel_count];
+			int32_t v = isfinite(c) ? (int32_t)fmax(fmin(llround(c), INT32_MAX), INT32_MIN)
+						: INT32_MIN;
+			u = (uint32_t)v;
+		} else {
+			memcpy(&u, &values[i], 4);
+		}
+		pl[4 * i] = (uint8_t)u;
+		pl[4 * i + 1] = (uint8_t)(u >> 8);
+		pl[4 * i + 2] = (uint8_t)(u >> 16);
+		pl[4 * i + 3] = (uint8_t)(u >> 24);
+	}
+	return wim_frame_encode(&h, pl, buf, cap, ret_len);
+}
+
+static int stream_index(const struct wim_capture_writer *w, uint32_t stream_id)
+{
+	for (int i = 0; i < w->n_streams; i++)
+		if (w->stream_ids[i] == stream_id)
+			return i;
+	return -1;
+}
+
+static int ensure_buf(struct wim_capture_writer *w, size_t need)
+{
+	if (need <= w->frame_cap)
+		return 0;
+	uint8_t *nb = realloc(w->frame_buf, need);
+	if (!nb)
+		return -ENOMEM;
+	w->frame_buf = nb;
+	w->frame_cap = need;
+	return 0;
+}
+
+int wim_capture_write_values(struct wim_capture_writer *w, const struct wim_frame_header *hin,
+			     const float *values, const double *scale)
+{
+	int si = stream_index(w, hin->stream_id);
+	if (si < 0)
+		return -EINVAL;
+	struct wim_frame_header h = *hin;
+	h.seq = w->seq[si];
+	size_t need = wim_frame_len((uint32_t)h.channel_count * h.samples_per_channel * 4u);
+	int r = ensure_buf(w, need);
+	size_t n;
+	if (r || (r = wim_frame_encode_values(&h, values, scale, w->frame_buf, w->frame_cap, &n)))
+		return r;
+	w->seq[si]++;
+	return wim_capture_write_raw(w, w->frame_buf, n);
+}
+
 int wim_capture_write_f32(struct wim_capture_writer *w, uint32_t stream_id, int64_t t0_ns, uint32_t rate_hz,
 			  unsigned nc, unsigned ns, const float *samples, uint8_t flags)
 {
-	int si = -1;
-	for (int i = 0; i < w->n_streams; i++)
-		if (w->stream_ids[i] == stream_id)
-			si = i;
-	if (si < 0 || nc == 0 || nc > WIM_FRAME_MAX_CHANNELS || ns == 0 || ns > UINT16_MAX)
+	if (nc == 0 || nc > WIM_FRAME_MAX_CHANNELS || ns == 0 || ns > UINT16_MAX)
 		return -EINVAL;
 	struct wim_frame_header h = {
-		.version = WIM_FRAME_VERSION,
-		.type = WIM_FRAME_SAMPLES,
 		.stream_id = stream_id,
-		.seq = w->seq[si]++,
 		.t0_ns = t0_ns,
 		.sample_rate_hz = rate_hz,
 		.channel_count = (uint16_t)nc,
 		.samples_per_channel = (uint16_t)ns,
 		.encoding = WIM_ENC_F32_KN,
 		.flags = flags,
-		.payload_len = (uint32_t)(nc * ns * 4u),
 	};
-	size_t need = wim_frame_len(h.payload_len);
-	if (need > w->frame_cap) {
-		uint8_t *nb = realloc(w->frame_buf, need);
-		if (!nb)
-			return -ENOMEM;
-		w->frame_buf = nb;
-		w->frame_cap = need;
-	}
-	size_t n;
-	int r = wim_frame_encode(&h, samples, w->frame_buf, w->frame_cap, &n);
-	if (r)
-		return r;
-	return wim_capture_write_raw(w, w->frame_buf, n);
+	return wim_capture_write_values(w, &h, samples, NULL);
 }
 
 int wim_capture_writer_close(struct wim_capture_writer *w)

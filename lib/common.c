@@ -4,6 +4,7 @@
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
+#include <time.h>
 
 int wim_diag_set(struct wim_diag *d, int err, const char *file, int line, int column, const char *fmt, ...)
 {
@@ -35,4 +36,50 @@ const char *wim_diag_format(const struct wim_diag *d, char *buf, size_t len)
 const char *wim_strerror(int err)
 {
 	return strerror(err < 0 ? -err : err);
+}
+
+int wim_time_parse_utc(const char *s, int64_t *ret_t_ns)
+{
+	struct tm tm = { 0 };
+	int n = 0;
+	if (sscanf(s, "%4d-%2d-%2dT%2d:%2d:%2d%n", &tm.tm_year, &tm.tm_mon, &tm.tm_mday, &tm.tm_hour,
+		   &tm.tm_min, &tm.tm_sec, &n) != 6)
+		return -EINVAL;
+	if (tm.tm_mon < 1 || tm.tm_mon > 12 || tm.tm_mday < 1 || tm.tm_mday > 31 || tm.tm_hour > 23 ||
+	    tm.tm_min > 59 || tm.tm_sec > 60)
+		return -EINVAL;
+	int64_t frac_ns = 0;
+	const char *p = s + n;
+	if (*p == '.') {
+		int64_t scale = 100000000;
+		p++;
+		if (*p < '0' || *p > '9')
+			return -EINVAL;
+		for (; *p >= '0' && *p <= '9'; p++) {
+			frac_ns += (*p - '0') * scale;
+			scale /= 10;
+		}
+	}
+	if (strcmp(p, "Z") != 0)
+		return -EINVAL;
+	tm.tm_year -= 1900;
+	tm.tm_mon -= 1;
+	time_t t = timegm(&tm);
+	*ret_t_ns = (int64_t)t * WIM_NS_PER_S + frac_ns;
+	return 0;
+}
+
+const char *wim_time_format_utc(int64_t t_ns, char *buf, size_t len)
+{
+	int64_t sec = t_ns / WIM_NS_PER_S, ns = t_ns % WIM_NS_PER_S;
+	if (ns < 0) {
+		ns += WIM_NS_PER_S;
+		sec--;
+	}
+	time_t t = (time_t)sec;
+	struct tm tm;
+	gmtime_r(&t, &tm);
+	snprintf(buf, len, "%04d-%02d-%02dT%02d:%02d:%02d.%06dZ", tm.tm_year + 1900, tm.tm_mon + 1,
+		 tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, (int)(ns / 1000));
+	return buf;
 }

@@ -51,6 +51,14 @@ int wim_capture_writer_open(struct wim_capture_writer *w, FILE *f, const struct 
 /* Write one frame of ns samples x nc channels (interleaved float32, engineering units). */
 int wim_capture_write_f32(struct wim_capture_writer *w, uint32_t stream_id, int64_t t0_ns, uint32_t rate_hz,
 			  unsigned nc, unsigned ns, const float *samples, uint8_t flags);
+/* Write one samples frame described by h (stream_id, t0_ns, rate, geometry, encoding, flags;
+ * seq and payload_len are filled in) from engineering values; for int32 encoding each value
+ * is stored as round(value / scale[channel]). */
+int wim_capture_write_values(struct wim_capture_writer *w, const struct wim_frame_header *h,
+			     const float *values, const double *scale);
+/* Encode a samples frame from engineering values into buf (the same rules), e.g. for UDP. */
+int wim_frame_encode_values(const struct wim_frame_header *h, const float *values, const double *scale,
+			    uint8_t *buf, size_t cap, size_t *ret_len);
 /* Write an already-encoded frame (used by converters and forwarding). */
 int wim_capture_write_raw(struct wim_capture_writer *w, const uint8_t *frame, size_t len);
 /* Flush; does not close the FILE. */

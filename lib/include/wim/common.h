@@ -28,6 +28,11 @@ int wim_diag_set(struct wim_diag *d, int err, const char *file, int line, int co
 /* "file:line:column: message" (or less when parts are unknown) into buf. */
 const char *wim_diag_format(const struct wim_diag *d, char *buf, size_t len);
 
+/* UTC times: "2026-06-01T06:00:00Z" or with a fraction ("…00.123456789Z") <-> ns since epoch. */
+int wim_time_parse_utc(const char *s, int64_t *ret_t_ns);
+/* Writes "YYYY-MM-DDTHH:MM:SS.ffffffZ" (microseconds) into buf (at least 32 bytes). */
+const char *wim_time_format_utc(int64_t t_ns, char *buf, size_t len);
+
 /* strerror for the negative errno values the library returns. */
 const char *wim_strerror(int err);
 
