@@ -2,4 +2,5 @@
 # the scenario engine that turns them into captures with ground truth.
 wim_lib_sources += files(
   'rng.c',
+  'road.c',
 )

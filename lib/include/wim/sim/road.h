@@ -37,9 +37,12 @@ int wim_iso8608_class_gd(char cls, double *ret_gd_n0_m3);
 void wim_road_params_default(struct wim_road_params *p); /* class A, isotropic, each own */
 int wim_road_params_parse(struct wim_yctx *c, const struct wim_ynode *node, struct wim_road_params *ret);
 
-/* One-sided displacement PSD Gd(n) (m^3) and the left/right coherence at n (cycles/m). */
+/* One-sided displacement PSD Gd(n) (m^3; 0 outside the band n_min..n_max, as synthesised) and
+ * the left/right coherence at n (cycles/m). */
 double wim_road_psd(const struct wim_road_params *p, double n_cyc_m);
 double wim_road_coherence(const struct wim_road_params *p, double n_cyc_m, double track_m);
+/* Modified Bessel function of the second kind K1(x), x > 0 (A&S 9.8.7/9.8.8; not in libm). */
+double wim_bessel_k1(double x);
 
 /* A synthesised pair of profiles on a grid starting at x0_m. */
 struct wim_road_profile {
@@ -51,7 +54,8 @@ struct wim_road_profile {
 /* Synthesise length_m of profile (FFT synthesis with random phases, coherent part shared
  * between the tracks), then apply the input mode. Deterministic in seed. The mean is
  * removed and the profile is shifted so that z(x_zero_m) = 0 on both tracks (the joint is
- * installed flush with the pavement around it). */
+ * installed flush with the pavement around it); x_zero_m must lie on the grid (-EINVAL).
+ * Allocates the two tracks (free with _free). */
 int wim_road_generate(const struct wim_road_params *p, double track_m, double x0_m, double length_m,
 		      double x_zero_m, uint64_t seed, struct wim_road_profile *ret);
 void wim_road_profile_free(struct wim_road_profile *r);
