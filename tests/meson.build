@@ -7,6 +7,7 @@ unit_tests = [
   'yamldoc',
   'meta',
   'road',
+  'spectral',
 ]
 foreach t : unit_tests
   exe = executable('test_' + t, 'unit/test_' + t + '.c',

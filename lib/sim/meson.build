@@ -3,4 +3,5 @@
 wim_lib_sources += files(
   'rng.c',
   'road.c',
+  'spectral.c',
 )

@@ -1,0 +1,558 @@
+/* test_spectral.c: the spectral method (seed 000) against closed forms and against long
+ * time-domain runs of the same linear models on synthesised roads: a pair of quarter cars
+ * and a two-axle half car, whose axles see the road in or out of phase at particular speeds. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+#include <cmocka.h>
+
+#include <complex.h>
+#include <math.h>
+#include <stdlib.h>
+
+#include "wim/sim/spectral.h"
+
+#define MAX_X 16
+
+/* ---- fixtures: linear models written as x' = f(x, u, u'), y = g(x, u, u'), probed column by
+ * column into a wim_veh_ss (they are linear, so the probing is exact) ---- */
+
+struct model {
+	int nx, nu;
+	const void *par;
+	void (*eval)(const void *par, const double *x, const double *u, const double *du, double *ret_xdot,
+		     double *ret_y);
+};
+
+static void ss_from_model(const struct model *m, struct wim_veh_ss *ss)
+{
+	int nx = m->nx, nu = m->nu, ny = nu;
+	*ss = (struct wim_veh_ss){ .nx = nx, .nu = nu, .ny = ny };
+	ss->A = calloc((size_t)nx * nx, sizeof(double));
+	ss->B0 = calloc((size_t)nx * nu, sizeof(double));
+	ss->B1 = calloc((size_t)nx * nu, sizeof(double));
+	ss->C = calloc((size_t)ny * nx, sizeof(double));
+	ss->D0 = calloc((size_t)ny * nu, sizeof(double));
+	ss->D1 = calloc((size_t)ny * nu, sizeof(double));
+	assert_true(ss->A && ss->B0 && ss->B1 && ss->C && ss->D0 && ss->D1);
+	double x[MAX_X], u[MAX_X], du[MAX_X], xd[MAX_X], y[MAX_X];
+	for (int col = 0; col < nx + 2 * nu; col++) {
+		memset(x, 0, sizeof(x));
+		memset(u, 0, sizeof(u));
+		memset(du, 0, sizeof(du));
+		if (col < nx)
+			x[col] = 1;
+		else if (col < nx + nu)
+			u[col - nx] = 1;
+		else
+			du[col - nx - nu] = 1;
+		m->eval(m->par, x, u, du, xd, y);
+		for (int i = 0; i < nx; i++) {
+			if (col < nx)
+				ss->A[i * nx + col] = xd[i];
+			else if (col < nx + nu)
+				ss->B0[i * nu + col - nx] = xd[i];
+			else
+				ss->B1[i * nu + col - nx - nu] = xd[i];
+		}
+		for (int i = 0; i < ny; i++) {
+			if (col < nx)
+				ss->C[i * nx + col] = y[i];
+			else if (col < nx + nu)
+				ss->D0[i * nu + col - nx] = y[i];
+			else
+				ss->D1[i * nu + col - nx - nu] = y[i];
+		}
+	}
+}
+
+static void ss_release(struct wim_veh_ss *ss)
+{
+	free(ss->A);
+	free(ss->B0);
+	free(ss->B1);
+	free(ss->C);
+	free(ss->D0);
+	free(ss->D1);
+}
+
+/* Left and right quarter cars of one truck wheel each (independent): states per side
+ * [z_body, z_axle, v_body, v_axle]; the tyre force k_t(u − z_a) + c_t(u' − v_a). */
+struct quarter {
+	double ms, mu, ks, cs, kt, ct;
+};
+
+static void quarter_eval(const void *vp, const double *x, const double *u, const double *du, double *xd,
+			 double *y)
+{
+	const struct quarter *q = vp;
+	for (int s = 0; s < 2; s++) {
+		const double *xs = x + 4 * s;
+		double fs = q->ks * (xs[0] - xs[1]) + q->cs * (xs[2] - xs[3]);
+		double ft = q->kt * (u[s] - xs[1]) + q->ct * (du[s] - xs[3]);
+		xd[4 * s + 0] = xs[2];
+		xd[4 * s + 1] = xs[3];
+		xd[4 * s + 2] = -fs / q->ms;
+		xd[4 * s + 3] = (fs + ft) / q->mu;
+		y[s] = ft;
+	}
+}
+
+/* Planar two-axle half car (body bounce and pitch, two axles): the axle sees the mean of its
+ * left and right road heights and its load is split equally between the wheels, as in the
+ * planar models of seed 001. */
+struct halfcar {
+	double mb, jb, x[2]; /* axle positions from the CG, forward positive */
+	double mu[2], ks[2], cs[2], kt[2];
+};
+
+static void halfcar_eval(const void *vp, const double *x, const double *u, const double *du, double *xd,
+			 double *y)
+{
+	const struct halfcar *h = vp;
+	double fz = 0, mth = 0;
+	for (int i = 0; i < 2; i++) {
+		double d = x[0] + h->x[i] * x[1] - x[2 + i];
+		double dd = x[4] + h->x[i] * x[5] - x[6 + i];
+		double fs = h->ks[i] * d + h->cs[i] * dd;
+		double ft = h->kt[i] * (0.5 * (u[2 * i] + u[2 * i + 1]) - x[2 + i]);
+		fz -= fs;
+		mth -= h->x[i] * fs;
+		xd[2 + i] = x[6 + i];
+		xd[6 + i] = (fs + ft) / h->mu[i];
+		y[2 * i] = y[2 * i + 1] = 0.5 * ft;
+	}
+	xd[0] = x[4];
+	xd[1] = x[5];
+	xd[4] = fz / h->mb;
+	xd[5] = mth / h->jb;
+}
+
+/* Sign of the axle delay: y_L0 = u_L0 − lowpass(u_L1) with τ = a/v. For long waves
+ * H ≈ jω(a/v + τ) with the right delay and ≈ jω(τ − a/v) = 0 with the wrong one. */
+struct delay_probe {
+	double tau;
+};
+
+static void delay_probe_eval(const void *vp, const double *x, const double *u, const double *du, double *xd,
+			     double *y)
+{
+	const struct delay_probe *d = vp;
+	xd[0] = (u[2] - x[0]) / d->tau;
+	y[0] = u[0] - x[0];
+	y[1] = y[2] = y[3] = 0;
+}
+
+static const struct quarter truck_wheel = {
+	.ms = 4000,
+	.mu = 400,
+	.ks = 400e3,
+	.cs = 16e3,
+	.kt = 1.6e6,
+	.ct = 0,
+};
+
+/* ---- time-domain reference: RK4 of the state space at 1 kHz, road heights interpolated
+ * linearly within a step (as wim_veh_step does), first seconds discarded ---- */
+
+struct td_result {
+	double wheel_sigma_n[2 * WIM_VEH_MAX_AXLES];
+	double axle_sigma_n[WIM_VEH_MAX_AXLES];
+	double gross_sigma_n;
+};
+
+static void ss_deriv(const struct wim_veh_ss *ss, const double *x, const double *u, const double *du,
+		     double *xd)
+{
+	for (int i = 0; i < ss->nx; i++) {
+		double s = 0;
+		for (int j = 0; j < ss->nx; j++)
+			s += ss->A[i * ss->nx + j] * x[j];
+		for (int j = 0; j < ss->nu; j++)
+			s += ss->B0[i * ss->nu + j] * u[j] + ss->B1[i * ss->nu + j] * du[j];
+		xd[i] = s;
+	}
+}
+
+static void road_inputs(const struct wim_road_profile *r, int na, const double *apos, double x_front,
+			double *u)
+{
+	for (int i = 0; i < na; i++)
+		for (int s = 0; s < 2; s++)
+			u[2 * i + s] = wim_road_height(r, s, x_front - apos[i]);
+}
+
+static void time_domain(const struct wim_veh_ss *ss, int na, const double *apos,
+			const struct wim_road_profile *r, double speed, double t_settle, double t_total,
+			struct td_result *ret)
+{
+	const double dt = 1e-3;
+	int nx = ss->nx, nu = ss->nu;
+	double x[MAX_X] = { 0 }, u0[MAX_X], u1[MAX_X], um[MAX_X], du[MAX_X], k[4][MAX_X], xt[MAX_X], y[MAX_X];
+	double sum[3 * WIM_VEH_MAX_AXLES + 1] = { 0 }, sum2[3 * WIM_VEH_MAX_AXLES + 1] = { 0 };
+	long cnt = 0;
+	double x_front = r->x0_m + apos[na - 1] + 1.0;
+	long steps = lround(t_total / dt), settle = lround(t_settle / dt);
+	assert_true(x_front + speed * t_total < r->x0_m + (r->n - 1) * r->dx_m);
+	road_inputs(r, na, apos, x_front, u0);
+	for (long n = 0; n < steps; n++) {
+		road_inputs(r, na, apos, x_front + speed * dt, u1);
+		for (int j = 0; j < nu; j++) {
+			um[j] = 0.5 * (u0[j] + u1[j]);
+			du[j] = (u1[j] - u0[j]) / dt;
+		}
+		ss_deriv(ss, x, u0, du, k[0]);
+		for (int i = 0; i < nx; i++)
+			xt[i] = x[i] + 0.5 * dt * k[0][i];
+		ss_deriv(ss, xt, um, du, k[1]);
+		for (int i = 0; i < nx; i++)
+			xt[i] = x[i] + 0.5 * dt * k[1][i];
+		ss_deriv(ss, xt, um, du, k[2]);
+		for (int i = 0; i < nx; i++)
+			xt[i] = x[i] + dt * k[2][i];
+		ss_deriv(ss, xt, u1, du, k[3]);
+		for (int i = 0; i < nx; i++)
+			x[i] += dt / 6.0 * (k[0][i] + 2 * k[1][i] + 2 * k[2][i] + k[3][i]);
+		x_front += speed * dt;
+		memcpy(u0, u1, sizeof(double) * nu);
+		if (n < settle)
+			continue;
+		/* outputs at the end of the step; u' is that of the step just taken */
+		double g = 0;
+		for (int p = 0; p < nu; p++) {
+			double s = 0;
+			for (int j = 0; j < nx; j++)
+				s += ss->C[p * nx + j] * x[j];
+			for (int j = 0; j < nu; j++)
+				s += ss->D0[p * nu + j] * u1[j] + ss->D1[p * nu + j] * du[j];
+			y[p] = s;
+			g += s;
+		}
+		double vals[3 * WIM_VEH_MAX_AXLES + 1];
+		for (int p = 0; p < 2 * na; p++)
+			vals[p] = y[p];
+		for (int i = 0; i < na; i++)
+			vals[2 * na + i] = y[2 * i] + y[2 * i + 1];
+		vals[3 * na] = g;
+		for (int j = 0; j <= 3 * na; j++) {
+			sum[j] += vals[j];
+			sum2[j] += vals[j] * vals[j];
+		}
+		cnt++;
+	}
+	double sd[3 * WIM_VEH_MAX_AXLES + 1];
+	for (int j = 0; j <= 3 * na; j++)
+		sd[j] = sqrt(fmax(sum2[j] / cnt - (sum[j] / cnt) * (sum[j] / cnt), 0));
+	for (int p = 0; p < 2 * na; p++)
+		ret->wheel_sigma_n[p] = sd[p];
+	for (int i = 0; i < na; i++)
+		ret->axle_sigma_n[i] = sd[2 * na + i];
+	ret->gross_sigma_n = sd[3 * na];
+}
+
+static void road_class(struct wim_road_params *p, char cls)
+{
+	wim_road_params_default(p);
+	assert_int_equal(wim_iso8608_class_gd(cls, &p->gd_n0_m3), 0);
+}
+
+/* ---- tests ---- */
+
+static void frf_closed_form(void **state)
+{
+	struct model m = { .nx = 8, .nu = 2, .par = &truck_wheel, .eval = quarter_eval };
+	struct wim_veh_ss ss;
+	ss_from_model(&m, &ss);
+	const struct quarter *q = &truck_wheel;
+	double complex H[4];
+	for (double f = 0.3; f < 100; f *= 1.7) {
+		assert_int_equal(wim_spectral_frf(&ss, f, H), 0);
+		/* 2-DOF quarter car: (a − m_s ω²) Z_s = a Z_a, (a + k_t − m_a ω²) Z_a = a Z_s + k_t U */
+		double w = 2 * M_PI * f;
+		double complex a = q->ks + I * w * q->cs;
+		double complex za = q->kt / (a + q->kt - q->mu * w * w - a * a / (a - q->ms * w * w));
+		double complex want = q->kt * (1.0 - za);
+		assert_true(cabs(H[0] - want) < 1e-9 * cabs(want));
+		assert_true(cabs(H[1]) < 1e-9 * cabs(want)); /* left road does not reach the right wheel */
+		assert_true(cabs(H[3] - want) < 1e-9 * cabs(want));
+	}
+	/* slow waves lift the whole car (no force), fast ones only compress the tyre */
+	assert_int_equal(wim_spectral_frf(&ss, 1e-3, H), 0);
+	assert_true(cabs(H[0]) < 1e-3 * q->kt);
+	assert_int_equal(wim_spectral_frf(&ss, 2e3, H), 0);
+	assert_true(fabs(cabs(H[0]) / q->kt - 1.0) < 0.01);
+	ss_release(&ss);
+}
+
+static void check_close(const char *what, double spectral, double td, double tol)
+{
+	print_message("%-34s spectral %10.4g   time domain %10.4g   ratio %.3f\n", what, spectral, td,
+		      spectral / td);
+	assert_true(fabs(spectral / td - 1.0) < tol);
+}
+
+static void quarter_car_time_domain(void **state)
+{
+	struct quarter q = truck_wheel;
+	const double v = 20.0, t_settle = 5, t_total = 155, apos[1] = { 0 };
+	struct wim_road_params road;
+	road_class(&road, 'B'); /* w = 2, isotropic, each track its own */
+	struct wim_road_profile prof;
+	assert_int_equal(wim_road_generate(&road, 1.8, -5.0, v * t_total + 20, 0.0, 2024, &prof), 0);
+	for (int damped = 0; damped < 2; damped++) {
+		q.ct = damped ? 2000 : 0; /* a tyre damper exercises B1 and D1 */
+		struct model m = { .nx = 8, .nu = 2, .par = &q, .eval = quarter_eval };
+		struct wim_veh_ss ss;
+		ss_from_model(&m, &ss);
+		struct wim_spectral_input in = {
+			.ss = &ss,
+			.n_axles = 1,
+			.axle_pos_m = apos,
+			.track_m = 1.8,
+			.road = &road,
+			.speed_m_s = v,
+		};
+		struct wim_spectral_result sr;
+		assert_int_equal(wim_spectral_run(&in, &sr, NULL), 0);
+		struct td_result tr;
+		time_domain(&ss, 1, apos, &prof, v, t_settle, t_total, &tr);
+		char what[64];
+		for (int s = 0; s < 2; s++) {
+			snprintf(what, sizeof(what), "quarter car%s, %s wheel", damped ? " + c_t" : "",
+				 s ? "right" : "left");
+			check_close(what, sr.wheel_sigma_n[s], tr.wheel_sigma_n[s], 0.10);
+		}
+		/* the sum of both wheels depends on the left/right coherence */
+		snprintf(what, sizeof(what), "quarter car%s, L+R", damped ? " + c_t" : "");
+		check_close(what, sr.axle_sigma_n[0], tr.axle_sigma_n[0], 0.10);
+		/* class B at 72 km/h: a few per cent of the 44 kN static wheel load */
+		assert_true(sr.wheel_sigma_n[0] > 500 && sr.wheel_sigma_n[0] < 5000);
+		ss_release(&ss);
+	}
+	wim_road_profile_free(&prof);
+}
+
+static void coherence_and_options(void **state)
+{
+	struct model m = { .nx = 8, .nu = 2, .par = &truck_wheel, .eval = quarter_eval };
+	struct wim_veh_ss ss;
+	ss_from_model(&m, &ss);
+	const double apos[1] = { 0 };
+	struct wim_road_params road;
+	road_class(&road, 'A');
+	struct wim_spectral_input in = {
+		.ss = &ss,
+		.n_axles = 1,
+		.axle_pos_m = apos,
+		.track_m = 1.8,
+		.road = &road,
+		.speed_m_s = 25,
+	};
+	struct wim_spectral_result iso, cst, both;
+	assert_int_equal(wim_spectral_run(&in, &iso, NULL), 0);
+	road.coherence = WIM_COHERENCE_CONSTANT;
+	road.correlation = 0.3;
+	assert_int_equal(wim_spectral_run(&in, &cst, NULL), 0);
+	road.input_mode = WIM_ROAD_LEFT_BOTH;
+	assert_int_equal(wim_spectral_run(&in, &both, NULL), 0);
+	/* independent wheels: each wheel's σ does not depend on the coherence, the pair's does:
+	 * σ²(L+R) = 2σ²(1 + ρ), and the consistent input modes are fully coherent */
+	assert_true(fabs(cst.wheel_sigma_n[0] / iso.wheel_sigma_n[0] - 1) < 1e-12);
+	assert_true(fabs(both.wheel_sigma_n[1] / iso.wheel_sigma_n[1] - 1) < 1e-12);
+	double s2 = cst.wheel_sigma_n[0] * cst.wheel_sigma_n[0];
+	assert_true(fabs(cst.axle_sigma_n[0] * cst.axle_sigma_n[0] / (2 * s2 * 1.3) - 1) < 1e-9);
+	assert_true(fabs(both.axle_sigma_n[0] / (2 * both.wheel_sigma_n[0]) - 1) < 1e-9);
+	assert_true(iso.axle_sigma_n[0] > cst.axle_sigma_n[0] && iso.axle_sigma_n[0] < both.axle_sigma_n[0]);
+
+	/* the PSD output integrates to σ², and a lower f_limit cuts the axle hop off */
+	road.input_mode = WIM_ROAD_EACH_OWN;
+	enum { NF = 1500 };
+	double *f = malloc(sizeof(double) * NF), *pw = malloc(sizeof(double) * NF * 2);
+	double *pa = malloc(sizeof(double) * NF), *pg = malloc(sizeof(double) * NF);
+	assert_true(f && pw && pa && pg);
+	struct wim_spectral_psd psd = { .f_hz = f, .wheel_n2_hz = pw, .axle_n2_hz = pa, .gross_n2_hz = pg };
+	in.n_freq = NF;
+	struct wim_spectral_result r;
+	assert_int_equal(wim_spectral_run(&in, &r, &psd), 0);
+	double var = 0;
+	for (int k = 0; k + 1 < NF; k++)
+		var += 0.5 * (pw[2 * k] + pw[2 * k + 2]) * (f[k + 1] - f[k]);
+	assert_true(fabs(sqrt(var) / r.wheel_sigma_n[0] - 1) < 1e-9);
+	assert_true(fabs(f[0] - road.n_min_cyc_m * 25) < 1e-9 &&
+		    fabs(f[NF - 1] - road.n_max_cyc_m * 25) < 1e-9);
+	for (int k = 0; k < NF; k++)
+		assert_true(fabs(pg[k] / pa[k] - 1) < 1e-9); /* one axle: gross = axle */
+	/* the grid is fine enough: 4 times coarser changes σ by < 0.5 % */
+	in.n_freq = NF / 4;
+	struct wim_spectral_result coarse;
+	assert_int_equal(wim_spectral_run(&in, &coarse, NULL), 0);
+	assert_true(fabs(coarse.wheel_sigma_n[0] / r.wheel_sigma_n[0] - 1) < 5e-3);
+	in.n_freq = 0;
+	in.f_limit_hz = 5.0; /* below the 11 Hz axle hop */
+	struct wim_spectral_result cut;
+	assert_int_equal(wim_spectral_run(&in, &cut, NULL), 0);
+	assert_true(cut.f_hi_hz == 5.0);
+	assert_true(cut.wheel_sigma_n[0] < 0.8 * r.wheel_sigma_n[0] && cut.wheel_sigma_n[0] > 0);
+	in.f_limit_hz = 0.1; /* below the road band: nothing */
+	assert_int_equal(wim_spectral_run(&in, &cut, NULL), 0);
+	assert_true(cut.wheel_sigma_n[0] == 0);
+
+	/* inconsistent dimensions are refused and ret is untouched */
+	struct wim_spectral_result untouched = { .n_wheels = -3 };
+	in.f_limit_hz = 0;
+	in.n_axles = 2;
+	assert_int_equal(wim_spectral_run(&in, &untouched, NULL), -EINVAL);
+	in.n_axles = 1;
+	in.speed_m_s = 0;
+	assert_int_equal(wim_spectral_run(&in, &untouched, NULL), -EINVAL);
+	assert_int_equal(untouched.n_wheels, -3);
+	free(f);
+	free(pw);
+	free(pa);
+	free(pg);
+	ss_release(&ss);
+}
+
+static const struct halfcar rigid_truck = {
+	.mb = 12000,
+	.jb = 40000,
+	.x = { 1.8, -2.7 },
+	.mu = { 700, 1000 },
+	.ks = { 500e3, 800e3 },
+	.cs = { 20e3, 30e3 },
+	.kt = { 2.0e6, 3.6e6 },
+};
+
+static void wheelbase_filter(void **state)
+{
+	/* symmetric half car: the gross force only sees the mean of the two axles' inputs, so its
+	 * PSD is that of a zero-wheelbase car times (1 + cos 2πfa/v)/2 */
+	struct halfcar sym = rigid_truck;
+	sym.x[0] = 2.25;
+	sym.x[1] = -2.25;
+	sym.mu[1] = sym.mu[0];
+	sym.ks[1] = sym.ks[0];
+	sym.cs[1] = sym.cs[0];
+	sym.kt[1] = sym.kt[0];
+	struct model m = { .nx = 8, .nu = 4, .par = &sym, .eval = halfcar_eval };
+	struct wim_veh_ss ss;
+	ss_from_model(&m, &ss);
+	struct wim_road_params road;
+	road_class(&road, 'A');
+	road.input_mode = WIM_ROAD_LEFT_BOTH;
+	enum { NF = 800 };
+	double f[NF], g1[NF], g0[NF];
+	const double apos[2] = { 0, 4.5 }, zero[2] = { 0, 0 }, v = 15;
+	struct wim_spectral_input in = {
+		.ss = &ss,
+		.n_axles = 2,
+		.axle_pos_m = apos,
+		.track_m = 2.0,
+		.road = &road,
+		.speed_m_s = v,
+		.n_freq = NF,
+	};
+	struct wim_spectral_result r1, r0;
+	assert_int_equal(
+		wim_spectral_run(&in, &r1, &(struct wim_spectral_psd){ .f_hz = f, .gross_n2_hz = g1 }), 0);
+	in.axle_pos_m = zero;
+	assert_int_equal(wim_spectral_run(&in, &r0, &(struct wim_spectral_psd){ .gross_n2_hz = g0 }), 0);
+	for (int k = 0; k < NF; k++)
+		assert_true(fabs(g1[k] - g0[k] * 0.5 * (1 + cos(2 * M_PI * f[k] * 4.5 / v))) < 1e-9 * g0[k]);
+	assert_true(r1.gross_sigma_n < r0.gross_sigma_n);
+	ss_release(&ss);
+
+	/* the real (asymmetric) fixture in the time domain at the speeds where the two axles see
+	 * the bounce frequency in phase (v = a f_b) and in antiphase (v = 2 a f_b) */
+	m.par = &rigid_truck;
+	ss_from_model(&m, &ss);
+	/* undamped modes of the fixture: 1.25 Hz bounce, 2.11 Hz pitch, 9.5 and 10.6 Hz hop */
+	const double a = 4.5, f_b = 1.25;
+	double ratio[2];
+	road.input_mode = WIM_ROAD_EACH_OWN;
+	for (int c = 0; c < 2; c++) {
+		double vc = (c ? 2 : 1) * a * f_b, t_total = 125;
+		in.speed_m_s = vc;
+		in.n_freq = 0;
+		in.axle_pos_m = apos;
+		assert_int_equal(wim_spectral_run(&in, &r1, NULL), 0);
+		in.axle_pos_m = zero;
+		assert_int_equal(wim_spectral_run(&in, &r0, NULL), 0);
+		/* the bounce band only (below the pitch mode) */
+		in.f_limit_hz = 1.7;
+		struct wim_spectral_result b1, b0;
+		assert_int_equal(wim_spectral_run(&in, &b0, NULL), 0);
+		in.axle_pos_m = apos;
+		assert_int_equal(wim_spectral_run(&in, &b1, NULL), 0);
+		in.f_limit_hz = 0;
+		ratio[c] = b1.gross_sigma_n / b0.gross_sigma_n;
+		print_message("%.1f m/s: gross σ / zero wheelbase: all %.3f, below 1.7 Hz %.3f\n", vc,
+			      r1.gross_sigma_n / r0.gross_sigma_n, ratio[c]);
+		struct wim_road_profile prof;
+		assert_int_equal(wim_road_generate(&road, 2.0, -10.0, vc * t_total + 20, 0.0, 77 + c, &prof),
+				 0);
+		struct td_result tr;
+		time_domain(&ss, 2, apos, &prof, vc, 5, t_total, &tr);
+		char what[64];
+		for (int i = 0; i < 2; i++) {
+			snprintf(what, sizeof(what), "half car %.1f m/s, axle %d", vc, i + 1);
+			check_close(what, r1.axle_sigma_n[i], tr.axle_sigma_n[i], 0.10);
+		}
+		snprintf(what, sizeof(what), "half car %.1f m/s, gross", vc);
+		check_close(what, r1.gross_sigma_n, tr.gross_sigma_n, 0.10);
+		wim_road_profile_free(&prof);
+	}
+	assert_true(ratio[0] > 0.9);
+	assert_true(ratio[1] < 0.7 * ratio[0]);
+	ss_release(&ss);
+}
+
+static void delay_sign(void **state)
+{
+	const double a = 2.0, v = 20.0, t_total = 125;
+	const double apos[2] = { 0, a }, wrong[2] = { 0, -a };
+	struct delay_probe d = { .tau = a / v };
+	struct model m = { .nx = 1, .nu = 4, .par = &d, .eval = delay_probe_eval };
+	struct wim_veh_ss ss;
+	ss_from_model(&m, &ss);
+	struct wim_road_params road;
+	road_class(&road, 'A');
+	road.n_max_cyc_m = 0.2; /* long waves only, where the sign decides */
+	road.input_mode = WIM_ROAD_LEFT_BOTH;
+	struct wim_spectral_input in = {
+		.ss = &ss,
+		.n_axles = 2,
+		.axle_pos_m = apos,
+		.track_m = 2.0,
+		.road = &road,
+		.speed_m_s = v,
+	};
+	struct wim_spectral_result right, flipped;
+	assert_int_equal(wim_spectral_run(&in, &right, NULL), 0);
+	in.axle_pos_m = wrong;
+	assert_int_equal(wim_spectral_run(&in, &flipped, NULL), 0);
+	struct wim_road_profile prof;
+	assert_int_equal(wim_road_generate(&road, 2.0, -10.0, v * t_total + 20, 0.0, 5, &prof), 0);
+	struct td_result tr;
+	time_domain(&ss, 2, apos, &prof, v, 5, t_total, &tr);
+	check_close("delay probe, e^(-j w a/v)", right.wheel_sigma_n[0], tr.wheel_sigma_n[0], 0.05);
+	check_close("delay probe, e^(+j w a/v) (wrong)", flipped.wheel_sigma_n[0], tr.wheel_sigma_n[0], 10);
+	assert_true(flipped.wheel_sigma_n[0] < 0.7 * tr.wheel_sigma_n[0]);
+	wim_road_profile_free(&prof);
+	ss_release(&ss);
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(frf_closed_form),
+		cmocka_unit_test(quarter_car_time_domain),
+		cmocka_unit_test(coherence_and_options),
+		cmocka_unit_test(wheelbase_filter),
+		cmocka_unit_test(delay_sign),
+	};
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
