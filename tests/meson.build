@@ -6,6 +6,8 @@ unit_tests = [
   'stream',
   'yamldoc',
   'meta',
+  'road',
+  'spectral',
 ]
 foreach t : unit_tests
   exe = executable('test_' + t, 'unit/test_' + t + '.c',
