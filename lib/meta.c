@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "wim/stream.h"
+#include "wim/yamldoc.h"
 
 double wim_joint_total_width_m(const struct wim_joint_geometry *g, double gap_m)
 {
@@ -68,6 +69,55 @@ int wim_joint_geometry_check(const struct wim_joint_geometry *g, struct wim_diag
 		return wim_diag_set(d, -EINVAL, NULL, 0, 0, "joint: lamella_drop_mm must be within ±50 mm");
 	if (g->direction != 1 && g->direction != -1)
 		return wim_diag_set(d, -EINVAL, NULL, 0, 0, "joint: direction must be +1 or -1");
+	return 0;
+}
+
+int wim_joint_geometry_parse(struct wim_yctx *c, const struct wim_ynode *node, struct wim_joint_geometry *g)
+{
+	if (c->err)
+		return c->err;
+	if (!node || node->type != WIM_Y_MAP)
+		return wim_y_error(c, node, "joint geometry must be a mapping");
+	/* ranges as in wim_joint_geometry_check, so that errors point at the key */
+	struct wim_joint_geometry t = *g;
+	t.n_lamellae = (int)wim_y_int(c, node, "n_lamellae", false, t.n_lamellae, 1, WIM_MAX_LAMELLAE);
+	t.lamella_width_m = wim_y_num(c, node, "lamella_width_m", false, t.lamella_width_m, 0.0101, 0.9999);
+	t.gap_nominal_m = wim_y_num(c, node, "gap_nominal_m", false, t.gap_nominal_m, 0.0, 0.1999);
+	t.segment_length_m =
+		wim_y_num(c, node, "segment_length_m", false, t.segment_length_m, 0.5001, 9.9999);
+	t.segment_y0_m = wim_y_num(c, node, "segment_y0_m", false, t.segment_y0_m, -1000.0, 1000.0);
+	t.bar_end_offset_m = wim_y_num(c, node, "bar_end_offset_m", false, t.bar_end_offset_m, 0.0, 0.9999);
+	t.lamella_drop_mm = wim_y_num(c, node, "lamella_drop_mm", false, t.lamella_drop_mm, -49.999, 49.999);
+	t.direction = (int)wim_y_int(c, node, "direction", false, t.direction, -1, 1);
+	const struct wim_ynode *dn = wim_ymap_lookup(node, "direction");
+	if (!c->err && t.direction == 0)
+		return wim_y_error(c, dn, "'direction' must be +1 or -1");
+	const struct wim_ynode *bars = wim_y_seq(c, node, "bar_y_m", false);
+	if (bars) {
+		double y[WIM_MAX_BARS];
+		int nb = wim_y_num_array(c, node, "bar_y_m", true, y, 2, WIM_MAX_BARS, -1e3, 1e3);
+		for (int i = 0; !c->err && i < nb; i++) {
+			if (!(y[i] >= 0.0 && y[i] <= t.segment_length_m))
+				return wim_y_error(c, bars->items[i],
+						   "'bar_y_m'[%d] = %g m is outside the segment [0, %g] m", i,
+						   y[i], t.segment_length_m);
+			if (i > 0 && !(y[i] > y[i - 1]))
+				return wim_y_error(c, bars->items[i], "'bar_y_m' must increase");
+		}
+		if (c->err)
+			return c->err;
+		t.n_bars = nb;
+		memset(t.bar_y_m, 0, sizeof(t.bar_y_m));
+		memcpy(t.bar_y_m, y, sizeof(double) * (size_t)nb);
+	}
+	if (c->err)
+		return c->err;
+	struct wim_diag d = { 0 };
+	if (wim_joint_geometry_check(&t, &d)) {
+		/* only relations between keys get here (bars kept from g against a new length) */
+		return wim_y_error(c, bars ? bars : node, "%s", d.msg);
+	}
+	*g = t;
 	return 0;
 }
 

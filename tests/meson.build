@@ -6,6 +6,7 @@ unit_tests = [
   'stream',
   'yamldoc',
   'meta',
+  'joint',
 ]
 foreach t : unit_tests
   exe = executable('test_' + t, 'unit/test_' + t + '.c',
@@ -14,6 +15,9 @@ foreach t : unit_tests
 endforeach
 
 subdir('fuzz')
+
+# Benchmarks: built, never run by meson test (they time, they do not check).
+bench_joint = executable('bench_joint', 'bench/bench_joint.c', dependencies : [wim_dep])
 
 clang_format = find_program('clang-format', required : false)
 if clang_format.found()

@@ -1,5 +1,6 @@
 # lib/sim/: the virtual test rig: vehicle, road, tyre-contact, joint and sensor models and
 # the scenario engine that turns them into captures with ground truth.
 wim_lib_sources += files(
+  'joint.c',
   'rng.c',
 )

@@ -82,6 +82,13 @@ double wim_joint_bearing_x_m(const struct wim_joint_geometry *g, double gap_m, e
 /* Default A9-like geometry (3 lamellae, 3 bars, 3.75 m segment). */
 void wim_joint_geometry_default(struct wim_joint_geometry *g);
 int wim_joint_geometry_check(const struct wim_joint_geometry *g, struct wim_diag *diag);
+/* Read the geometry keys of a YAML mapping (the JSON key names: n_lamellae, lamella_width_m,
+ * gap_nominal_m, segment_length_m, segment_y0_m, bar_y_m, bar_end_offset_m, lamella_drop_mm,
+ * direction) into g; absent keys keep g's values, other keys are left to the caller. Errors
+ * name the key at file:line:column (c->err, also returned); g is untouched on failure. */
+struct wim_yctx;
+struct wim_ynode;
+int wim_joint_geometry_parse(struct wim_yctx *c, const struct wim_ynode *node, struct wim_joint_geometry *g);
 
 /* JSON (de)serialisation. to_json returns a malloc'd string (caller frees) or NULL. */
 char *wim_meta_to_json(const struct wim_capture_meta *m);
