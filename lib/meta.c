@@ -78,16 +78,16 @@ int wim_joint_geometry_parse(struct wim_yctx *c, const struct wim_ynode *node, s
 		return c->err;
 	if (!node || node->type != WIM_Y_MAP)
 		return wim_y_error(c, node, "joint geometry must be a mapping");
-	/* ranges as in wim_joint_geometry_check, so that errors point at the key */
+	/* the ranges of wim_joint_geometry_check, so that errors point at the key (its open
+	 * bounds themselves are caught by the check below) */
 	struct wim_joint_geometry t = *g;
 	t.n_lamellae = (int)wim_y_int(c, node, "n_lamellae", false, t.n_lamellae, 1, WIM_MAX_LAMELLAE);
-	t.lamella_width_m = wim_y_num(c, node, "lamella_width_m", false, t.lamella_width_m, 0.0101, 0.9999);
-	t.gap_nominal_m = wim_y_num(c, node, "gap_nominal_m", false, t.gap_nominal_m, 0.0, 0.1999);
-	t.segment_length_m =
-		wim_y_num(c, node, "segment_length_m", false, t.segment_length_m, 0.5001, 9.9999);
+	t.lamella_width_m = wim_y_num(c, node, "lamella_width_m", false, t.lamella_width_m, 0.01, 1.0);
+	t.gap_nominal_m = wim_y_num(c, node, "gap_nominal_m", false, t.gap_nominal_m, 0.0, 0.2);
+	t.segment_length_m = wim_y_num(c, node, "segment_length_m", false, t.segment_length_m, 0.5, 10.0);
 	t.segment_y0_m = wim_y_num(c, node, "segment_y0_m", false, t.segment_y0_m, -1000.0, 1000.0);
-	t.bar_end_offset_m = wim_y_num(c, node, "bar_end_offset_m", false, t.bar_end_offset_m, 0.0, 0.9999);
-	t.lamella_drop_mm = wim_y_num(c, node, "lamella_drop_mm", false, t.lamella_drop_mm, -49.999, 49.999);
+	t.bar_end_offset_m = wim_y_num(c, node, "bar_end_offset_m", false, t.bar_end_offset_m, 0.0, 1.0);
+	t.lamella_drop_mm = wim_y_num(c, node, "lamella_drop_mm", false, t.lamella_drop_mm, -50.0, 50.0);
 	t.direction = (int)wim_y_int(c, node, "direction", false, t.direction, -1, 1);
 	const struct wim_ynode *dn = wim_ymap_lookup(node, "direction");
 	if (!c->err && t.direction == 0)
@@ -114,7 +114,7 @@ int wim_joint_geometry_parse(struct wim_yctx *c, const struct wim_ynode *node, s
 		return c->err;
 	struct wim_diag d = { 0 };
 	if (wim_joint_geometry_check(&t, &d)) {
-		/* only relations between keys get here (bars kept from g against a new length) */
+		/* open range bounds, or bars kept from g that a new length leaves outside */
 		return wim_y_error(c, bars ? bars : node, "%s", d.msg);
 	}
 	*g = t;

@@ -22,7 +22,14 @@
  *    the step, η⁺ = e^{λh} η + h(φ₁ − φ₂)(λh) p₀ + h φ₂(λh) p₁, φ₁(z) = (eᶻ − 1)/z,
  *    φ₂(z) = (eᶻ − 1 − z)/z²: exact for the model. Only one coordinate of each conjugate pair
  *    is kept (x = Σ 2·Re(v η)); the real-valued outputs fold that factor into their rows.
- *    Positions are deviations from the dead-weight equilibrium, so rest is η = 0. */
+ *    Positions are deviations from the dead-weight equilibrium, so rest is η = 0.
+ *  - Modes: one per conjugate pair (each real eigenvalue of an overdamped mode on its own),
+ *    f = |λ|/2π and ζ = −Re λ/|λ| (so f·√(1 − ζ²) is the ringing frequency); the dominant
+ *    DOF is the one with the largest share of modal kinetic energy Re(φᵢ*·(Mφ)ᵢ).
+ *  - Idle: the outputs are bounded by Σ_m c_m·|η_m| ≤ √(Σc_m²·Σ|η_m|²), c_m the largest
+ *    bearing gain (or lamella deflection times the mount stiffness) of coordinate m; every
+ *    |η_m| only decays without load, so the bound holds from then on. Far below the idle
+ *    threshold the state is set to exact rest, after which a step costs a flag test. */
 #include "wim/sim/joint.h"
 
 #include <complex.h>
@@ -74,9 +81,9 @@ void wim_joint_params_default(struct wim_joint_params *p)
 	wim_joint_geometry_default(&p->geom);
 	/* Targets: seed 001 (21 vertical modes in 98–986 Hz, first lamella bending ≈ 100 Hz) and
 	 * seed 000 Fig. 3a (modal damping 1–7 %). The default lane segment then has: three
-	 * two-span bending modes at 98.2–98.3 Hz (one per lamella, nodes near the bars, so they
-	 * show little in the load cells), twelve lamella-on-mount modes 109–161 Hz and three
-	 * higher bending modes 278–295 Hz, bar hub modes ≈ 650 Hz and bar pitch modes ≈ 985 Hz.
+	 * two-span bending modes at 98.2–98.3 Hz (the three lamellae, barely coupled; nodes near
+	 * the bars, so they show little in the load cells), twelve lamella-on-mount modes 109–161 Hz and
+	 * three higher bending modes 278–295 Hz, bar hub modes ≈ 650 Hz and bar pitch modes ≈ 985 Hz.
 	 *
 	 * Lamella: a box girder about twice the usual width (seed 000): 160 mm wide, 100 mm high,
 	 * 10 mm walls ≈ 38 kg/m of steel, with the diamond top plates and fittings ≈ 55 kg/m. */
@@ -116,7 +123,10 @@ struct prange {
 	double min, max;
 };
 
-#define PR(f, lo, hi) { #f, offsetof(struct wim_joint_params, f), lo, hi }
+#define PR(f, lo, hi)                                                                                        \
+	{                                                                                                    \
+#f, offsetof(struct wim_joint_params, f), lo, hi                                             \
+	}
 static const struct prange pranges[] = {
 	PR(lamella_mass_kg_m, 1.0, 1000.0),
 	PR(lamella_ei_nm2, 1e3, 1e10),
@@ -181,7 +191,7 @@ int wim_joint_params_parse(struct wim_yctx *c, const struct wim_ynode *node, str
 /* ---- shape functions ----------------------------------------------------------------- */
 
 /* Lagrange basis through s_k = k/4 on s = y/L ∈ [0, 1], as polynomial coefficients. */
-static void basis_coeffs(double c[NN][NN])
+static void basis_coeffs(double ret_c[NN][NN])
 {
 	for (int k = 0; k < NN; k++) {
 		double poly[NN] = { 1.0 };
@@ -197,7 +207,7 @@ static void basis_coeffs(double c[NN][NN])
 			}
 			deg++;
 		}
-		memcpy(c[k], poly, sizeof(poly));
+		memcpy(ret_c[k], poly, sizeof(poly));
 	}
 }
 
@@ -273,8 +283,9 @@ static void add_mount(double *K, double *C, int n, const double *g, double k, do
 	}
 }
 
-static void assemble(const struct wim_joint_params *p, int nl, int nb, struct system *s)
+static void assemble(const struct wim_joint_params *p, int nl, int nb, struct system *ret_s)
 {
+	struct system *s = ret_s;
 	const struct wim_joint_geometry *geo = &p->geom;
 	int n = s->n, bar0 = nl * NN;
 	double me[NN][NN], ke[NN][NN], L = geo->segment_length_m;
@@ -338,7 +349,8 @@ static void dof_label(int nl, int dof, char *buf, size_t len)
 	if (dof < nl * NN)
 		snprintf(buf, len, "lamella %d node %d", dof / NN + 1, dof % NN + 1);
 	else
-		snprintf(buf, len, "bar %d %s", (dof - nl * NN) / 2 + 1, (dof - nl * NN) % 2 ? "pitch" : "hub");
+		snprintf(buf, len, "bar %d %s", (dof - nl * NN) / 2 + 1,
+			 (dof - nl * NN) % 2 ? "pitch" : "hub");
 }
 
 static int cmp_mode(const void *a, const void *b)
@@ -353,9 +365,9 @@ static int bending_beta(const struct wim_joint_params *p, const struct system *s
 	int n = s->n, r = -ENOMEM;
 	double *w = malloc(sizeof(double) * n), *v = malloc(sizeof(double) * n * n);
 	if (!w || !v)
-		goto free_w;
+		goto free_vectors;
 	if ((r = wim_la_sym_eig(n, s->K, s->M, w, v)))
-		goto free_w;
+		goto free_vectors;
 	double best_share = -1.0, omega = sqrt(fmax(w[0], 0.0));
 	for (int m = 0; m < n; m++) {
 		double eb = 0, et = 0;
@@ -377,7 +389,7 @@ static int bending_beta(const struct wim_joint_params *p, const struct system *s
 	}
 	*ret_beta = omega > 0 ? 2.0 * p->lamella_zeta / omega : 0.0;
 	r = 0;
-free_w:
+free_vectors:
 	free(w);
 	free(v);
 	return r;
@@ -447,7 +459,7 @@ static int work_alloc(struct work *w, int n, int nb)
 }
 
 static void label_mode(struct wim_joint *j, const struct system *s, const double complex *phi,
-		       struct wim_mode *md)
+		       struct wim_mode *ret_mode)
 {
 	int n = s->n, best = 0, second = -1;
 	double e[WIM_JOINT_MAX_DOF], tot = 0;
@@ -464,11 +476,11 @@ static void label_mode(struct wim_joint *j, const struct system *s, const double
 	for (int i = 0; i < n; i++)
 		if (i != best && (second < 0 || e[i] > e[second]))
 			second = i;
-	dof_label(j->n_lam, best, md->dominant, sizeof(md->dominant));
-	md->share = tot > 0 ? e[best] / tot : 0;
+	dof_label(j->n_lam, best, ret_mode->dominant, sizeof(ret_mode->dominant));
+	ret_mode->share = tot > 0 ? e[best] / tot : 0;
 	if (second >= 0) {
-		dof_label(j->n_lam, second, md->second, sizeof(md->second));
-		md->second_share = tot > 0 ? e[second] / tot : 0;
+		dof_label(j->n_lam, second, ret_mode->second, sizeof(ret_mode->second));
+		ret_mode->second_share = tot > 0 ? e[second] / tot : 0;
 	}
 }
 
@@ -500,7 +512,7 @@ int wim_joint_create(const struct wim_joint_params *p, double sample_rate_hz, st
 
 	double beta;
 	if ((r = bending_beta(p, s, &beta)))
-		goto fail_eig;
+		goto numeric_failure;
 	for (int i = 0; i < n * n; i++)
 		s->C[i] += beta * s->Kb[i];
 
@@ -512,7 +524,7 @@ int wim_joint_create(const struct wim_joint_params *p, double sample_rate_hz, st
 		rhs[i * (n + 1) + n] = s->fg[i];
 	}
 	if ((r = wim_la_solve(n, n + 1, s->K, rhs, w.X)))
-		goto fail_eig;
+		goto numeric_failure;
 	for (int o = 0; o < nb; o++) {
 		for (int i = 0; i < nq; i++) {
 			double f = 0;
@@ -530,9 +542,10 @@ int wim_joint_create(const struct wim_joint_params *p, double sample_rate_hz, st
 	double ws = 2 * M_PI * 300.0;
 	for (int i = 0; i < n * n; i++)
 		w.minv_e[i] = (i / n) == (i % n);
-	if ((r = wim_la_solve(n, n, s->M, s->K, w.minv_k)) || (r = wim_la_solve(n, n, s->M, s->C, w.minv_c)) ||
+	if ((r = wim_la_solve(n, n, s->M, s->K, w.minv_k)) ||
+	    (r = wim_la_solve(n, n, s->M, s->C, w.minv_c)) ||
 	    (r = wim_la_solve(n, n, s->M, w.minv_e, w.minv_e)))
-		goto fail_eig;
+		goto numeric_failure;
 	memset(w.A, 0, sizeof(double) * n2 * n2);
 	for (int i = 0; i < n; i++) {
 		w.A[i * n2 + n + i] = ws;
@@ -542,7 +555,20 @@ int wim_joint_create(const struct wim_joint_params *p, double sample_rate_hz, st
 		}
 	}
 	if ((r = wim_la_eig(n2, w.A, w.lam, w.V)) || (r = wim_la_zinv(n2, w.V, w.U)))
-		goto fail_eig;
+		goto numeric_failure;
+	/* a (nearly) defective A, e.g. a critically damped mode, has no usable modal basis */
+	for (int a = 0; a < n2; a++)
+		for (int b = 0; b < n2; b++) {
+			double complex e = 0;
+			for (int k = 0; k < n2; k++)
+				e += w.U[(size_t)a * n2 + k] * w.V[(size_t)k * n2 + b];
+			if (cabs(e - (a == b)) > 1e-6) {
+				r = wim_diag_set(
+					diag, -EDOM, NULL, 0, 0,
+					"joint: no modal basis (nearly repeated, critically damped modes)");
+				goto free_work;
+			}
+		}
 
 	/* keep one of each conjugate pair (weight 2) and every real eigenvalue (weight 1) */
 	int md = 0;
@@ -551,9 +577,9 @@ int wim_joint_create(const struct wim_joint_params *p, double sample_rate_hz, st
 		if (cimag(lam) < 0.0)
 			continue;
 		if (creal(lam) > 1e-9 * cabs(lam)) {
-			r = wim_diag_set(diag, -EDOM, NULL, 0, 0, "joint: mode %d is not damped (Re λ = %g)", e,
-					 creal(lam));
-			goto fail;
+			r = wim_diag_set(diag, -EDOM, NULL, 0, 0, "joint: mode %d is not damped (Re λ = %g)",
+					 e, creal(lam));
+			goto free_work;
 		}
 		double wt = cimag(lam) > 0.0 ? 2.0 : 1.0;
 		double complex p1, p2, ph = cexp(lam * j->h_s);
@@ -609,10 +635,10 @@ int wim_joint_create(const struct wim_joint_params *p, double sample_rate_hz, st
 	work_free(&w);
 	*ret = j;
 	return 0;
-fail_eig:
+numeric_failure:
 	wim_diag_set(diag, r, NULL, 0, 0, "joint: the model's matrices are singular or ill-posed (%s)",
 		     wim_strerror(r));
-fail:
+free_work:
 	work_free(&w);
 free_joint:
 	free(j);
@@ -636,10 +662,11 @@ int wim_joint_n_bearings(const struct wim_joint *j)
 
 int wim_joint_modes(const struct wim_joint *j, struct wim_mode *ret, int max, int *ret_n)
 {
-	if (max < 0)
+	if (max < 0 || (max > 0 && !ret))
 		return -EINVAL;
 	int n = j->n_modes < max ? j->n_modes : max;
-	memcpy(ret, j->modes, sizeof(*ret) * (size_t)n);
+	if (n > 0)
+		memcpy(ret, j->modes, sizeof(*ret) * (size_t)n);
 	*ret_n = j->n_modes;
 	return 0;
 }
@@ -721,7 +748,8 @@ void wim_joint_bearing_forces(const struct wim_joint *j, double *ret_n)
 			const double *wr = j->wout_re[o], *wi = j->wout_im[o];
 			for (int m0 = 0; m0 < nm; m0 += BLK)
 				for (int u = 0; u < BLK; u++)
-					f[u] += wr[m0 + u] * j->eta_re[m0 + u] - wi[m0 + u] * j->eta_im[m0 + u];
+					f[u] += wr[m0 + u] * j->eta_re[m0 + u] -
+						wi[m0 + u] * j->eta_im[m0 + u];
 		}
 		ret_n[o] = j->preload_n[o] + ((f[0] + f[1]) + (f[2] + f[3]));
 	}

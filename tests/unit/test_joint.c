@@ -42,8 +42,8 @@ static void dof_and_modes(void **state)
 	assert_int_equal(n, 21);
 	printf("  mode   f (Hz)   zeta    dominant (share)\n");
 	for (int i = 0; i < n; i++) {
-		printf("  %4d %8.1f %7.4f    %s (%.2f), %s (%.2f)\n", i + 1, m[i].f_hz, m[i].zeta, m[i].dominant,
-		       m[i].share, m[i].second, m[i].second_share);
+		printf("  %4d %8.1f %7.4f    %s (%.2f), %s (%.2f)\n", i + 1, m[i].f_hz, m[i].zeta,
+		       m[i].dominant, m[i].share, m[i].second, m[i].second_share);
 		assert_true(m[i].f_hz >= 98.0 - 1.0 && m[i].f_hz <= 986.0 + 5.0);
 		assert_true(m[i].zeta >= 0.009 && m[i].zeta <= 0.075);
 		if (i)
@@ -72,7 +72,8 @@ static void first_bending_shape(void **state)
 	double fd = m[0].f_hz * sqrt(1 - m[0].zeta * m[0].zeta);
 	struct wim_joint_params p;
 	wim_joint_params_default(&p);
-	double yb = p.geom.bar_y_m[1], ya = 0.5 * (p.geom.bar_y_m[0] + yb), yc = 0.5 * (yb + p.geom.bar_y_m[2]);
+	double yb = p.geom.bar_y_m[1], ya = 0.5 * (p.geom.bar_y_m[0] + yb),
+	       yc = 0.5 * (yb + p.geom.bar_y_m[2]);
 	double ys[3] = { ya, yb, yc };
 	double complex acc[3] = { 0 };
 	int ns = (int)(1.0 * RATE_HZ);
@@ -85,7 +86,8 @@ static void first_bending_shape(void **state)
 		for (int i = 0; i < 3; i++)
 			acc[i] += win * wim_joint_deflection_m(j, 1, ys[i]) * cexp(-2 * M_PI * I * fd * t);
 	}
-	printf("  bending %.1f Hz: |W| span1 %.3g, middle bar %.3g, span2 %.3g; phase(span2/span1) %.0f deg\n",
+	printf("  bending %.1f Hz: |W| span1 %.3g, middle bar %.3g, span2 %.3g; phase(span2/span1) %.0f "
+	       "deg\n",
 	       fd, cabs(acc[0]), cabs(acc[1]), cabs(acc[2]), carg(acc[2] / acc[0]) * 180 / M_PI);
 	assert_true(m[0].f_hz > 95.0 && m[0].f_hz < 105.0);
 	assert_true(cabs(acc[1]) < 0.2 * cabs(acc[0]));
@@ -103,14 +105,15 @@ static void check_equilibrium(const double *r_n, double f_n, double y_m, int lam
 	for (int b = 0; b < g->n_bars; b++)
 		for (int e = 0; e < 2; e++) {
 			double r = r_n[2 * b + e];
-			double x = wim_joint_bearing_x_m(g, g->gap_nominal_m, e ? WIM_END_REAR : WIM_END_FRONT);
+			double x =
+				wim_joint_bearing_x_m(g, g->gap_nominal_m, e ? WIM_END_REAR : WIM_END_FRONT);
 			sum += r;
 			mx += r * g->bar_y_m[b];
 			my += r * x;
 		}
 	double xj = wim_joint_lamella_x_m(g, g->gap_nominal_m, lamella);
-	printf("  %s: sum %.6g N (load %.6g), moment x %.6g (%.6g), moment y %.6g (%.6g) N*m\n", what, sum, f_n,
-	       mx, f_n * y_m, my, f_n * xj);
+	printf("  %s: sum %.6g N (load %.6g), moment x %.6g (%.6g), moment y %.6g (%.6g) N*m\n", what, sum,
+	       f_n, mx, f_n * y_m, my, f_n * xj);
 	assert_true(fabs(sum - f_n) < 0.005 * fabs(f_n));
 	assert_true(fabs(mx - f_n * y_m) < 0.005 * fabs(f_n * y_m));
 	/* x_j is 0 for the middle lamella: the tolerance is 0.5 % of F times a lamella pitch */
@@ -396,7 +399,8 @@ static double ring_amplitude(const double *x, int ns, double f)
 {
 	double complex acc = 0;
 	for (int k = 10; k < ns; k++)
-		acc += (0.5 - 0.5 * cos(2 * M_PI * (k - 10) / (ns - 10))) * x[k] * cexp(-2 * M_PI * I * f * k / RATE_HZ);
+		acc += (0.5 - 0.5 * cos(2 * M_PI * (k - 10) / (ns - 10))) * x[k] *
+		       cexp(-2 * M_PI * I * f * k / RATE_HZ);
 	return cabs(acc);
 }
 
@@ -536,8 +540,8 @@ static bool same_params(const struct wim_joint_params *a, const struct wim_joint
 	bool same = ga->n_lamellae == gb->n_lamellae && ga->lamella_width_m == gb->lamella_width_m &&
 		    ga->gap_nominal_m == gb->gap_nominal_m && ga->segment_length_m == gb->segment_length_m &&
 		    ga->segment_y0_m == gb->segment_y0_m && ga->n_bars == gb->n_bars &&
-		    ga->bar_end_offset_m == gb->bar_end_offset_m && ga->lamella_drop_mm == gb->lamella_drop_mm &&
-		    ga->direction == gb->direction;
+		    ga->bar_end_offset_m == gb->bar_end_offset_m &&
+		    ga->lamella_drop_mm == gb->lamella_drop_mm && ga->direction == gb->direction;
 	for (int i = 0; i < WIM_MAX_BARS; i++)
 		same = same && ga->bar_y_m[i] == gb->bar_y_m[i];
 #define F(f) (a->f == b->f)
@@ -586,8 +590,9 @@ static void parameter_files(void **state)
 	assert_non_null(strstr(d.msg, "mount_bb_k_n_m"));
 	assert_memory_equal(&p, &untouched, sizeof(p));
 
-	assert_int_equal(parse_text("segment_length_m: 3.75\nbar_y_m:\n  - 0.45\n  - 1.875\n  - 4.1\n", &p, &d),
-			 -EINVAL);
+	assert_int_equal(
+		parse_text("segment_length_m: 3.75\nbar_y_m:\n  - 0.45\n  - 1.875\n  - 4.1\n", &p, &d),
+		-EINVAL);
 	printf("  %s\n", wim_diag_format(&d, buf, sizeof(buf)));
 	assert_int_equal(d.line, 5);
 	assert_int_equal(d.column, 5);
@@ -616,9 +621,9 @@ static void parameter_files(void **state)
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
-		cmocka_unit_test(dof_and_modes),   cmocka_unit_test(first_bending_shape),
+		cmocka_unit_test(dof_and_modes),      cmocka_unit_test(first_bending_shape),
 		cmocka_unit_test(static_equilibrium), cmocka_unit_test(exact_vs_rk4),
-		cmocka_unit_test(impulse_ringing), cmocka_unit_test(preload),
+		cmocka_unit_test(impulse_ringing),    cmocka_unit_test(preload),
 		cmocka_unit_test(parameter_files),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
