@@ -6,6 +6,7 @@ wim_lib_sources = files(
   'common.c',
   'linalg.c',
   'meta.c',
+  'record.c',
   'stream.c',
   'yamldoc.c',
 )

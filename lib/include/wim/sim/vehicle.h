@@ -40,6 +40,7 @@ struct wim_veh_body_params {
 	/* payload: a point mass drawn per vehicle in [min, max], placed x metres ahead of the CG;
 	 * reference trucks set min = max */
 	double payload_min_kg, payload_max_kg, payload_x_m;
+	double x_cg_m; /* CG ahead of body 0's CG; derived for coupled bodies */
 };
 
 struct wim_veh_axle_params {
