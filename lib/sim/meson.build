@@ -2,4 +2,6 @@
 # the scenario engine that turns them into captures with ground truth.
 wim_lib_sources += files(
   'rng.c',
+  'vehicle.c',
+  'vehicle17.c',
 )

@@ -40,6 +40,16 @@ struct wim_veh_body_params {
 	/* payload: a point mass drawn per vehicle in [min, max], placed x metres ahead of the CG;
 	 * reference trucks set min = max */
 	double payload_min_kg, payload_max_kg, payload_x_m;
+	/* CG ahead of body 0's CG (m). Needed only for a body that no coupling places (a drawbar
+	 * trailer on its own axles); for body 0 it is 0 and for a body that is body_b of a
+	 * coupling it is derived from the coupling points (parse fills it in, create ignores any
+	 * value given). */
+	double x_cg_m;
+	/* 17-DOF only (seed 002 Table 3): h1, height of the body CG above the upper lateral
+	 * springs (they act between body and wheels); h2, height of the body CG above the lower
+	 * lateral springs (tyre-road contact), recorded only, since wheels that translate make
+	 * the lower springs' height irrelevant */
+	double h1_m, h2_m;
 };
 
 struct wim_veh_axle_params {
@@ -124,6 +134,9 @@ void wim_veh_wheel_forces(const struct wim_veh *v, double *ret_left_n, double *r
 
 /* Largest deviation of the coupling constraints (m), for tests of the DAE stabilisation. */
 double wim_veh_constraint_residual(const struct wim_veh *v);
+/* Vertical force in coupling i now (N): the load with which body_b rests on body_a (the
+ * king-pin load, minus the Lagrange multiplier); 0 for a model without couplings. */
+double wim_veh_coupling_force_n(const struct wim_veh *v, int coupling);
 
 /* Linearised model about the static equilibrium (dampers with their slope d0 at rest),
  * first-order form  x' = A x + B0 u + B1 u',  y = C x + D0 u + D1 u'
