@@ -6,6 +6,7 @@ unit_tests = [
   'stream',
   'yamldoc',
   'meta',
+  'vehicle',
 ]
 foreach t : unit_tests
   exe = executable('test_' + t, 'unit/test_' + t + '.c',

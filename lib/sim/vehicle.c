@@ -37,15 +37,17 @@
 /* parameter files                                                                          */
 
 static const char *const model_words[] = { "planar", "17dof", NULL };
-static const char *const tls_words[] = { "nk", "Krad", "Pkw", "Lfw", "PkwA", "Lkw", "LkwA", "Sattel-Kfz", "Bus", NULL };
+static const char *const tls_words[] = { "nk",	"Krad", "Pkw",	      "Lfw", "PkwA",
+					 "Lkw", "LkwA", "Sattel-Kfz", "Bus", NULL };
 static const char *const tls5_words[] = { "nk", "Pkw-group", "PkwA", "Lkw", "LkwA", "Bus", NULL };
 /* TLS 8+1 class -> its TLS 5+1 group (same order as tls_words) */
-static const char *const tls_to_tls5[] = { "nk", "Pkw-group", "Pkw-group", "Pkw-group", "PkwA",
-					   "Lkw", "LkwA", "LkwA", "Bus" };
+static const char *const tls_to_tls5[] = { "nk",  "Pkw-group", "Pkw-group", "Pkw-group", "PkwA",
+					   "Lkw", "LkwA",      "LkwA",	    "Bus" };
 
 #define BIG 1e12
 
-static void parse_body(struct wim_yctx *c, const struct wim_ynode *n, bool is17, struct wim_veh_body_params *b)
+static void parse_body(struct wim_yctx *c, const struct wim_ynode *n, bool is17,
+		       struct wim_veh_body_params *b)
 {
 	wim_y_str(c, n, "name", true, b->name, sizeof(b->name));
 	b->mass_kg = wim_y_num(c, n, "mass_kg", true, 0, -BIG, BIG);
@@ -65,7 +67,8 @@ static void parse_body(struct wim_yctx *c, const struct wim_ynode *n, bool is17,
 	wim_y_check_unused(c, n);
 }
 
-static void parse_axle(struct wim_yctx *c, const struct wim_ynode *n, bool is17, struct wim_veh_axle_params *a)
+static void parse_axle(struct wim_yctx *c, const struct wim_ynode *n, bool is17,
+		       struct wim_veh_axle_params *a)
 {
 	a->body = (int)wim_y_int(c, n, "body", false, 0, 0, WIM_VEH_MAX_BODIES - 1);
 	a->x_m = wim_y_num(c, n, "x_m", true, 0, -100, 100);
@@ -147,23 +150,25 @@ static int check_body(const struct wim_veh_params *p, int i, struct chk *k)
 	if (!(b->mass_kg > 0))
 		return chk_fail(k, "bodies[%d].mass_kg", i, "mass %g kg must be positive", b->mass_kg);
 	if (!(b->pitch_inertia_kgm2 > 0))
-		return chk_fail(k, "bodies[%d].pitch_inertia_kgm2", i, "pitch inertia %g kg·m² must be positive",
-				b->pitch_inertia_kgm2);
+		return chk_fail(k, "bodies[%d].pitch_inertia_kgm2", i,
+				"pitch inertia %g kg·m² must be positive", b->pitch_inertia_kgm2);
 	if (is17 && !(b->roll_inertia_kgm2 > 0))
-		return chk_fail(k, "bodies[%d].roll_inertia_kgm2", i, "roll inertia %g kg·m² must be positive",
-				b->roll_inertia_kgm2);
+		return chk_fail(k, "bodies[%d].roll_inertia_kgm2", i,
+				"roll inertia %g kg·m² must be positive", b->roll_inertia_kgm2);
 	if (is17 && !(b->yaw_inertia_kgm2 > 0))
 		return chk_fail(k, "bodies[%d].yaw_inertia_kgm2", i, "yaw inertia %g kg·m² must be positive",
 				b->yaw_inertia_kgm2);
 	if (b->payload_min_kg < 0)
-		return chk_fail(k, "bodies[%d].payload.min_kg", i, "payload minimum %g kg must not be negative",
-				b->payload_min_kg);
+		return chk_fail(k, "bodies[%d].payload.min_kg", i,
+				"payload minimum %g kg must not be negative", b->payload_min_kg);
 	if (b->payload_max_kg < b->payload_min_kg)
-		return chk_fail(k, "bodies[%d].payload.max_kg", i, "payload maximum %g kg is below the minimum %g kg",
-				b->payload_max_kg, b->payload_min_kg);
+		return chk_fail(k, "bodies[%d].payload.max_kg", i,
+				"payload maximum %g kg is below the minimum %g kg", b->payload_max_kg,
+				b->payload_min_kg);
 	if (b->payload_max_kg > 100 * b->mass_kg)
-		return chk_fail(k, "bodies[%d].payload.max_kg", i, "payload maximum %g kg is implausible for a body of %g kg",
-				b->payload_max_kg, b->mass_kg);
+		return chk_fail(k, "bodies[%d].payload.max_kg", i,
+				"payload maximum %g kg is implausible for a body of %g kg", b->payload_max_kg,
+				b->mass_kg);
 	return 0;
 }
 
@@ -174,26 +179,31 @@ static int check_axle(const struct wim_veh_params *p, int i, struct chk *k)
 	if (a->body < 0 || a->body >= p->n_bodies)
 		return chk_fail(k, "axles[%d].body", i, "body %d does not exist", a->body);
 	if (!(a->mass_kg > 0))
-		return chk_fail(k, "axles[%d].mass_kg", i, "unsprung mass %g kg must be positive", a->mass_kg);
+		return chk_fail(k, "axles[%d].mass_kg", i, "unsprung mass %g kg must be positive",
+				a->mass_kg);
 	if (!(a->susp_k_n_m > 0))
-		return chk_fail(k, "axles[%d].suspension.k_n_m", i, "suspension stiffness %g N/m must be positive",
-				a->susp_k_n_m);
+		return chk_fail(k, "axles[%d].suspension.k_n_m", i,
+				"suspension stiffness %g N/m must be positive", a->susp_k_n_m);
 	if (a->susp_d0_ns_m < 0)
 		return chk_fail(k, "axles[%d].suspension.d0_ns_m", i, "damping %g N·s/m must not be negative",
 				a->susp_d0_ns_m);
 	bool linear = a->susp_pc_s_m == 0 && a->susp_pr_s_m == 0;
 	if (is17 && !linear)
-		return chk_fail(k, "axles[%d].suspension.pc_s_m", i, "the 17-DOF model is linear: p_C = p_R = 0");
+		return chk_fail(k, "axles[%d].suspension.pc_s_m", i,
+				"the 17-DOF model is linear: p_C = p_R = 0");
 	if (!linear && !(a->susp_pc_s_m > 0))
-		return chk_fail(k, "axles[%d].suspension.pc_s_m", i, "p_C = %g s/m must be positive (eq. 2: p_R > p_C > 0)",
-				a->susp_pc_s_m);
+		return chk_fail(k, "axles[%d].suspension.pc_s_m", i,
+				"p_C = %g s/m must be positive (eq. 2: p_R > p_C > 0)", a->susp_pc_s_m);
 	if (!linear && !(a->susp_pr_s_m > a->susp_pc_s_m))
-		return chk_fail(k, "axles[%d].suspension.pr_s_m", i, "p_R = %g s/m must exceed p_C = %g s/m (eq. 2)",
-				a->susp_pr_s_m, a->susp_pc_s_m);
+		return chk_fail(k, "axles[%d].suspension.pr_s_m", i,
+				"p_R = %g s/m must exceed p_C = %g s/m (eq. 2)", a->susp_pr_s_m,
+				a->susp_pc_s_m);
 	if (!(a->tyre_k_n_m > 0))
-		return chk_fail(k, "axles[%d].tyre.k_n_m", i, "tyre stiffness %g N/m must be positive", a->tyre_k_n_m);
+		return chk_fail(k, "axles[%d].tyre.k_n_m", i, "tyre stiffness %g N/m must be positive",
+				a->tyre_k_n_m);
 	if (a->tyre_lag_s < 0 || a->tyre_lag_s > 0.1)
-		return chk_fail(k, "axles[%d].tyre.lag_s", i, "tyre lag %g s must be in [0, 0.1]", a->tyre_lag_s);
+		return chk_fail(k, "axles[%d].tyre.lag_s", i, "tyre lag %g s must be in [0, 0.1]",
+				a->tyre_lag_s);
 	if (a->tyre_radius_m < 0.15 || a->tyre_radius_m > 1.0)
 		return chk_fail(k, "axles[%d].tyre.radius_m", i, "tyre radius %g m must be in [0.15, 1]",
 				a->tyre_radius_m);
@@ -203,23 +213,27 @@ static int check_axle(const struct wim_veh_params *p, int i, struct chk *k)
 	if (a->track_m < 0 || a->track_m > 2.6)
 		return chk_fail(k, "axles[%d].tyre.track_m", i, "track %g m must be in [0, 2.6]", a->track_m);
 	if (a->track_m == 0 && (a->tyres_per_side != 1 || is17))
-		return chk_fail(k, "axles[%d].tyre.track_m", i, "track 0 (one wheel, a motorcycle) needs single tyres");
-	if (a->tyres_per_side == 2 && (a->dual_spacing_m < 0.2 || a->dual_spacing_m > 0.5 ||
-				       a->dual_spacing_m >= a->track_m))
-		return chk_fail(k, "axles[%d].tyre.dual_spacing_m", i, "dual spacing %g m must be in [0.2, 0.5] and below the track",
+		return chk_fail(k, "axles[%d].tyre.track_m", i,
+				"track 0 (one wheel, a motorcycle) needs single tyres");
+	if (a->tyres_per_side == 2 &&
+	    (a->dual_spacing_m < 0.2 || a->dual_spacing_m > 0.5 || a->dual_spacing_m >= a->track_m))
+		return chk_fail(k, "axles[%d].tyre.dual_spacing_m", i,
+				"dual spacing %g m must be in [0.2, 0.5] and below the track",
 				a->dual_spacing_m);
 	int n_tyres = a->track_m == 0 ? 1 : 2 * a->tyres_per_side;
 	if (!(a->tyre_k1_n_m > 0) || fabs(n_tyres * a->tyre_k1_n_m - a->tyre_k_n_m) > 0.02 * a->tyre_k_n_m)
-		return chk_fail(k, "axles[%d].tyre.k1_n_m", i, "one tyre's %g N/m times %d tyres must match the axle's %g N/m",
+		return chk_fail(k, "axles[%d].tyre.k1_n_m", i,
+				"one tyre's %g N/m times %d tyres must match the axle's %g N/m",
 				a->tyre_k1_n_m, n_tyres, a->tyre_k_n_m);
 	if (is17) {
 		if (!(a->susp_lat_k_n_m > 0) || a->susp_lat_c_ns_m < 0)
-			return chk_fail(k, "axles[%d].suspension.lat_k_n_m", i, "lateral suspension needs k > 0, c >= 0");
+			return chk_fail(k, "axles[%d].suspension.lat_k_n_m", i,
+					"lateral suspension needs k > 0, c >= 0");
 		if (!(a->tyre_lat_k_n_m > 0) || a->tyre_lat_c_ns_m < 0)
 			return chk_fail(k, "axles[%d].tyre.lat_k_n_m", i, "lateral tyre needs k > 0, c >= 0");
 		if (a->tyre_c_ns_m < 0)
-			return chk_fail(k, "axles[%d].tyre.c_ns_m", i, "tyre damping %g N·s/m must not be negative",
-					a->tyre_c_ns_m);
+			return chk_fail(k, "axles[%d].tyre.c_ns_m", i,
+					"tyre damping %g N·s/m must not be negative", a->tyre_c_ns_m);
 	}
 	return 0;
 }
@@ -233,9 +247,11 @@ static int check_params(const struct wim_veh_params *p, struct chk *k)
 	if (p->model != WIM_VEH_PLANAR && !is17)
 		return chk_fail(k, "model", 0, "unknown model %d", (int)p->model);
 	if (p->n_bodies < 1 || p->n_bodies > WIM_VEH_MAX_BODIES || (is17 && p->n_bodies != 1))
-		return chk_fail(k, "bodies", 0, "%d bodies (planar 1..%d, 17-DOF 1)", p->n_bodies, WIM_VEH_MAX_BODIES);
+		return chk_fail(k, "bodies", 0, "%d bodies (planar 1..%d, 17-DOF 1)", p->n_bodies,
+				WIM_VEH_MAX_BODIES);
 	if (p->n_axles < 1 || p->n_axles > WIM_VEH_MAX_AXLES || (is17 && (p->n_axles < 2 || p->n_axles > 3)))
-		return chk_fail(k, "axles", 0, "%d axles (planar 1..%d, 17-DOF 2..3)", p->n_axles, WIM_VEH_MAX_AXLES);
+		return chk_fail(k, "axles", 0, "%d axles (planar 1..%d, 17-DOF 2..3)", p->n_axles,
+				WIM_VEH_MAX_AXLES);
 	if (p->n_couplings < 0 || p->n_couplings > WIM_VEH_MAX_COUPLINGS || (is17 && p->n_couplings))
 		return chk_fail(k, "couplings", 0, "%d couplings", p->n_couplings);
 	for (int i = 0; i < p->n_bodies; i++)
@@ -245,12 +261,15 @@ static int check_params(const struct wim_veh_params *p, struct chk *k)
 		const struct wim_veh_coupling *cp = &p->couplings[j];
 		if (cp->body_a < 0 || cp->body_b <= cp->body_a || cp->body_b >= p->n_bodies)
 			return chk_fail(k, "couplings[%d].body_b", j,
-					"coupling %d-%d: bodies must exist and body_a < body_b (the towing body first)",
+					"coupling %d-%d: bodies must exist and body_a < body_b (the towing "
+					"body first)",
 					cp->body_a, cp->body_b);
 		if (coupling_of(p, cp->body_b) != j)
-			return chk_fail(k, "couplings[%d].body_b", j, "body %d hangs on two couplings", cp->body_b);
+			return chk_fail(k, "couplings[%d].body_b", j, "body %d hangs on two couplings",
+					cp->body_b);
 		if (fabs(cp->x_a_m) > 20 || fabs(cp->x_b_m) > 20)
-			return chk_fail(k, "couplings[%d].x_b_m", j, "coupling point more than 20 m from a CG");
+			return chk_fail(k, "couplings[%d].x_b_m", j,
+					"coupling point more than 20 m from a CG");
 	}
 	for (int i = 0; i < p->n_axles; i++)
 		if ((r = check_axle(p, i, k)))
@@ -261,7 +280,8 @@ static int check_params(const struct wim_veh_params *p, struct chk *k)
 		for (int i = 0; i < p->n_axles; i++)
 			supports += p->axles[i].body == b;
 		if (supports < 2)
-			return chk_fail(k, "bodies[%d]", b, "body '%s' has %d supports (axles + coupling), needs 2",
+			return chk_fail(k, "bodies[%d]", b,
+					"body '%s' has %d supports (axles + coupling), needs 2",
 					p->bodies[b].name, supports);
 	}
 	double xb[WIM_VEH_MAX_BODIES];
@@ -270,20 +290,24 @@ static int check_params(const struct wim_veh_params *p, struct chk *k)
 		double x0 = xb[p->axles[i - 1].body] + p->axles[i - 1].x_m;
 		double x1 = xb[p->axles[i].body] + p->axles[i].x_m;
 		if (!(x1 < x0 - 0.3))
-			return chk_fail(k, "axles[%d].x_m", i,
-					"axle %d is not behind axle %d (%.3f m vs %.3f m ahead of body 0's CG): "
-					"axles go front to rear, at least 0.3 m apart",
-					i, i - 1, x1, x0);
+			return chk_fail(
+				k, "axles[%d].x_m", i,
+				"axle %d is not behind axle %d (%.3f m vs %.3f m ahead of body 0's CG): "
+				"axles go front to rear, at least 0.3 m apart",
+				i, i - 1, x1, x0);
 	}
 	if (p->n_couplings && (!(p->baumgarte_f_hz > 0) || p->baumgarte_f_hz > 1000))
 		return chk_fail(k, "baumgarte.f_hz", 0, "Baumgarte frequency %g Hz must be in (0, 1000]",
 				p->baumgarte_f_hz);
 	if (p->n_couplings && !(p->baumgarte_zeta > 0))
-		return chk_fail(k, "baumgarte.zeta", 0, "Baumgarte damping %g must be positive", p->baumgarte_zeta);
+		return chk_fail(k, "baumgarte.zeta", 0, "Baumgarte damping %g must be positive",
+				p->baumgarte_zeta);
 	if (p->front_overhang_m < 0 || p->front_overhang_m > 5)
-		return chk_fail(k, "overhang.front_m", 0, "front overhang %g m must be in [0, 5]", p->front_overhang_m);
+		return chk_fail(k, "overhang.front_m", 0, "front overhang %g m must be in [0, 5]",
+				p->front_overhang_m);
 	if (p->rear_overhang_m < 0 || p->rear_overhang_m > 8)
-		return chk_fail(k, "overhang.rear_m", 0, "rear overhang %g m must be in [0, 8]", p->rear_overhang_m);
+		return chk_fail(k, "overhang.rear_m", 0, "rear overhang %g m must be in [0, 8]",
+				p->rear_overhang_m);
 	int tls = -1, tls5 = -1;
 	for (int i = 0; tls_words[i]; i++)
 		if (!strcmp(p->class_tls, tls_words[i]))
@@ -294,7 +318,8 @@ static int check_params(const struct wim_veh_params *p, struct chk *k)
 	if (tls < 0)
 		return chk_fail(k, "classes.tls", 0, "unknown TLS 8+1 class '%s'", p->class_tls);
 	if (tls5 < 0 || strcmp(tls_to_tls5[tls], p->class_tls5))
-		return chk_fail(k, "classes.tls5", 0, "TLS 5+1 class '%s' does not match TLS 8+1 '%s' (expected '%s')",
+		return chk_fail(k, "classes.tls5", 0,
+				"TLS 5+1 class '%s' does not match TLS 8+1 '%s' (expected '%s')",
 				p->class_tls5, p->class_tls, tls_to_tls5[tls]);
 	if (p->class_fhwa < 1 || p->class_fhwa > 13)
 		return chk_fail(k, "classes.fhwa", 0, "FHWA class %d must be 1..13", p->class_fhwa);
@@ -399,7 +424,8 @@ int wim_veh_params_parse(struct wim_yctx *c, const struct wim_ynode *root, struc
 			return wim_y_error(c, xn, "'x_cg_m' of body %zu follows from %s; leave it out", b,
 					   b == 0 ? "the definition (body 0 is the origin)" : "its coupling");
 		if (!placed && !xn)
-			return wim_y_error(c, n, "missing 'x_cg_m': body %zu is not coupled, so its place is needed", b);
+			return wim_y_error(
+				c, n, "missing 'x_cg_m': body %zu is not coupled, so its place is needed", b);
 		p.n_bodies++;
 	}
 	const struct wim_ynode *as = wim_y_seq(c, root, "axles", true);
@@ -448,7 +474,7 @@ static inline int axle_q(const struct wim_veh *v, int i)
 	return 2 * v->p.n_bodies + i;
 }
 
-static inline double damper_n(const struct wim_veh_axle_params *a, double v_m_s)
+double wim_veh_damper_force_n(const struct wim_veh_axle_params *a, double v_m_s)
 {
 	if (v_m_s >= 0)
 		return a->susp_d0_ns_m * v_m_s / (1 + a->susp_pc_s_m * v_m_s);
@@ -457,7 +483,8 @@ static inline double damper_n(const struct wim_veh_axle_params *a, double v_m_s)
 
 /* ODE right-hand side at state s with mean road heights zr per axle; the multipliers go to
  * ret_lambda when asked for. */
-static void planar_eval(const struct wim_veh *v, const double *s, const double *zr, double *ds, double *ret_lambda)
+static void planar_eval(const struct wim_veh *v, const double *s, const double *zr, double *ds,
+			double *ret_lambda)
 {
 	const int nq = v->nq, nc = v->nc, nk = nq + nc;
 	const double *y = s, *yd = s + nq, *fd = s + 2 * nq;
@@ -468,7 +495,7 @@ static void planar_eval(const struct wim_veh *v, const double *s, const double *
 		int b = a->body, qa = axle_q(v, i);
 		double u = y[qa] - y[ZB(b)] - a->x_m * y[PB(b)];
 		double ud = yd[qa] - yd[ZB(b)] - a->x_m * yd[PB(b)];
-		double f = a->susp_k_n_m * u + damper_n(a, ud);
+		double f = a->susp_k_n_m * u + wim_veh_damper_force_n(a, ud);
 		rhs[ZB(b)] += f;
 		rhs[PB(b)] += f * a->x_m;
 		double fs = a->tyre_k_n_m * (zr[i] - y[qa]);
@@ -600,7 +627,8 @@ static void planar_kd(const struct wim_veh *v, bool with_tyres, bool lagged_out,
 static int kkt_invert(const struct wim_veh *v, const double *A, double *ret)
 {
 	const int nq = v->nq, nc = v->nc, nk = nq + nc;
-	double K[VEH_NK_MAX * VEH_NK_MAX] = { 0 }, eye[VEH_NK_MAX * VEH_NK_MAX] = { 0 }, X[VEH_NK_MAX * VEH_NK_MAX];
+	double K[VEH_NK_MAX * VEH_NK_MAX] = { 0 }, eye[VEH_NK_MAX * VEH_NK_MAX] = { 0 },
+			      X[VEH_NK_MAX * VEH_NK_MAX];
 	for (int r = 0; r < nq; r++)
 		for (int s = 0; s < nq; s++)
 			K[r * nk + s] = A[r * nq + s];
@@ -682,7 +710,8 @@ static int planar_reduction(const struct wim_veh *v, double *T)
 			continue;
 		const struct wim_veh_coupling *cp = &p->couplings[j];
 		for (int c = 0; c < nr; c++)
-			T[ZB(b) * nr + c] = T[ZB(cp->body_a) * nr + c] + cp->x_a_m * T[PB(cp->body_a) * nr + c] -
+			T[ZB(b) * nr + c] = T[ZB(cp->body_a) * nr + c] +
+					    cp->x_a_m * T[PB(cp->body_a) * nr + c] -
 					    cp->x_b_m * T[PB(b) * nr + c];
 	}
 	return nr;
@@ -723,7 +752,8 @@ static int planar_modes(const struct wim_veh *v, struct wim_mode *ret, int max, 
 	congruence(nq, nr, T, v->M, Mr);
 	congruence(nq, nr, T, K, Kr);
 	planar_labels(v, labels);
-	return wim_veh_modes_from(nq, nr, T, v->M, Mr, Kr, (const char(*)[WIM_MODE_LABEL_LEN])labels, ret, max, ret_n);
+	return wim_veh_modes_from(nq, nr, T, v->M, Mr, Kr, (const char(*)[WIM_MODE_LABEL_LEN])labels, ret,
+				  max, ret_n);
 }
 
 int wim_veh_modes_from(int nfull, int n, const double *T, const double *Mfull, const double *Mred,
@@ -736,15 +766,16 @@ int wim_veh_modes_from(int nfull, int n, const double *T, const double *Mfull, c
 		return r;
 	int nout = n < max ? n : max;
 	for (int m = 0; m < nout; m++) {
-		double phi[VEH_NQ_MAX], mphi[VEH_NQ_MAX], e[VEH_NQ_MAX], tot = 0;
+		double phi[VEH_NQ_MAX], e[VEH_NQ_MAX], tot = 0;
 		for (int k = 0; k < nfull; k++) {
 			phi[k] = 0;
 			for (int c = 0; c < n; c++)
 				phi[k] += (T ? T[k * n + c] : (k == c)) * V[c * n + m];
 		}
-		wim_la_mul(nfull, nfull, 1, Mfull, phi, mphi);
+		/* diagonal masses only: with a payload off the CG the hub-pitch mass coupling would
+		 * make single terms of φᵀMφ negative */
 		for (int k = 0; k < nfull; k++)
-			tot += e[k] = phi[k] * mphi[k];
+			tot += e[k] = Mfull[k * nfull + k] * phi[k] * phi[k];
 		int d1 = 0, d2 = -1;
 		for (int k = 1; k < nfull; k++)
 			if (e[k] > e[d1])
@@ -887,8 +918,9 @@ int wim_veh_create(const struct wim_veh_params *p, const double *payload_kg, str
 		const struct wim_veh_body_params *bp = &p->bodies[b];
 		double m = payload_kg ? payload_kg[b] : bp->payload_min_kg;
 		if (!(m >= bp->payload_min_kg && m <= bp->payload_max_kg)) {
-			r = wim_diag_set(diag, -EINVAL, p->name, 0, 0, "payload %g kg of body '%s' outside [%g, %g] kg",
-					 m, bp->name, bp->payload_min_kg, bp->payload_max_kg);
+			r = wim_diag_set(diag, -EINVAL, p->name, 0, 0,
+					 "payload %g kg of body '%s' outside [%g, %g] kg", m, bp->name,
+					 bp->payload_min_kg, bp->payload_max_kg);
 			goto free_veh;
 		}
 		v->payload_kg[b] = m;
@@ -906,9 +938,10 @@ int wim_veh_create(const struct wim_veh_params *p, const double *payload_kg, str
 	wim_veh_wheel_forces(v, v->static_left_n, v->static_right_n);
 	for (int i = 0; i < p->n_axles; i++)
 		if (!(v->static_left_n[i] > 0 && v->static_right_n[i] > 0)) {
-			r = wim_diag_set(diag, -EINVAL, p->name, 0, 0,
-					 "axle %d carries no load at rest (%g N, %g N): check masses and positions",
-					 i + 1, v->static_left_n[i], v->static_right_n[i]);
+			r = wim_diag_set(
+				diag, -EINVAL, p->name, 0, 0,
+				"axle %d carries no load at rest (%g N, %g N): check masses and positions",
+				i + 1, v->static_left_n[i], v->static_right_n[i]);
 			goto free_veh;
 		}
 	*ret = v;

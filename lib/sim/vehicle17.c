@@ -38,7 +38,8 @@ static inline double side_y(const struct wim_veh_axle_params *a, int side)
 }
 
 /* a spring/damper whose deflection is c·q (three coefficients at most) */
-static void add_element(int nq, double *K, double *C, const int *idx, const double *c, int n, double k, double d)
+static void add_element(int nq, double *K, double *C, const int *idx, const double *c, int n, double k,
+			double d)
 {
 	for (int r = 0; r < n; r++)
 		for (int s = 0; s < n; s++) {
@@ -128,7 +129,8 @@ int wim_veh17_init(struct wim_veh *v, struct wim_diag *diag)
 	return 0;
 }
 
-static inline double tyre_force(const struct wim_veh_axle_params *a, double zr, double zrd, double z, double zd)
+static inline double tyre_force(const struct wim_veh_axle_params *a, double zr, double zrd, double z,
+				double zd)
 {
 	double f = 0.5 * a->tyre_k_n_m * (zr - z) + a->tyre_c_ns_m * (zrd - zd);
 	return f > 0 ? f : 0;
@@ -283,10 +285,12 @@ int wim_veh17_modes(const struct wim_veh *v, struct wim_mode *ret, int max, int 
 	for (int k = 0; k < Q_WHEELS; k++)
 		snprintf(labels[k], WIM_MODE_LABEL_LEN, "%s %s", nm, what[k]);
 	for (int w = 0; w < nw; w++) {
-		snprintf(labels[wz(w)], WIM_MODE_LABEL_LEN, "wheel %d%c vertical", w / 2 + 1, w % 2 ? 'R' : 'L');
-		snprintf(labels[wy(w)], WIM_MODE_LABEL_LEN, "wheel %d%c lateral", w / 2 + 1, w % 2 ? 'R' : 'L');
+		snprintf(labels[wz(w)], WIM_MODE_LABEL_LEN, "wheel %d%c vertical", w / 2 + 1,
+			 w % 2 ? 'R' : 'L');
+		snprintf(labels[wy(w)], WIM_MODE_LABEL_LEN, "wheel %d%c lateral", w / 2 + 1,
+			 w % 2 ? 'R' : 'L');
 	}
 	k17(v, true, false, K, C);
-	return wim_veh_modes_from(nq, nq, NULL, v->M, v->M, K, (const char(*)[WIM_MODE_LABEL_LEN])labels, ret, max,
-				  ret_n);
+	return wim_veh_modes_from(nq, nq, NULL, v->M, v->M, K, (const char(*)[WIM_MODE_LABEL_LEN])labels, ret,
+				  max, ret_n);
 }

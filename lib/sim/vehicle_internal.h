@@ -32,8 +32,7 @@ struct wim_veh {
 	double wheel_mass_kg[VEH_NW_MAX];
 	double bg_k, bg_c; /* Baumgarte ω², 2ζω */
 	/* state [q, q', lag forces] and the RK4 scratch */
-	double s[VEH_NS_MAX], k1[VEH_NS_MAX], k2[VEH_NS_MAX], k3[VEH_NS_MAX], k4[VEH_NS_MAX],
-		tmp[VEH_NS_MAX];
+	double s[VEH_NS_MAX], k1[VEH_NS_MAX], k2[VEH_NS_MAX], k3[VEH_NS_MAX], k4[VEH_NS_MAX], tmp[VEH_NS_MAX];
 	/* road under each wheel now (m) and its rate within the last step (m/s) */
 	double zr_m[VEH_NW_MAX], zr_rate_m_s[VEH_NW_MAX];
 	double static_left_n[WIM_VEH_MAX_AXLES], static_right_n[WIM_VEH_MAX_AXLES];

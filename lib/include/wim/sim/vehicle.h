@@ -100,6 +100,10 @@ struct wim_veh_params {
 	int class_fhwa; /* FHWA 13 */
 };
 
+/* Suspension damper force of eq. 2 (N) at compression velocity v (m/s; v >= 0 compression,
+ * v < 0 rebound): d0·v/(1 + p_C·v) or d0·v/(1 − p_R·v); linear when p_C = p_R = 0. */
+double wim_veh_damper_force_n(const struct wim_veh_axle_params *a, double v_m_s);
+
 /* Read a vehicle data file; errors name the parameter and file:line:column. */
 int wim_veh_params_load(const char *path, struct wim_veh_params *ret, struct wim_diag *diag);
 int wim_veh_params_parse(struct wim_yctx *c, const struct wim_ynode *root, struct wim_veh_params *ret);

@@ -1,0 +1,49 @@
+# semi5: tractor (2 axles) + semi-trailer (tridem), Sattel-Kfz, empty 15 t to 40 t gross (EU
+# limit for a 5-axle articulated vehicle). Tractor as in ref_semi5 (joint-wim-physics.md);
+# trailer coordinates at the empty trailer's CG (5 200 kg sprung, CG midway between king pin
+# and tridem), payload point mass 1.99 m behind it, so that at full load the trailer's CG and
+# the axle loads (about 5.6 / 10.7 / 7.9 x 3 t) are those of ref_semi5. The empty trailer's
+# pitch inertia is a realistic 80 000 kg·m² (13.6 m body), not seed 001's 16 302.
+# Coupling: seed 001 eq. 1, Baumgarte f_C = 10 Hz, ζ_C = 0.5.
+name: semi5
+description: "tractor + semi-trailer, 5 axles, 15 to 40 t"
+model: planar
+classes: {tls: Sattel-Kfz, tls5: LkwA, fhwa: 9}   # FHWA 9: 5-axle single trailer
+baumgarte: {f_hz: 10, zeta: 0.5}
+overhang: {front_m: 1.45, rear_m: 1.6}
+bodies:
+  - name: tractor
+    mass_kg: 4500
+    pitch_inertia_kgm2: 4604
+  - name: trailer
+    mass_kg: 5200
+    pitch_inertia_kgm2: 80000
+    payload: {min_kg: 0, max_kg: 26250, x_m: -1.989}
+couplings:
+  - {body_a: 0, body_b: 1, x_a_m: -2.15, x_b_m: 4.56}   # fifth wheel / king pin
+axles:
+  - x_m: 0.5                     # steer axle, single tyres
+    mass_kg: 700
+    suspension: {k_n_m: 400e3, d0_ns_m: 10e3, pc_s_m: 1.0, pr_s_m: 2.0}
+    tyre: {k_n_m: 1750e3, lag_s: 0.0015, radius_m: 0.535, k1_n_m: 875e3, per_side: 1, track_m: 2.05}
+  - x_m: -2.5                    # drive axle, dual tyres
+    mass_kg: 1100
+    suspension: {k_n_m: 1000e3, d0_ns_m: 20e3, pc_s_m: 1.0, pr_s_m: 2.0}
+    tyre: {k_n_m: 3500e3, lag_s: 0.0015, radius_m: 0.535, k1_n_m: 875e3, per_side: 2, track_m: 1.82,
+           dual_spacing_m: 0.35}
+  - body: 1                      # trailer tridem (1.1 m spacing), dual tyres
+    x_m: -3.46
+    mass_kg: 750
+    suspension: &trailer_susp {k_n_m: 750e3, d0_ns_m: 15e3, pc_s_m: 1.0, pr_s_m: 2.0}
+    tyre: &trailer_tyre {k_n_m: 3500e3, lag_s: 0.0015, radius_m: 0.535, k1_n_m: 875e3, per_side: 2,
+                         track_m: 1.82, dual_spacing_m: 0.35}
+  - body: 1
+    x_m: -4.56
+    mass_kg: 750
+    suspension: *trailer_susp
+    tyre: *trailer_tyre
+  - body: 1
+    x_m: -5.66
+    mass_kg: 750
+    suspension: *trailer_susp
+    tyre: *trailer_tyre
