@@ -10,4 +10,6 @@ wim_lib_sources += files(
   'sensor.c',
   'spectral.c',
   'truth.c',
+  'vehicle.c',
+  'vehicle17.c',
 )
