@@ -8,10 +8,11 @@
 #include <string.h>
 
 static const char *const flag_names[] = {
-    "speed_change", "straddling", "partial", "overlap", "sensor_fault", "out_of_range", "gap_fallback",
-    "data_gap", "clock", "saturated", "unclassified", "implausible", "ghost_suspect",
+	"speed_change", "straddling",	"partial",	 "overlap", "sensor_fault",
+	"out_of_range", "gap_fallback", "data_gap",	 "clock",   "saturated",
+	"unclassified", "implausible",	"ghost_suspect",
 };
-static const char *const overload_names[] = {"axle", "group", "gross"};
+static const char *const overload_names[] = { "axle", "group", "gross" };
 
 const char *wim_record_flags_str(uint32_t flags, char *buf, size_t len)
 {
@@ -26,7 +27,8 @@ const char *wim_record_flags_str(uint32_t flags, char *buf, size_t len)
 
 void wim_record_make_id(struct wim_vehicle_record *r)
 {
-	snprintf(r->record_id, sizeof(r->record_id), "%s-%d-%lld", r->station_id, r->lane, (long long)r->t_ns);
+	snprintf(r->record_id, sizeof(r->record_id), "%s-%d-%lld", r->station_id, r->lane,
+		 (long long)r->t_ns);
 }
 
 /* round to a fixed number of decimals so that the JSON is short and stable */
@@ -54,34 +56,39 @@ char *wim_record_to_json(const struct wim_vehicle_record *r)
 	for (int i = 0; i < r->n_axles; i++) {
 		const struct wim_axle_record *a = &r->axles[i];
 		json_array_append_new(
-		    axles, json_pack("{s:I,s:f,s:f,s:f,s:f,s:f,s:f,s:f,s:i,s:f}", "t_ns", (json_int_t)a->t_ns, "load_kn",
-				     rnd(a->load_kn, 2), "load_left_kn", rnd(a->load_left_kn, 2), "load_right_kn",
-				     rnd(a->load_right_kn, 2), "uncertainty_kn", rnd(a->uncertainty_kn, 2), "spacing_m",
-				     rnd(a->spacing_m, 3), "speed_kmh", rnd(a->speed_kmh, 2), "lateral_offset_m",
-				     rnd(a->lateral_offset_m, 3), "group", a->group, "raw_peak_kn", rnd(a->raw_peak_kn, 2)));
+			axles,
+			json_pack("{s:I,s:f,s:f,s:f,s:f,s:f,s:f,s:f,s:i,s:f}", "t_ns", (json_int_t)a->t_ns,
+				  "load_kn", rnd(a->load_kn, 2), "load_left_kn", rnd(a->load_left_kn, 2),
+				  "load_right_kn", rnd(a->load_right_kn, 2), "uncertainty_kn",
+				  rnd(a->uncertainty_kn, 2), "spacing_m", rnd(a->spacing_m, 3), "speed_kmh",
+				  rnd(a->speed_kmh, 2), "lateral_offset_m", rnd(a->lateral_offset_m, 3),
+				  "group", a->group, "raw_peak_kn", rnd(a->raw_peak_kn, 2)));
 	}
 	json_t *groups = json_array();
 	for (int g = 0; g < r->n_groups; g++) {
 		const struct wim_group_record *gr = &r->groups[g];
-		json_array_append_new(groups, json_pack("{s:i,s:i,s:f,s:f}", "first_axle", gr->first_axle, "n_axles",
-							gr->n_axles, "load_kn", rnd(gr->load_kn, 2), "limit_kn",
-							rnd(gr->limit_kn, 1)));
+		json_array_append_new(groups,
+				      json_pack("{s:i,s:i,s:f,s:f}", "first_axle", gr->first_axle, "n_axles",
+						gr->n_axles, "load_kn", rnd(gr->load_kn, 2), "limit_kn",
+						rnd(gr->limit_kn, 1)));
 	}
 	json_t *lanes = json_array();
 	for (int l = 0; l < 31; l++)
 		if (r->lanes_mask & (1 << l))
 			json_array_append_new(lanes, json_integer(l + 1));
-	json_t *root = json_pack("{s:i,s:s,s:s,s:i,s:o,s:I,s:s,s:f,s:f,s:i,s:o,s:o,s:f,s:f,s:f,s:s,s:s,s:i,s:o,s:o,s:b,s:s,s:s}",
-				 "schema_version", r->schema_version, "record_id", r->record_id, "station",
-				 r->station_id, "lane", r->lane, "lanes", lanes, "t_ns", (json_int_t)r->t_ns, "time",
-				 wim_time_format_utc(r->t_ns, tbuf, sizeof(tbuf)), "speed_kmh", rnd(r->speed_kmh, 2),
-				 "lateral_offset_m", rnd(r->lateral_offset_m, 3), "n_axles", r->n_axles, "axles",
-				 axles, "groups", groups, "gvw_kn", rnd(r->gvw_kn, 2), "gvw_uncertainty_kn",
-				 rnd(r->gvw_uncertainty_kn, 2), "length_m", rnd(r->length_m, 3), "class_tls",
-				 r->class_tls, "class_tls5", r->class_tls5, "class_fhwa", r->class_fhwa, "flags",
-				 names(r->flags, flag_names, WIM_ARRAY_SIZE(flag_names)), "overload",
-				 names(r->overload, overload_names, WIM_ARRAY_SIZE(overload_names)), "valid",
-				 r->valid, "method", r->method, "calibration_id", r->calibration_id);
+	json_t *root =
+		json_pack("{s:i,s:s,s:s,s:i,s:o,s:I,s:s,s:f,s:f,s:i,s:o,s:o,s:f,s:f,s:f,s:s,s:s,s:i,s:o,s:o,"
+			  "s:b,s:s,s:s}",
+			  "schema_version", r->schema_version, "record_id", r->record_id, "station",
+			  r->station_id, "lane", r->lane, "lanes", lanes, "t_ns", (json_int_t)r->t_ns, "time",
+			  wim_time_format_utc(r->t_ns, tbuf, sizeof(tbuf)), "speed_kmh", rnd(r->speed_kmh, 2),
+			  "lateral_offset_m", rnd(r->lateral_offset_m, 3), "n_axles", r->n_axles, "axles",
+			  axles, "groups", groups, "gvw_kn", rnd(r->gvw_kn, 2), "gvw_uncertainty_kn",
+			  rnd(r->gvw_uncertainty_kn, 2), "length_m", rnd(r->length_m, 3), "class_tls",
+			  r->class_tls, "class_tls5", r->class_tls5, "class_fhwa", r->class_fhwa, "flags",
+			  names(r->flags, flag_names, WIM_ARRAY_SIZE(flag_names)), "overload",
+			  names(r->overload, overload_names, WIM_ARRAY_SIZE(overload_names)), "valid",
+			  r->valid, "method", r->method, "calibration_id", r->calibration_id);
 	if (!root)
 		return NULL;
 	char *s = json_dumps(root, JSON_COMPACT | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(12));
@@ -155,7 +162,8 @@ int wim_record_from_json(const char *text, size_t len, struct wim_vehicle_record
 		ax->raw_peak_kn = num(a, "raw_peak_kn");
 	}
 	json_t *groups = json_object_get(root, "groups");
-	for (size_t g = 0; json_is_array(groups) && g < json_array_size(groups) && g < WIM_RECORD_MAX_GROUPS; g++) {
+	for (size_t g = 0; json_is_array(groups) && g < json_array_size(groups) && g < WIM_RECORD_MAX_GROUPS;
+	     g++) {
 		json_t *go = json_array_get(groups, g);
 		struct wim_group_record *gr = &r->groups[r->n_groups++];
 		gr->first_axle = (int)json_integer_value(json_object_get(go, "first_axle"));
@@ -170,7 +178,8 @@ int wim_record_from_json(const char *text, size_t len, struct wim_vehicle_record
 	str(root, "class_tls5", r->class_tls5, sizeof(r->class_tls5));
 	r->class_fhwa = (int)json_integer_value(json_object_get(root, "class_fhwa"));
 	r->flags = parse_names(json_object_get(root, "flags"), flag_names, WIM_ARRAY_SIZE(flag_names));
-	r->overload = parse_names(json_object_get(root, "overload"), overload_names, WIM_ARRAY_SIZE(overload_names));
+	r->overload = parse_names(json_object_get(root, "overload"), overload_names,
+				  WIM_ARRAY_SIZE(overload_names));
 	r->valid = json_is_true(json_object_get(root, "valid"));
 	str(root, "method", r->method, sizeof(r->method));
 	str(root, "calibration_id", r->calibration_id, sizeof(r->calibration_id));

@@ -10,10 +10,11 @@ unit_tests = [
   'road',
   'spectral',
   'vehicle',
+  'rig',
 ]
 foreach t : unit_tests
   exe = executable('test_' + t, 'unit/test_' + t + '.c',
-    dependencies : [wim_dep, cmocka_dep])
+    dependencies : [wim_dep, cmocka_dep, zlib_dep])
   test(t, exe, suite : 'unit', timeout : 120)
 endforeach
 

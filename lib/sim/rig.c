@@ -13,10 +13,10 @@
 #include "wim/sim/contact.h"
 #include "wim/sim/rng.h"
 
-#define COARSE_RATIO 5	   /* run-up steps every 5th sample (1 kHz at 5 kHz) */
+#define COARSE_RATIO 5 /* run-up steps every 5th sample (1 kHz at 5 kHz) */
 #define CH_PER_LANE_MAX (2 * WIM_MAX_BARS + 1)
-#define FINE_MARGIN_M 1.5  /* fine stepping from this far before the joint edge */
-#define DONE_MARGIN_M 1.0  /* a passage ends when its last axle is this far beyond the joint */
+#define FINE_MARGIN_M 1.5 /* fine stepping from this far before the joint edge */
+#define DONE_MARGIN_M 1.0 /* a passage ends when its last axle is this far beyond the joint */
 #define ENVELOPE_PATCH_M 0.2
 
 struct tyre {
@@ -33,7 +33,7 @@ struct active {
 	double pos_m[WIM_VEH_MAX_AXLES];
 	int tps[WIM_VEH_MAX_AXLES];
 	struct tyre tyre[WIM_VEH_MAX_AXLES][2][2]; /* axle, side (0 left), tyre of a dual */
-	double zr[2][WIM_VEH_MAX_AXLES];	   /* road heights at the last step */
+	double zr[2][WIM_VEH_MAX_AXLES]; /* road heights at the last step */
 	double force[2][WIM_VEH_MAX_AXLES];
 	int64_t t_prev_ns;
 	/* ground truth accumulators */
@@ -152,7 +152,8 @@ int wim_rig_create(const struct wim_scenario *s, const struct wim_plan *plan, st
 		wim_rng_seed(&ls->noise, wim_rng_derive(s->seed, 77, (uint64_t)ls->lane));
 		for (int c = 0; c < ls->n_ch; c++) {
 			if (c < ls->n_bearings)
-				snprintf(ls->names[c], WIM_NAME_LEN, "L%d_B%d_%c", ls->lane, c / 2 + 1, c % 2 ? 'R' : 'F');
+				snprintf(ls->names[c], WIM_NAME_LEN, "L%d_B%d_%c", ls->lane, c / 2 + 1,
+					 c % 2 ? 'R' : 'F');
 			else
 				snprintf(ls->names[c], WIM_NAME_LEN, "L%d_GAP", ls->lane);
 			ls->temp_sign[c] = wim_rng_uniform(&ls->noise) < 0.5 ? -1.0 : 1.0;
@@ -273,7 +274,8 @@ static int activate(struct wim_rig *r, const struct wim_passage *ps, struct wim_
 	}
 	/* its own road: from where the last axle starts to beyond the joint */
 	double tau0 = -r->s->approach_s;
-	double x0 = ps->speed_mps * tau0 + 0.5 * ps->accel_mps2 * tau0 * tau0 - a->pos_m[a->n_axles - 1] - 5.0;
+	double x0 =
+		ps->speed_mps * tau0 + 0.5 * ps->accel_mps2 * tau0 * tau0 - a->pos_m[a->n_axles - 1] - 5.0;
 	double x1 = a->pos_m[a->n_axles - 1] + 15.0;
 	e = wim_road_generate(&r->s->road, track > 0 ? track : 1.0, x0, x1 - x0, 0.0, ps->seed, &a->road);
 	if (e) {
@@ -377,7 +379,7 @@ static int advance_vehicle(struct wim_rig *r, struct active *a, int64_t t_ns)
 			for (int t = 0; t < a->tps[i]; t++) {
 				const struct tyre *ty = &a->tyre[i][side][t];
 				struct wim_patch *pt = &patch[i][side][t];
-				struct pave_ctx pc = {&a->road, side, 1};
+				struct pave_ctx pc = { &a->road, side, 1 };
 				if (ty->lane_index < 0) {
 					zsum += wim_road_height(&a->road, side, x);
 					continue;
@@ -388,7 +390,8 @@ static int advance_vehicle(struct wim_rig *r, struct active *a, int64_t t_ns)
 					lam_z[j] = -ls->geom.lamella_drop_mm * 1e-3 -
 						   wim_joint_deflection_m(ls->joint, j, ty->y_local_m);
 				pc.direction = ls->geom.direction;
-				wim_contact_patch(&ls->surface, ls->geom.direction * x, len, pavement_z, &pc, lam_z, pt);
+				wim_contact_patch(&ls->surface, ls->geom.direction * x, len, pavement_z, &pc,
+						  lam_z, pt);
 				zsum += pt->z_mean_m;
 				touching[i] |= pt->on_joint && pt->share_pavement < 1.0;
 			}
@@ -417,7 +420,8 @@ static int advance_vehicle(struct wim_rig *r, struct active *a, int64_t t_ns)
 				const struct wim_patch *pt = &patch[i][side][t];
 				for (int j = 0; j < ls->geom.n_lamellae; j++)
 					if (pt->share_lamella[j] > 0) {
-						wim_joint_add_load(ls->joint, j, ty->y_local_m, f_tyre * pt->share_lamella[j]);
+						wim_joint_add_load(ls->joint, j, ty->y_local_m,
+								   f_tyre * pt->share_lamella[j]);
 						ls->loaded = 1;
 					}
 			}
@@ -490,15 +494,15 @@ static int emit_frames(struct wim_rig *r, const struct wim_rig_sink *sink)
 	for (int l = 0; l < r->n_lanes; l++) {
 		struct lane_state *ls = &r->lanes[l];
 		struct wim_frame_header h = {
-		    .version = WIM_FRAME_VERSION,
-		    .type = WIM_FRAME_SAMPLES,
-		    .stream_id = (uint32_t)ls->lane,
-		    .t0_ns = sample_t_ns(r, k0),
-		    .sample_rate_hz = s->sample_rate_hz,
-		    .channel_count = (uint16_t)ls->n_ch,
-		    .samples_per_channel = (uint16_t)r->in_frame,
-		    .encoding = (uint8_t)s->sensors.encoding,
-		    .payload_len = (uint32_t)(ls->n_ch * r->in_frame * 4),
+			.version = WIM_FRAME_VERSION,
+			.type = WIM_FRAME_SAMPLES,
+			.stream_id = (uint32_t)ls->lane,
+			.t0_ns = sample_t_ns(r, k0),
+			.sample_rate_hz = s->sample_rate_hz,
+			.channel_count = (uint16_t)ls->n_ch,
+			.samples_per_channel = (uint16_t)r->in_frame,
+			.encoding = (uint8_t)s->sensors.encoding,
+			.payload_len = (uint32_t)(ls->n_ch * r->in_frame * 4),
 		};
 		if (sink && sink->frame) {
 			int e = sink->frame(sink->ctx, &h, ls->frame);
@@ -522,7 +526,8 @@ static void start_frame(struct wim_rig *r, int64_t t_ns)
 			wim_joint_surface_at(&ls->geom, g, &ls->surface);
 		}
 		for (int c = 0; c < ls->n_bearings; c++)
-			ls->drift_kn[c] += s->sensors.drift_kn_sqrt_h * sqrt(frame_h) * wim_rng_normal(&ls->noise);
+			ls->drift_kn[c] +=
+				s->sensors.drift_kn_sqrt_h * sqrt(frame_h) * wim_rng_normal(&ls->noise);
 		refresh_faults(r, ls, t_ns);
 	}
 }
@@ -594,13 +599,29 @@ int wim_rig_run(struct wim_rig *r, int64_t t_end_ns, const struct wim_rig_sink *
 			float *row = ls->frame + (size_t)r->in_frame * ls->n_ch;
 			for (int c = 0; c < ls->n_bearings; c++)
 				row[c] = sense(r, ls, c, ls->bearing_n[c] * 1e-3, temp_phase);
-			row[ls->n_bearings] =
-			    sense(r, ls, ls->n_bearings, 1e3 * (ls->geom.n_lamellae + 1) * ls->gap_m, temp_phase);
+			row[ls->n_bearings] = sense(r, ls, ls->n_bearings,
+						    1e3 * (ls->geom.n_lamellae + 1) * ls->gap_m, temp_phase);
 		}
 		r->stats.samples++;
 		r->k++;
 		if (++r->in_frame == s->frame_samples) {
 			int e = emit_frames(r, sink);
+			if (e)
+				return e;
+		}
+	}
+	if (stop < r->end_ns)
+		return 0;
+	/* the end of the plan: passages still on the rig (parked vehicles) end here */
+	while (r->n_active > 0) {
+		struct active *a = &r->active[--r->n_active];
+		struct wim_truth_vehicle tv;
+		finish_truth(r, a, &tv);
+		wim_veh_free(a->veh);
+		wim_road_profile_free(&a->road);
+		r->stats.passages_done++;
+		if (sink && sink->truth) {
+			int e = sink->truth(sink->ctx, &tv);
 			if (e)
 				return e;
 		}

@@ -54,7 +54,8 @@ static int find_type(const struct wim_scenario *s, const char *name)
 	return -1;
 }
 
-static int type_ref(struct wim_yctx *c, const struct wim_scenario *s, const struct wim_ynode *map, const char *key)
+static int type_ref(struct wim_yctx *c, const struct wim_scenario *s, const struct wim_ynode *map,
+		    const char *key)
 {
 	char name[WIM_VEH_NAME_LEN];
 	const struct wim_ynode *n = wim_y_node(c, map, key, true);
@@ -68,7 +69,7 @@ static int type_ref(struct wim_yctx *c, const struct wim_scenario *s, const stru
 
 static void parse_speed(struct wim_yctx *c, const struct wim_ynode *n, struct wim_speed_spec *sp)
 {
-	static const char *const dists[] = {"normal", "uniform", NULL};
+	static const char *const dists[] = { "normal", "uniform", NULL };
 	if (!n)
 		return;
 	sp->dist = (enum wim_speed_dist)wim_y_enum(c, n, "dist", false, sp->dist, dists);
@@ -116,8 +117,8 @@ static void parse_lane(struct wim_yctx *c, struct wim_scenario *s, const struct 
 			e->type = type_ref(c, s, m, "type");
 			e->share = wim_y_num(c, m, "share", true, 0, 0, 1);
 			bool heavy = !c->err && s->types[e->type].n_axles > 2;
-			e->speed = (struct wim_speed_spec){WIM_SPEED_NORMAL, heavy ? 85 : 110, heavy ? 6 : 15, 20,
-							   heavy ? 100 : 160};
+			e->speed = (struct wim_speed_spec){ WIM_SPEED_NORMAL, heavy ? 85 : 110,
+							    heavy ? 6 : 15, 20, heavy ? 100 : 160 };
 			parse_speed(c, wim_y_map(c, m, "speed_kmh", false), &e->speed);
 			total += e->share;
 			wim_y_check_unused(c, m);
@@ -128,9 +129,10 @@ static void parse_lane(struct wim_yctx *c, struct wim_scenario *s, const struct 
 	wim_y_check_unused(c, ln);
 }
 
-int wim_scenario_parse(const char *path, struct wim_yctx *c, const struct wim_ynode *root, struct wim_scenario *s)
+int wim_scenario_parse(const char *path, struct wim_yctx *c, const struct wim_ynode *root,
+		       struct wim_scenario *s)
 {
-	static const char *const kinds[] = {"traffic", "reference", "hits", NULL};
+	static const char *const kinds[] = { "traffic", "reference", "hits", NULL };
 	wim_scenario_defaults(s);
 	snprintf(s->path, sizeof(s->path), "%s", path);
 	s->kind = (enum wim_scenario_kind)wim_y_enum(c, root, "kind", true, 0, kinds);
@@ -306,7 +308,7 @@ static double draw_speed_kmh(struct wim_rng *r, const struct wim_speed_spec *sp)
 static double wheelbase_m(const struct wim_veh_params *vp)
 {
 	/* first to last axle along the vehicle, from the bodies' layout */
-	double x_cg[WIM_VEH_MAX_BODIES] = {0};
+	double x_cg[WIM_VEH_MAX_BODIES] = { 0 };
 	for (int i = 0; i < vp->n_bodies; i++)
 		x_cg[i] = vp->bodies[i].x_cg_m;
 	for (int k = 0; k < vp->n_couplings; k++) {
@@ -321,9 +323,9 @@ static double wheelbase_m(const struct wim_veh_params *vp)
 static void draw_payload(struct wim_rng *r, const struct wim_veh_params *vp, double *payload)
 {
 	for (int b = 0; b < WIM_VEH_MAX_BODIES; b++)
-		payload[b] = b < vp->n_bodies
-				     ? wim_rng_range(r, vp->bodies[b].payload_min_kg, vp->bodies[b].payload_max_kg)
-				     : 0;
+		payload[b] = b < vp->n_bodies ? wim_rng_range(r, vp->bodies[b].payload_min_kg,
+							      vp->bodies[b].payload_max_kg)
+					      : 0;
 }
 
 /* time the vehicle occupies the joint: from its first axle to its last axle at x = 0 */
@@ -363,9 +365,10 @@ static int plan_traffic_lane(const struct wim_scenario *s, const struct wim_scen
 	double mean_headway_s = hits ? s->run_gap_s : 3600.0 / l->flow_veh_h;
 	double t = s->approach_s + wim_rng_uniform(&r) * fmin(mean_headway_s, 10.0);
 	double prev_end = -1e9;
-	const struct wim_scen_lane *left = lane_by_number(s, l->lane - 1), *right = lane_by_number(s, l->lane + 1);
+	const struct wim_scen_lane *left = lane_by_number(s, l->lane - 1),
+				   *right = lane_by_number(s, l->lane + 1);
 	for (;;) {
-		struct wim_passage ps = {0};
+		struct wim_passage ps = { 0 };
 		double u = wim_rng_uniform(&r) * total, acc = 0;
 		int m = 0;
 		for (; m < l->n_mix - 1; m++) {
@@ -390,7 +393,8 @@ static int plan_traffic_lane(const struct wim_scenario *s, const struct wim_scen
 		if (!hits && v_kmh > 40 && wim_rng_uniform(&r) < l->braking_fraction)
 			ps.accel_mps2 = -wim_rng_range(&r, 1.0, 3.0);
 		place_laterally(s, l, &r, offset, &ps);
-		double gap = hits ? s->run_gap_s * wim_rng_range(&r, 0.8, 1.2) : wim_rng_exponential(&r, mean_headway_s);
+		double gap = hits ? s->run_gap_s * wim_rng_range(&r, 0.8, 1.2)
+				  : wim_rng_exponential(&r, mean_headway_s);
 		t += gap;
 		if (t < prev_end + l->min_gap_s)
 			t = prev_end + l->min_gap_s;
@@ -424,11 +428,13 @@ static void clear_around_straddlers(const struct wim_scenario *s, struct wim_pla
 		bool drop = false;
 		for (int k = 0; k < p->n_passages && !drop; k++) {
 			const struct wim_passage *st = &p->passages[k];
-			if (k == i || !st->straddling || st->lane == ps->lane || abs(st->lane - ps->lane) != 1)
+			if (k == i || !st->straddling || st->lane == ps->lane ||
+			    abs(st->lane - ps->lane) != 1)
 				continue;
 			double t0 = (double)(st->t_joint_ns - s->start_t_ns) * 1e-9 - 1.0;
 			double t1 = t0 + 2.0 + occupancy_s(s, st);
-			double u0 = (double)(ps->t_joint_ns - s->start_t_ns) * 1e-9, u1 = u0 + occupancy_s(s, ps);
+			double u0 = (double)(ps->t_joint_ns - s->start_t_ns) * 1e-9,
+			       u1 = u0 + occupancy_s(s, ps);
 			drop = !ps->straddling && u1 > t0 && u0 < t1;
 		}
 		if (!drop)
@@ -450,13 +456,14 @@ static int plan_reference(const struct wim_scenario *s, struct wim_plan *p)
 				continue;
 			for (int k = 0; k < run->n_speeds; k++) {
 				any = true;
-				struct wim_passage ps = {0};
+				struct wim_passage ps = { 0 };
 				ps.type = run->type;
 				ps.lane = run->lane;
 				ps.speed_mps = run->speeds_kmh[k] / 3.6;
 				draw_payload(&r, &s->types[ps.type], ps.payload_kg);
 				double off = run->offset_m + run->offset_sd_m * wim_rng_normal(&r);
-				place_laterally(s, lane_by_number(s, run->lane), &r, fmax(-0.9, fmin(0.9, off)), &ps);
+				place_laterally(s, lane_by_number(s, run->lane), &r,
+						fmax(-0.9, fmin(0.9, off)), &ps);
 				ps.t_joint_ns = s->start_t_ns + (int64_t)llround(t * 1e9);
 				t += occupancy_s(s, &ps) + s->run_gap_s;
 				int e = add_passage(p, &ps);
@@ -486,12 +493,13 @@ static int plan_impulses(const struct wim_scenario *s, struct wim_plan *p)
 							 : s->start_t_ns + (int64_t)(1e9 * s->duration_s);
 			if (next - prev > (int64_t)(6e9)) {
 				struct wim_impulse im = {
-				    .lane = l->lane,
-				    .t_ns = prev + (next - prev) / 2,
-				    .lamella = (int)(wim_rng_u64(&r) % (uint64_t)l->joint.geom.n_lamellae),
-				    .y_m = wim_rng_range(&r, 0.2, l->joint.geom.segment_length_m - 0.2),
-				    .force_n = s->impulse_kn * 1e3 * wim_rng_range(&r, 0.7, 1.3),
-				    .duration_s = s->impulse_ms * 1e-3,
+					.lane = l->lane,
+					.t_ns = prev + (next - prev) / 2,
+					.lamella =
+						(int)(wim_rng_u64(&r) % (uint64_t)l->joint.geom.n_lamellae),
+					.y_m = wim_rng_range(&r, 0.2, l->joint.geom.segment_length_m - 0.2),
+					.force_n = s->impulse_kn * 1e3 * wim_rng_range(&r, 0.7, 1.3),
+					.duration_s = s->impulse_ms * 1e-3,
 				};
 				int e = add_impulse(p, &im);
 				if (e)
@@ -499,7 +507,8 @@ static int plan_impulses(const struct wim_scenario *s, struct wim_plan *p)
 				made++;
 			}
 			if (i < p->n_passages)
-				prev = p->passages[i].t_joint_ns + (int64_t)(1e9 * (occupancy_s(s, &p->passages[i]) + 1.0));
+				prev = p->passages[i].t_joint_ns +
+				       (int64_t)(1e9 * (occupancy_s(s, &p->passages[i]) + 1.0));
 		}
 	}
 	return 0;
@@ -507,7 +516,7 @@ static int plan_impulses(const struct wim_scenario *s, struct wim_plan *p)
 
 int wim_scenario_plan(const struct wim_scenario *s, struct wim_plan *ret)
 {
-	struct wim_plan p = {0};
+	struct wim_plan p = { 0 };
 	int e = 0;
 	if (s->kind == WIM_SCEN_REFERENCE) {
 		e = plan_reference(s, &p);

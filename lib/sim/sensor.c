@@ -22,8 +22,8 @@ void wim_sensor_params_default(struct wim_sensor_params *p)
 
 int wim_sensor_params_parse(struct wim_yctx *c, const struct wim_ynode *n, struct wim_sensor_params *p)
 {
-	static const char *const encodings[] = {"f32", "i32", NULL};
-	static const char *const kinds[] = {"dead", "stuck", "nan", "noisy", "offset", NULL};
+	static const char *const encodings[] = { "f32", "i32", NULL };
+	static const char *const kinds[] = { "dead", "stuck", "nan", "noisy", "offset", NULL };
 	if (!n)
 		return c->err;
 	p->noise_kn = wim_y_num(c, n, "noise_kn", false, p->noise_kn, 0, 50);
@@ -48,7 +48,8 @@ int wim_sensor_params_parse(struct wim_yctx *c, const struct wim_ynode *n, struc
 			ft->kind = (enum wim_fault_kind)wim_y_enum(c, f, "kind", true, 0, kinds);
 			ft->from_s = wim_y_num(c, f, "from_s", false, 0, 0, 1e9);
 			ft->to_s = wim_y_num(c, f, "to_s", false, 1e9, 0, 1e9);
-			ft->value = wim_y_num(c, f, "value", false, ft->kind == WIM_FAULT_NOISY ? 10 : 0, -1e4, 1e4);
+			ft->value = wim_y_num(c, f, "value", false, ft->kind == WIM_FAULT_NOISY ? 10 : 0,
+					      -1e4, 1e4);
 			if (!c->err && ft->to_s <= ft->from_s)
 				wim_y_error(c, f, "fault: to_s must be after from_s");
 			wim_y_check_unused(c, f);

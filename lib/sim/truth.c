@@ -11,27 +11,28 @@ char *wim_truth_to_json(const struct wim_truth_vehicle *t)
 	json_t *axles = json_array();
 	for (int i = 0; i < t->n_axles; i++) {
 		const struct wim_truth_axle *a = &t->axles[i];
-		json_t *ax = json_pack("{s:f,s:f,s:I,s:f,s:f,s:f,s:f,s:f,s:i,s:f,s:f,s:f,s:i}", "position_m",
-				       a->position_m, "spacing_m", a->spacing_m, "t_ns", (json_int_t)a->t_ns,
-				       "static_kn", a->static_kn, "static_left_kn", a->static_left_kn,
-				       "static_right_kn", a->static_right_kn, "y_left_m", a->y_left_m, "y_right_m",
-				       a->y_right_m, "tyres_per_side", a->tyres_per_side, "mean_kn", a->mean_kn,
-				       "mean_left_kn", a->mean_left_kn, "mean_right_kn", a->mean_right_kn,
-				       "samples_on_joint", a->samples_on_joint);
+		json_t *ax = json_pack(
+			"{s:f,s:f,s:I,s:f,s:f,s:f,s:f,s:f,s:i,s:f,s:f,s:f,s:i}", "position_m", a->position_m,
+			"spacing_m", a->spacing_m, "t_ns", (json_int_t)a->t_ns, "static_kn", a->static_kn,
+			"static_left_kn", a->static_left_kn, "static_right_kn", a->static_right_kn,
+			"y_left_m", a->y_left_m, "y_right_m", a->y_right_m, "tyres_per_side",
+			a->tyres_per_side, "mean_kn", a->mean_kn, "mean_left_kn", a->mean_left_kn,
+			"mean_right_kn", a->mean_right_kn, "samples_on_joint", a->samples_on_joint);
 		json_array_append_new(axles, ax);
 	}
 	json_t *lanes = json_array();
 	for (int l = 0; l < 31; l++)
 		if (t->lanes_mask & (1 << l))
 			json_array_append_new(lanes, json_integer(l + 1));
-	json_t *root = json_pack(
-	    "{s:s,s:I,s:s,s:i,s:o,s:b,s:I,s:s,s:f,s:f,s:f,s:f,s:s,s:s,s:i,s:f,s:f,s:f,s:i,s:o}", "schema",
-	    WIM_TRUTH_SCHEMA, "id", (json_int_t)t->id, "vehicle", t->vehicle, "lane", t->lane, "lanes", lanes,
-	    "straddling", t->straddling, "t_ns", (json_int_t)t->t_ns, "time", wim_time_format_utc(t->t_ns, tbuf, sizeof(tbuf)),
-	    "speed_kmh", t->speed_kmh, "accel_mps2", t->accel_mps2, "lateral_offset_m", t->lateral_offset_m,
-	    "y_center_m", t->y_center_m, "class_tls", t->class_tls, "class_tls5", t->class_tls5, "class_fhwa",
-	    t->class_fhwa, "gvw_kn", t->gvw_kn, "length_m", t->length_m, "overall_length_m", t->overall_length_m,
-	    "n_axles", t->n_axles, "axles", axles);
+	json_t *root =
+		json_pack("{s:s,s:I,s:s,s:i,s:o,s:b,s:I,s:s,s:f,s:f,s:f,s:f,s:s,s:s,s:i,s:f,s:f,s:f,s:i,s:o}",
+			  "schema", WIM_TRUTH_SCHEMA, "id", (json_int_t)t->id, "vehicle", t->vehicle, "lane",
+			  t->lane, "lanes", lanes, "straddling", t->straddling, "t_ns", (json_int_t)t->t_ns,
+			  "time", wim_time_format_utc(t->t_ns, tbuf, sizeof(tbuf)), "speed_kmh", t->speed_kmh,
+			  "accel_mps2", t->accel_mps2, "lateral_offset_m", t->lateral_offset_m, "y_center_m",
+			  t->y_center_m, "class_tls", t->class_tls, "class_tls5", t->class_tls5, "class_fhwa",
+			  t->class_fhwa, "gvw_kn", t->gvw_kn, "length_m", t->length_m, "overall_length_m",
+			  t->overall_length_m, "n_axles", t->n_axles, "axles", axles);
 	if (!root)
 		return NULL;
 	char *s = json_dumps(root, JSON_COMPACT | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(9));
@@ -54,7 +55,8 @@ int wim_truth_from_json(const char *line, size_t len, struct wim_truth_vehicle *
 	json_t *schema = json_object_get(root, "schema");
 	json_t *axles = json_object_get(root, "axles");
 	if (!json_is_string(schema) || strcmp(json_string_value(schema), WIM_TRUTH_SCHEMA) ||
-	    !json_is_array(axles) || json_array_size(axles) < 1 || json_array_size(axles) > WIM_VEH_MAX_AXLES) {
+	    !json_is_array(axles) || json_array_size(axles) < 1 ||
+	    json_array_size(axles) > WIM_VEH_MAX_AXLES) {
 		wim_diag_set(d, r, NULL, 0, 0, "truth: not a %s record", WIM_TRUTH_SCHEMA);
 		goto out;
 	}

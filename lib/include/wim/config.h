@@ -27,7 +27,7 @@ struct wim_station_cfg {
 	char id[64];
 	char name[128];
 	double latitude_deg, longitude_deg;
-	char road[64];	    /* e.g. "A9" */
+	char road[64]; /* e.g. "A9" */
 	char direction[64]; /* e.g. "Munich" */
 };
 
@@ -37,10 +37,10 @@ struct wim_channel_cfg {
 	uint32_t stream_id;
 	int index; /* position in the stream's frames, 0-based */
 	int lane;
-	int bar;   /* 1-based, 0 for the gap sensor */
+	int bar; /* 1-based, 0 for the gap sensor */
 	enum wim_channel_end end;
 	double scale, offset; /* engineering = raw * scale + offset (int32 counts), f32: applied too */
-	double range_kn;      /* |value| at or above this is saturation */
+	double range_kn; /* |value| at or above this is saturation */
 };
 
 /* A damped mode of a lane segment, identified from the site's own data (wim-calibrate joint). */
@@ -51,18 +51,18 @@ struct wim_mode_cfg {
 
 /* Calibration of a lane: factor(speed) applied to the corrected loads. */
 struct wim_calibration_cfg {
-	char id[64];   /* e.g. "2026-06-01-ref" */
+	char id[64]; /* e.g. "2026-06-01-ref" */
 	char date[32]; /* ISO 8601 */
 	double factor; /* at all speeds if no points */
-	int n_points;  /* piecewise-linear factor over speed */
+	int n_points; /* piecewise-linear factor over speed */
 	double speed_kmh[WIM_CFG_MAX_CAL_POINTS];
 	double factor_at[WIM_CFG_MAX_CAL_POINTS];
-	double speed_factor;	   /* multiplies the measured speed */
-	double min_speed_kmh;	   /* calibrated speed range; outside: flag */
+	double speed_factor; /* multiplies the measured speed */
+	double min_speed_kmh; /* calibrated speed range; outside: flag */
 	double max_speed_kmh;
-	double max_load_kn;	   /* calibrated load range; above: flag */
-	double residual_rel;	   /* relative standard deviation left after calibration */
-	double steer_target_kn;	   /* steer-axle drift tracking target (0: off) */
+	double max_load_kn; /* calibrated load range; above: flag */
+	double residual_rel; /* relative standard deviation left after calibration */
+	double steer_target_kn; /* steer-axle drift tracking target (0: off) */
 };
 
 struct wim_lane_cfg {
@@ -81,32 +81,32 @@ struct wim_lane_cfg {
 /* ---- correction stage ---- */
 
 enum wim_method {
-	WIM_METHOD_AREA = 0,	/* momentum-consistent area method with ringing-corrected windows */
-	WIM_METHOD_MODAL = 1,	/* modal least-squares fit with identified modes */
+	WIM_METHOD_AREA = 0, /* momentum-consistent area method with ringing-corrected windows */
+	WIM_METHOD_MODAL = 1, /* modal least-squares fit with identified modes */
 	WIM_METHOD_SEED001 = 2, /* dominant eigenfrequency excited at contact, subtracted (seed 001) */
-	WIM_METHOD_PEAK = 3,	/* raw peak x calibration factor (naive baseline) */
+	WIM_METHOD_PEAK = 3, /* raw peak x calibration factor (naive baseline) */
 };
 
 struct wim_processing_cfg {
 	enum wim_method method;
-	double detect_on_kn;	 /* hysteresis on the lane sum (at least; also detect_sigma x noise) */
+	double detect_on_kn; /* hysteresis on the lane sum (at least; also detect_sigma x noise) */
 	double detect_off_kn;
 	double detect_sigma;
-	double zero_tau_s;	 /* zero tracking time constant while idle */
-	double pre_s, post_s;	 /* context kept before and after an event */
-	double max_event_s;	 /* longest event before it is cut (PARTIAL) */
-	double ringing_s;	 /* how long the joint rings after an axle has left */
+	double zero_tau_s; /* zero tracking time constant while idle */
+	double pre_s, post_s; /* context kept before and after an event */
+	double max_event_s; /* longest event before it is cut (PARTIAL) */
+	double ringing_s; /* how long the joint rings after an axle has left */
 	/* vehicle assembly */
 	double max_axle_spacing_m;
 	double max_axle_gap_s;
 	double speed_tolerance_rel;
 	double offset_tolerance_m;
 	double straddle_window_s; /* axles on two lanes this close in time may be one vehicle */
-	double group_spacing_m;	  /* axles closer than this form a group */
-	double assembly_delay_s;  /* wait this long after the last axle before closing a vehicle */
+	double group_spacing_m; /* axles closer than this form a group */
+	double assembly_delay_s; /* wait this long after the last axle before closing a vehicle */
 	/* channel health */
-	double stuck_s;		  /* no change for this long while the lane is loaded: stuck */
-	double noise_max_kn;	  /* idle noise above this: excessive noise */
+	double stuck_s; /* no change for this long while the lane is loaded: stuck */
+	double noise_max_kn; /* idle noise above this: excessive noise */
 	double gap_min_mm, gap_max_mm; /* plausible total gap opening */
 	/* nominal tyre track widths for the left/right split */
 	double track_single_m, track_dual_m;
@@ -124,7 +124,7 @@ struct wim_class_rule {
 	int axles_min, axles_max;
 	struct wim_range gvw_kn;
 	struct wim_range length_m; /* first to last axle */
-	int n_spacings;		   /* 0: any; else exactly n_axles - 1 ranges */
+	int n_spacings; /* 0: any; else exactly n_axles - 1 ranges */
 	struct wim_range spacing_m[WIM_CFG_MAX_SPACINGS];
 	double coupling_min_m; /* some spacing must be at least this (a trailer's coupling), 0: none */
 	double coupling_max_absent_m; /* no spacing may reach this (rigid vehicles), 0: no check */
@@ -138,7 +138,7 @@ struct wim_class_scheme {
 };
 
 struct wim_classification_cfg {
-	struct wim_class_scheme tls;  /* TLS 8+1 */
+	struct wim_class_scheme tls; /* TLS 8+1 */
 	struct wim_class_scheme fhwa; /* FHWA 13 (class names "1".."13") */
 	int n_tls5;
 	char tls5_from[12][16], tls5_to[12][16]; /* TLS 8+1 -> 5+1 */
@@ -158,7 +158,7 @@ struct wim_limits_cfg {
 	int n_groups;
 	struct wim_group_limit groups[12];
 	double gross_kn[WIM_CFG_MAX_SPACINGS + 2]; /* by number of axles, 0: no limit */
-	double tolerance_rel;			   /* flag only above limit * (1 + tolerance) */
+	double tolerance_rel; /* flag only above limit * (1 + tolerance) */
 };
 
 /* ---- daemon: sources, outputs, archive, logging ---- */
@@ -178,7 +178,7 @@ struct wim_source_cfg {
 	/* file */
 	char path[WIM_CFG_PATH_LEN];
 	double rate; /* file/sim pacing: 1 real time, 0 as fast as possible */
-	bool loop;   /* file: start again at the end */
+	bool loop; /* file: start again at the end */
 	/* sim */
 	char scenario[WIM_CFG_PATH_LEN];
 	int64_t seed; /* -1: the scenario's */
@@ -211,10 +211,10 @@ struct wim_mqtt_cfg {
 struct wim_archive_cfg {
 	char path[WIM_CFG_PATH_LEN];
 	double retention_days; /* 0: keep forever */
-	double max_size_mb;    /* 0: no limit */
-	bool snippets;	       /* keep the raw signal of every vehicle */
-	int batch_max;	       /* records per transaction */
-	double batch_max_s;    /* longest wait before committing */
+	double max_size_mb; /* 0: no limit */
+	bool snippets; /* keep the raw signal of every vehicle */
+	int batch_max; /* records per transaction */
+	double batch_max_s; /* longest wait before committing */
 };
 
 enum wim_log_target { WIM_LOG_AUTO = 0, WIM_LOG_JOURNAL = 1, WIM_LOG_STDERR = 2 };
@@ -226,8 +226,8 @@ struct wim_logging_cfg {
 
 struct wim_daemon_cfg {
 	double status_interval_s; /* STATUS= and health publication */
-	double watchdog_margin;	  /* fraction of WatchdogSec between pets */
-	int record_queue;	  /* depth of the queue to the sinks */
+	double watchdog_margin; /* fraction of WatchdogSec between pets */
+	int record_queue; /* depth of the queue to the sinks */
 };
 
 struct wim_config {

@@ -25,7 +25,7 @@ struct wim_pipeline_sink {
 
 enum wim_channel_status {
 	WIM_CH_OK = 0,
-	WIM_CH_MISSING = 1,   /* configured but not in the frames (or its stream is silent) */
+	WIM_CH_MISSING = 1, /* configured but not in the frames (or its stream is silent) */
 	WIM_CH_NAN = 2,
 	WIM_CH_STUCK = 3,
 	WIM_CH_SATURATED = 4,
@@ -37,7 +37,7 @@ struct wim_channel_health {
 	char name[WIM_NAME_LEN];
 	int lane;
 	enum wim_channel_status status;
-	double zero_kn;	 /* tracked zero (preload) */
+	double zero_kn; /* tracked zero (preload) */
 	double noise_kn; /* idle noise, standard deviation */
 	uint64_t bad_samples;
 };

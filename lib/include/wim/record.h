@@ -16,18 +16,18 @@
 
 /* Validity and quality flags (bit set; docs/records.md). */
 enum wim_record_flag {
-	WIM_FLAG_SPEED_CHANGE = 1u << 0,  /* speed differs between axles beyond tolerance */
-	WIM_FLAG_STRADDLING = 1u << 1,	  /* drove on the boundary of two lane segments (merged) */
-	WIM_FLAG_PARTIAL = 1u << 2,	  /* event cut by a data gap, start-up or end of input */
-	WIM_FLAG_OVERLAP = 1u << 3,	  /* axle responses overlapped too much to separate cleanly */
-	WIM_FLAG_SENSOR_FAULT = 1u << 4,  /* a channel of the lane was unhealthy during the event */
-	WIM_FLAG_OUT_OF_RANGE = 1u << 5,  /* speed or load outside the calibrated range */
-	WIM_FLAG_GAP_FALLBACK = 1u << 6,  /* gap sensor missing or implausible: nominal gap used */
-	WIM_FLAG_DATA_GAP = 1u << 7,	  /* lost, duplicated or reordered frames in the event */
-	WIM_FLAG_CLOCK = 1u << 8,	  /* DAQ clock unsynchronised or jumped */
-	WIM_FLAG_SATURATED = 1u << 9,	  /* a channel saturated */
+	WIM_FLAG_SPEED_CHANGE = 1u << 0, /* speed differs between axles beyond tolerance */
+	WIM_FLAG_STRADDLING = 1u << 1, /* drove on the boundary of two lane segments (merged) */
+	WIM_FLAG_PARTIAL = 1u << 2, /* event cut by a data gap, start-up or end of input */
+	WIM_FLAG_OVERLAP = 1u << 3, /* axle responses overlapped too much to separate cleanly */
+	WIM_FLAG_SENSOR_FAULT = 1u << 4, /* a channel of the lane was unhealthy during the event */
+	WIM_FLAG_OUT_OF_RANGE = 1u << 5, /* speed or load outside the calibrated range */
+	WIM_FLAG_GAP_FALLBACK = 1u << 6, /* gap sensor missing or implausible: nominal gap used */
+	WIM_FLAG_DATA_GAP = 1u << 7, /* lost, duplicated or reordered frames in the event */
+	WIM_FLAG_CLOCK = 1u << 8, /* DAQ clock unsynchronised or jumped */
+	WIM_FLAG_SATURATED = 1u << 9, /* a channel saturated */
 	WIM_FLAG_UNCLASSIFIED = 1u << 10, /* no classification rule matched */
-	WIM_FLAG_IMPLAUSIBLE = 1u << 11,  /* plausibility checks failed (steer axle, spacing, gross) */
+	WIM_FLAG_IMPLAUSIBLE = 1u << 11, /* plausibility checks failed (steer axle, spacing, gross) */
 	WIM_FLAG_GHOST_SUSPECT = 1u << 12, /* single light axle, probably not a vehicle */
 };
 
@@ -39,16 +39,16 @@ enum wim_overload_flag {
 };
 
 struct wim_axle_record {
-	int64_t t_ns;		 /* axle at the joint centre */
-	double load_kn;		 /* quasi-static axle load, calibrated */
-	double load_left_kn;	 /* wheel loads */
+	int64_t t_ns; /* axle at the joint centre */
+	double load_kn; /* quasi-static axle load, calibrated */
+	double load_left_kn; /* wheel loads */
 	double load_right_kn;
-	double uncertainty_kn;	 /* standard uncertainty of load_kn against the static load */
-	double spacing_m;	 /* to the previous axle, 0 for the first */
-	double speed_kmh;	 /* this axle's own speed estimate */
+	double uncertainty_kn; /* standard uncertainty of load_kn against the static load */
+	double spacing_m; /* to the previous axle, 0 for the first */
+	double speed_kmh; /* this axle's own speed estimate */
 	double lateral_offset_m; /* load centroid from the lane centre (+ right) */
-	int group;		 /* index into the vehicle's groups */
-	double raw_peak_kn;	 /* peak of the lane force sum (diagnostics, naive baseline) */
+	int group; /* index into the vehicle's groups */
+	double raw_peak_kn; /* peak of the lane force sum (diagnostics, naive baseline) */
 };
 
 enum wim_group_kind { WIM_GROUP_SINGLE = 1, WIM_GROUP_TANDEM = 2, WIM_GROUP_TRIDEM = 3 };
@@ -66,7 +66,7 @@ struct wim_vehicle_record {
 	char station_id[64];
 	int lane;
 	int lanes_mask; /* every lane segment the vehicle touched (bit lane-1) */
-	int64_t t_ns;	/* first axle at the joint centre, ns since the Unix epoch */
+	int64_t t_ns; /* first axle at the joint centre, ns since the Unix epoch */
 	double speed_kmh;
 	double lateral_offset_m;
 	int n_axles;
@@ -82,7 +82,7 @@ struct wim_vehicle_record {
 	uint32_t flags;
 	uint32_t overload;
 	bool valid;
-	char method[16];	 /* correction method used */
+	char method[16]; /* correction method used */
 	char calibration_id[64]; /* which calibration produced the loads */
 };
 

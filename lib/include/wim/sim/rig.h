@@ -34,8 +34,8 @@ int wim_rig_done(const struct wim_rig *r);
 
 /* Counters for benchmarks. */
 struct wim_rig_stats {
-	uint64_t samples;	/* per lane */
-	uint64_t joint_steps;	/* non-idle joint steps */
+	uint64_t samples; /* per lane */
+	uint64_t joint_steps; /* non-idle joint steps */
 	uint64_t vehicle_steps;
 	uint64_t passages_done;
 };

@@ -35,8 +35,8 @@ struct wim_speed_spec {
 
 /* A vehicle type in the traffic mix of a lane. */
 struct wim_mix_entry {
-	int type;	  /* index into scenario.types */
-	double share;	  /* of the lane's flow */
+	int type; /* index into scenario.types */
+	double share; /* of the lane's flow */
 	struct wim_speed_spec speed;
 };
 
@@ -47,9 +47,9 @@ struct wim_scen_lane {
 	int n_mix;
 	struct wim_mix_entry mix[WIM_SCEN_MAX_TYPES];
 	double offset_mean_m, offset_sd_m; /* lateral offset of the vehicle centre from the lane centre */
-	double straddle_fraction;	   /* vehicles driving on the lane boundary */
-	double braking_fraction;	   /* vehicles decelerating through the joint */
-	double min_gap_s;		   /* last axle of one to first axle of the next */
+	double straddle_fraction; /* vehicles driving on the lane boundary */
+	double braking_fraction; /* vehicles decelerating through the joint */
+	double min_gap_s; /* last axle of one to first axle of the next */
 };
 
 /* Reference run: a named truck, several speeds, several passes. */
@@ -68,7 +68,7 @@ struct wim_scenario {
 	enum wim_scenario_kind kind;
 	uint64_t seed;
 	int64_t start_t_ns;
-	double duration_s;   /* traffic, hits */
+	double duration_s; /* traffic, hits */
 	uint32_t sample_rate_hz;
 	int frame_samples;
 	char station_id[64], station_name[128];
@@ -78,7 +78,7 @@ struct wim_scenario {
 	struct wim_sensor_params sensors;
 	double gap_amplitude_mm; /* slow gap variation (temperature), sinusoid */
 	double gap_period_s;
-	double approach_s;	 /* simulated run-up before the first axle reaches the joint */
+	double approach_s; /* simulated run-up before the first axle reaches the joint */
 	int n_types;
 	struct wim_veh_params types[WIM_SCEN_MAX_TYPES];
 	/* reference */
@@ -99,12 +99,12 @@ void wim_scenario_defaults(struct wim_scenario *s);
 struct wim_passage {
 	uint32_t id; /* 1-based, in order of t_joint_ns */
 	int type;
-	int lane;		   /* lane of the vehicle centre */
-	int64_t t_joint_ns;	   /* first axle at the joint centre (x = 0) */
-	double speed_mps;	   /* at the joint */
-	double accel_mps2;	   /* constant, negative when braking */
-	double y_center_m;	   /* vehicle centre line in road coordinates */
-	double offset_m;	   /* from the lane centre */
+	int lane; /* lane of the vehicle centre */
+	int64_t t_joint_ns; /* first axle at the joint centre (x = 0) */
+	double speed_mps; /* at the joint */
+	double accel_mps2; /* constant, negative when braking */
+	double y_center_m; /* vehicle centre line in road coordinates */
+	double offset_m; /* from the lane centre */
 	int straddling;
 	double park_x_m; /* speed 0: the first axle stays at this x (static tests) */
 	double payload_kg[WIM_VEH_MAX_BODIES];

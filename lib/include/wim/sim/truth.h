@@ -12,9 +12,9 @@
 #define WIM_TRUTH_SCHEMA "wim-truth/1"
 
 struct wim_truth_axle {
-	double position_m;	 /* behind the first axle */
-	double spacing_m;	 /* to the previous axle, 0 for the first */
-	int64_t t_ns;		 /* this axle at the joint centre */
+	double position_m; /* behind the first axle */
+	double spacing_m; /* to the previous axle, 0 for the first */
+	int64_t t_ns; /* this axle at the joint centre */
 	double static_kn, static_left_kn, static_right_kn;
 	double y_left_m, y_right_m; /* wheel centre lines, road coordinates */
 	int tyres_per_side;

@@ -1,0 +1,198 @@
+/* cmd_spectral.c: wim-sim spectral: the spectral method of seed 000 for a vehicle on an
+ * ISO 8608 road: standard deviation of every wheel and axle force, relative to the static
+ * load. This is the dynamic-load floor that no weighing at a single location can beat. */
+#include <getopt.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "tool.h"
+#include "wim/sim/spectral.h"
+
+static const char usage_spec[] =
+	"usage: wim-sim spectral --vehicle NAME|FILE [--road-class C] [--speeds KMH,...] [--payload KG,...]\n"
+	"                        [--input-mode each|left|right] [--correlation R] [--psd FILE.csv]\n"
+	"  prints per axle the standard deviation of the dynamic load and its ratio to the static load\n";
+
+int cmd_spectral(int argc, char **argv)
+{
+	const char *vehicle = NULL, *payload_arg = NULL, *psd_path = NULL;
+	char speeds_arg[256] = "30,60,90,120";
+	struct wim_road_params road;
+	wim_road_params_default(&road);
+	static const struct option opts[] = { { "vehicle", required_argument, 0, 'v' },
+					      { "road-class", required_argument, 0, 'r' },
+					      { "speeds", required_argument, 0, 's' },
+					      { "speed", required_argument, 0, 's' },
+					      { "payload", required_argument, 0, 'p' },
+					      { "input-mode", required_argument, 0, 'i' },
+					      { "correlation", required_argument, 0, 'c' },
+					      { "psd", required_argument, 0, 'P' },
+					      { "help", no_argument, 0, 'h' },
+					      { 0, 0, 0, 0 } };
+	optind = 1;
+	int opt;
+	char *end;
+	while ((opt = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
+		switch (opt) {
+		case 'v':
+			vehicle = optarg;
+			break;
+		case 'r':
+			if (strlen(optarg) != 1 || wim_iso8608_class_gd(optarg[0], &road.gd_n0_m3))
+				return usage_error(usage_spec, "--road-class needs a letter A..H");
+			break;
+		case 's':
+			snprintf(speeds_arg, sizeof(speeds_arg), "%s", optarg);
+			break;
+		case 'p':
+			payload_arg = optarg;
+			break;
+		case 'i':
+			if (!strcmp(optarg, "each"))
+				road.input_mode = WIM_ROAD_EACH_OWN;
+			else if (!strcmp(optarg, "left"))
+				road.input_mode = WIM_ROAD_LEFT_BOTH;
+			else if (!strcmp(optarg, "right"))
+				road.input_mode = WIM_ROAD_RIGHT_BOTH;
+			else
+				return usage_error(usage_spec, "--input-mode is each, left or right");
+			break;
+		case 'c':
+			road.correlation = strtod(optarg, &end);
+			if (*end || road.correlation < 0 || road.correlation > 1)
+				return usage_error(usage_spec, "--correlation needs 0..1");
+			road.coherence = WIM_COHERENCE_CONSTANT;
+			break;
+		case 'P':
+			psd_path = optarg;
+			break;
+		case 'h':
+			fputs(usage_spec, stdout);
+			return 0;
+		default:
+			return usage_error(usage_spec, "bad option");
+		}
+	}
+	if (!vehicle)
+		return usage_error(usage_spec, "spectral needs --vehicle");
+	if (optind != argc)
+		return usage_error(usage_spec, "unexpected argument '%s'", argv[optind]);
+	double speeds[32];
+	int n_speeds = 0;
+	for (char *save = NULL, *tok = strtok_r(speeds_arg, ",", &save); tok && n_speeds < 32;
+	     tok = strtok_r(NULL, ",", &save)) {
+		speeds[n_speeds] = strtod(tok, &end);
+		if (*end || !(speeds[n_speeds] >= 1 && speeds[n_speeds] <= 200))
+			return usage_error(usage_spec, "--speeds: '%s' is not a speed in 1..200 km/h", tok);
+		n_speeds++;
+	}
+	char buf[1024];
+	const char *path = resolve_vehicle(vehicle, buf, sizeof(buf));
+	if (!path) {
+		fprintf(stderr, "wim-sim: no vehicle '%s'\n", vehicle);
+		return 1;
+	}
+	struct wim_veh_params p;
+	struct wim_diag d = { 0 };
+	if (wim_veh_params_load(path, &p, &d))
+		return diag_error(&d);
+	double payload[WIM_VEH_MAX_BODIES] = { 0 };
+	for (int b = 0; b < p.n_bodies; b++)
+		payload[b] = p.bodies[b].payload_max_kg;
+	if (payload_arg) {
+		char *s = strdup(payload_arg), *save = NULL;
+		int b = 0;
+		for (char *tok = strtok_r(s, ",", &save); tok && b < WIM_VEH_MAX_BODIES;
+		     tok = strtok_r(NULL, ",", &save))
+			payload[b++] = strtod(tok, NULL);
+		free(s);
+	}
+	struct wim_veh *v;
+	if (wim_veh_create(&p, payload, &v, &d))
+		return diag_error(&d);
+	struct wim_veh_ss ss;
+	int e = wim_veh_state_space(v, &ss);
+	if (e) {
+		fprintf(stderr, "wim-sim: state space: %s\n", wim_strerror(e));
+		wim_veh_free(v);
+		return 1;
+	}
+	int na = wim_veh_n_axles(v);
+	double pos[WIM_VEH_MAX_AXLES], sl[WIM_VEH_MAX_AXLES], sr[WIM_VEH_MAX_AXLES], track = 0, gross = 0;
+	wim_veh_static_wheel_loads(v, sl, sr);
+	for (int i = 0; i < na; i++) {
+		pos[i] = wim_veh_axle_pos_m(v, i);
+		track = fmax(track, p.axles[i].track_m);
+		gross += sl[i] + sr[i];
+	}
+	FILE *psd_out = NULL;
+	if (psd_path && !(psd_out = fopen(psd_path, "w"))) {
+		perror(psd_path);
+		wim_veh_ss_free(&ss);
+		wim_veh_free(v);
+		return 1;
+	}
+	printf("# %s, road Gd(n0) = %.3g m^3 (waviness %.1f), %s tracks; sigma of the dynamic load\n", p.name,
+	       road.gd_n0_m3, road.waviness,
+	       road.input_mode == WIM_ROAD_EACH_OWN
+		       ? "own"
+		       : (road.input_mode == WIM_ROAD_LEFT_BOTH ? "left" : "right"));
+	printf("%9s %5s %10s %10s %9s\n", "speed_kmh", "axle", "static_kn", "sigma_kn", "sigma/st");
+	int ret = 0;
+	for (int k = 0; k < n_speeds; k++) {
+		struct wim_spectral_input in = { .ss = &ss,
+						 .n_axles = na,
+						 .axle_pos_m = pos,
+						 .track_m = track > 0 ? track : 1.0,
+						 .road = &road,
+						 .speed_m_s = speeds[k] / 3.6 };
+		struct wim_spectral_result res;
+		int nf = WIM_SPECTRAL_DEFAULT_NFREQ;
+		double *fbuf = NULL, *abuf = NULL;
+		struct wim_spectral_psd psd = { 0 };
+		if (psd_out) {
+			fbuf = calloc((size_t)nf, sizeof(double));
+			abuf = calloc((size_t)nf * na, sizeof(double));
+			psd.f_hz = fbuf;
+			psd.axle_n2_hz = abuf;
+			in.n_freq = nf;
+		}
+		e = wim_spectral_run(&in, &res, psd_out ? &psd : NULL);
+		if (e) {
+			fprintf(stderr, "wim-sim: spectral method failed: %s\n", wim_strerror(e));
+			ret = 1;
+			free(fbuf);
+			free(abuf);
+			break;
+		}
+		for (int i = 0; i < na; i++) {
+			double st = (sl[i] + sr[i]) * 1e-3;
+			printf("%9.1f %5d %10.2f %10.3f %9.4f\n", speeds[k], i + 1, st,
+			       res.axle_sigma_n[i] * 1e-3, res.axle_sigma_n[i] * 1e-3 / st);
+		}
+		printf("%9.1f %5s %10.2f %10.3f %9.4f\n", speeds[k], "gross", gross * 1e-3,
+		       res.gross_sigma_n * 1e-3, res.gross_sigma_n / gross);
+		if (psd_out) {
+			if (k == 0) {
+				fprintf(psd_out, "speed_kmh,f_hz");
+				for (int i = 0; i < na; i++)
+					fprintf(psd_out, ",axle%d_n2_hz", i + 1);
+				fputc('\n', psd_out);
+			}
+			for (int f = 0; f < nf; f++) {
+				fprintf(psd_out, "%.1f,%.6g", speeds[k], fbuf[f]);
+				for (int i = 0; i < na; i++)
+					fprintf(psd_out, ",%.6g", abuf[(size_t)f * na + i]);
+				fputc('\n', psd_out);
+			}
+		}
+		free(fbuf);
+		free(abuf);
+	}
+	if (psd_out)
+		fclose(psd_out);
+	wim_veh_ss_free(&ss);
+	wim_veh_free(v);
+	return ret;
+}
