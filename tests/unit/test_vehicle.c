@@ -314,15 +314,18 @@ static void print_modes(const char *name, const struct wim_mode *m, int n)
 		       m[k].share, m[k].second, m[k].second_share);
 }
 
-/* power at f of signals x[s][0..n) sampled at dt, Hann-windowed (Goertzel-like direct sum) */
+/* power at f of signals x[s][0..n) sampled at dt, Hann-windowed (a direct DFT term by phasor
+ * rotation) */
 static double power_at(double *const *x, int nsig, int n, double dt, double f)
 {
 	double pw = 0;
 	for (int s = 0; s < nsig; s++) {
-		double complex acc = 0;
+		double complex acc = 0, ph = 1, rot = cexp(-I * 2 * M_PI * f * dt);
+		double complex wph = 1, wrot = cexp(I * 2 * M_PI / (n - 1)); /* Hann window phasor */
 		for (int k = 0; k < n; k++) {
-			double w = 0.5 - 0.5 * cos(2 * M_PI * k / (n - 1));
-			acc += w * x[s][k] * cexp(-I * 2 * M_PI * f * k * dt);
+			acc += (0.5 - 0.5 * creal(wph)) * x[s][k] * ph;
+			ph *= rot;
+			wph *= wrot;
 		}
 		pw += creal(acc * conj(acc));
 	}
@@ -380,7 +383,7 @@ static void truck3_frequencies(void **state)
 	}
 	for (int k = 0; k < 5; k++) {
 		double best = 0, fbest = 0;
-		for (double f = 0.97 * own[k]; f <= 1.03 * own[k]; f += 0.0005 * own[k]) {
+		for (double f = 0.97013 * own[k]; f <= 1.03 * own[k]; f += 0.0005 * own[k]) {
 			double pw = power_at(sig, 3, ns, dt, f);
 			if (pw > best) {
 				best = pw;

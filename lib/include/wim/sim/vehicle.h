@@ -146,7 +146,11 @@ double wim_veh_coupling_force_n(const struct wim_veh *v, int coupling);
  * first-order form  x' = A x + B0 u + B1 u',  y = C x + D0 u + D1 u'
  * with u the road heights under the wheels [left_0, right_0, left_1, right_1, ...] (m) and y
  * the dynamic wheel forces in the same order (N, deviation from static). Used by the
- * spectral method (seed 000). Matrices are row-major and malloc'd; free with _free. */
+ * spectral method (seed 000). Matrices are row-major and malloc'd; free with _free.
+ * Planar models: x = [reduced coordinates, their rates, F_D of each axle with a tyre lag];
+ * the couplings are eliminated exactly (null space of G: a coupled body's hub follows from
+ * the coupling), so there are no Baumgarte poles; B1 = D1 = 0. 17-DOF: x = [q, q', F of each
+ * lagged wheel], B1 and D1 carry the tyre dampers' road-velocity terms. */
 struct wim_veh_ss {
 	int nx, nu, ny;
 	double *A, *B0, *B1, *C, *D0, *D1;
