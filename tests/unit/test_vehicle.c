@@ -120,6 +120,13 @@ static void files_load_and_check(void **state)
 			for (int a = 0; a < p.n_axles; a++)
 				printf(" %.2f", wim_veh_axle_pos_m(v, a));
 			printf(" m\n");
+			struct wim_mode m[WIM_VEH_MAX_DOF];
+			int nm;
+			assert_int_equal(wim_veh_modes(v, m, WIM_VEH_MAX_DOF, &nm), 0);
+			printf("%20s modes Hz:", "");
+			for (int k = 0; k < nm && k < 9; k++)
+				printf(" %.2f (%s)", m[k].f_hz, m[k].dominant);
+			printf("%s\n", nm > 9 ? " ..." : "");
 			/* EU limits: 10 t single axle, 11.5 t drive axle, 40 t gross */
 			for (int a = 0; a < p.n_axles; a++)
 				assert_true((L[a] + R[a]) / G_M_S2 < 11500 * 1.001);
