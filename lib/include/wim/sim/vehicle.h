@@ -139,7 +139,7 @@ void wim_veh_wheel_forces(const struct wim_veh *v, double *ret_left_n, double *r
 /* Largest deviation of the coupling constraints (m), for tests of the DAE stabilisation. */
 double wim_veh_constraint_residual(const struct wim_veh *v);
 /* Vertical force in coupling i now (N): the load with which body_b rests on body_a (the
- * king-pin load, minus the Lagrange multiplier); 0 for a model without couplings. */
+ * king-pin load, −λ of the constraint); 0 for a model without couplings. */
 double wim_veh_coupling_force_n(const struct wim_veh *v, int coupling);
 
 /* Linearised model about the static equilibrium (dampers with their slope d0 at rest),
