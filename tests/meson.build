@@ -28,3 +28,12 @@ if clang_format.found()
   test('clang-format', find_program('check-format'),
     args : [meson.project_source_root()], suite : 'style')
 endif
+
+# unit tests of the daemon's threads, queues and sources (need the daemon's dependencies)
+if is_variable('wimd_core_dep')
+  foreach t : ['queue', 'sources']
+    exe = executable('test_' + t, 'unit/test_' + t + '.c',
+      dependencies : [wimd_core_dep, cmocka_dep])
+    test(t, exe, suite : 'unit', timeout : 60)
+  endforeach
+endif

@@ -1,0 +1,35 @@
+# daemon/: wimd's threads and plug-ins (sources, the correction stage's driver, the archive,
+# the publishers). Each helper appends its own files to wimd_sources, one group per line block.
+fs = import('fs')
+systemd_dep = dependency('libsystemd', required : get_option('daemon'))
+
+wimd_sources = []
+wimd_deps = [wim_dep, thread_dep]
+
+# core: main loop, processing thread, queues, sources, logging
+wimd_core_sources = files(
+  'log.c',
+  'process.c',
+  'queue.c',
+  'source.c',
+  'source_file.c',
+  'source_sim.c',
+  'source_tcp.c',
+  'source_udp.c',
+)
+wimd_sources += files(
+  'main.c',
+  'outputs.c',
+)
+wimd_deps += [systemd_dep]
+
+wimd_inc = include_directories('.')
+
+if systemd_dep.found()
+  # the threads and sources as a library of their own, so unit tests can drive them
+  wimd_core = static_library('wimd-core', wimd_core_sources,
+    include_directories : wimd_inc,
+    dependencies : [wim_dep, thread_dep, systemd_dep])
+  wimd_core_dep = declare_dependency(link_with : wimd_core, include_directories : wimd_inc,
+    dependencies : [wim_dep, thread_dep, systemd_dep])
+endif

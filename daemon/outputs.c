@@ -1,0 +1,218 @@
+/* outputs.c: wires the sinks together. The processing thread submits records to the archive;
+ * the archive's writer thread, after each COMMIT, calls back here and the record goes to DDS
+ * and MQTT: nothing is published that is not archived. Axle events go straight to DDS and
+ * health to every sink. Each sink is called under its own mutex because the writer thread and
+ * the processing thread both reach the publishers; the calls are short by the sinks' contract. */
+#include "outputs.h"
+
+#include <errno.h>
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "archive.h"
+#include "log.h"
+#include "sink_dds.h"
+#include "sink_mqtt.h"
+
+struct locked_sink {
+	struct wimd_sink *s;
+	pthread_mutex_t mu;
+	bool started;
+};
+
+struct wimd_outputs {
+	const struct wim_config *cfg;
+	struct locked_sink archive, dds, mqtt;
+	struct wimd_archive *a;
+	_Atomic uint64_t published_dds, published_mqtt, publish_errors;
+	_Atomic uint64_t axle_errors;
+};
+
+static void sink_init(struct locked_sink *l)
+{
+	memset(l, 0, sizeof(*l));
+	pthread_mutex_init(&l->mu, NULL);
+}
+
+static int sink_vehicle(struct locked_sink *l, const struct wim_vehicle_record *r, const char *json)
+{
+	if (!l->started || !l->s->ops->vehicle)
+		return -ENOTCONN;
+	pthread_mutex_lock(&l->mu);
+	int e = l->s->ops->vehicle(l->s, r, json, NULL, 0);
+	pthread_mutex_unlock(&l->mu);
+	return e;
+}
+
+static void sink_health(struct locked_sink *l, const struct wimd_health *h)
+{
+	if (!l->started || !l->s->ops->health)
+		return;
+	pthread_mutex_lock(&l->mu);
+	l->s->ops->health(l->s, h);
+	pthread_mutex_unlock(&l->mu);
+}
+
+static void sink_close(struct locked_sink *l)
+{
+	if (l->s) {
+		if (l->started && l->s->ops->stop)
+			l->s->ops->stop(l->s);
+		if (l->s->ops->destroy)
+			l->s->ops->destroy(l->s);
+	}
+	l->s = NULL;
+	l->started = false;
+	pthread_mutex_destroy(&l->mu);
+}
+
+/* In the archive's writer thread, once per newly committed record. */
+static void on_committed(void *ctx, const struct wim_vehicle_record *r, const char *json)
+{
+	struct wimd_outputs *o = ctx;
+	if (o->dds.started) {
+		if (sink_vehicle(&o->dds, r, json) == 0)
+			atomic_fetch_add(&o->published_dds, 1);
+		else
+			atomic_fetch_add(&o->publish_errors, 1);
+	}
+	/* MQTT keeps what the broker has not acknowledged in the archive's outbox */
+	if (o->mqtt.started && sink_vehicle(&o->mqtt, r, json) == 0)
+		atomic_fetch_add(&o->published_mqtt, 1);
+}
+
+int wimd_outputs_open(const struct wim_config *cfg, const char *config_text, struct wimd_outputs **ret,
+		      char *err, size_t errlen)
+{
+	struct wimd_outputs *o = calloc(1, sizeof(*o));
+	if (!o) {
+		snprintf(err, errlen, "out of memory");
+		return -ENOMEM;
+	}
+	o->cfg = cfg;
+	sink_init(&o->archive);
+	sink_init(&o->dds);
+	sink_init(&o->mqtt);
+	struct wimd_archive_opts aopts;
+	wimd_archive_opts_default(&aopts);
+	aopts.outbox_sinks = cfg->mqtt.enabled ? "mqtt" : NULL;
+	int e = wimd_archive_sink_create(cfg, &aopts, config_text, &o->archive.s, err, errlen);
+	if (e)
+		goto fail;
+	o->a = wimd_archive_sink_get(o->archive.s);
+	wimd_archive_set_committed_cb(o->a, on_committed, o);
+	if (o->archive.s->ops->start && (e = o->archive.s->ops->start(o->archive.s))) {
+		snprintf(err, errlen, "archive %s: %s", cfg->archive.path, strerror(-e));
+		goto fail;
+	}
+	o->archive.started = true;
+	log_info("db", "archive %s open", cfg->archive.path);
+
+	if (cfg->dds.enabled) {
+		if ((e = wimd_sink_dds_create(cfg, &o->dds.s)) || (e = o->dds.s->ops->start(o->dds.s))) {
+			snprintf(err, errlen, "DDS writer (domain %d): %s", cfg->dds.domain_id, strerror(-e));
+			goto fail;
+		}
+		o->dds.started = true;
+		log_info("dds", "DDS writer up on domain %d", cfg->dds.domain_id);
+	}
+	if (cfg->mqtt.enabled) {
+		/* the sink connects in the background: a broker that is down is retried, never waited for */
+		if ((e = wimd_sink_mqtt_create(cfg, o->a, &o->mqtt.s)) ||
+		    (e = o->mqtt.s->ops->start(o->mqtt.s))) {
+			snprintf(err, errlen, "MQTT client for %s port %d: %s", cfg->mqtt.host,
+				 cfg->mqtt.port, strerror(-e));
+			goto fail;
+		}
+		o->mqtt.started = true;
+	}
+	*ret = o;
+	return 0;
+
+fail:
+	wimd_outputs_close(o);
+	return e;
+}
+
+void wimd_outputs_vehicle(struct wimd_outputs *o, const struct wim_vehicle_record *r,
+			  const struct wim_snippet *sn, int n_sn)
+{
+	/* the archive copies the record and snippets into its queue and never blocks */
+	int e = wimd_archive_submit(o->a, r, sn, n_sn);
+	if (e)
+		log_warning("db", "record %s not archived (and so not published): %s", r->record_id,
+			    strerror(-e));
+}
+
+void wimd_outputs_axle(struct wimd_outputs *o, const struct wim_axle_event *ev)
+{
+	struct locked_sink *l = &o->dds;
+	if (!l->started || !l->s->ops->axle)
+		return;
+	pthread_mutex_lock(&l->mu);
+	int e = l->s->ops->axle(l->s, ev);
+	pthread_mutex_unlock(&l->mu);
+	if (e)
+		atomic_fetch_add(&o->axle_errors, 1);
+}
+
+void wimd_outputs_fill(struct wimd_outputs *o, struct wimd_health *h)
+{
+	struct wimd_archive_stats as;
+	wimd_archive_get_stats(o->a, &as);
+	h->records_archived = as.committed;
+	h->records_dropped = as.dropped;
+	h->archive_errors = as.errors;
+	h->archive_backlog = as.backlog;
+	h->records_published_dds = atomic_load(&o->published_dds);
+	h->records_published_mqtt = atomic_load(&o->published_mqtt);
+	if (o->dds.started) {
+		struct wimd_dds_stats ds;
+		wimd_sink_dds_get_stats(o->dds.s, &ds);
+		h->dds_ok = true;
+	}
+	if (o->mqtt.started) {
+		struct wimd_mqtt_stats ms;
+		wimd_sink_mqtt_get_stats(o->mqtt.s, &ms);
+		h->mqtt_connected = ms.connected;
+		h->mqtt_pending = ms.pending;
+	}
+}
+
+void wimd_outputs_health(struct wimd_outputs *o, struct wimd_health *h)
+{
+	wimd_outputs_fill(o, h);
+	sink_health(&o->archive, h);
+	sink_health(&o->dds, h);
+	sink_health(&o->mqtt, h);
+}
+
+void wimd_outputs_source_event(struct wimd_outputs *o, const char *source, const char *event,
+			       const char *detail)
+{
+	if (o && o->a)
+		wimd_archive_log_event(o->a, source, event, detail);
+}
+
+void wimd_outputs_config_changed(struct wimd_outputs *o, const struct wim_config *cfg,
+				 const char *config_text)
+{
+	if (config_text)
+		wimd_archive_log_config(o->a, cfg->path, config_text);
+	wimd_archive_log_config_model(o->a, cfg);
+}
+
+void wimd_outputs_close(struct wimd_outputs *o)
+{
+	if (!o)
+		return;
+	/* the archive first: its last commits still go out through the publishers */
+	sink_close(&o->archive);
+	o->a = NULL;
+	sink_close(&o->mqtt);
+	sink_close(&o->dds);
+	free(o);
+}
