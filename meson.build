@@ -30,6 +30,7 @@ build_inc = include_directories('.')
 subdir('lib')
 if get_option('daemon').allowed()
   subdir('daemon')
+  subdir('systemd')
 endif
 subdir('tools')
 subdir('tests')

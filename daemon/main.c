@@ -76,39 +76,6 @@ static char *read_text(const char *path)
 	return buf;
 }
 
-static void dir_of(const char *path, char *buf, size_t len)
-{
-	snprintf(buf, len, "%s", path);
-	char *slash = strrchr(buf, '/');
-	if (slash)
-		*slash = '\0';
-	else
-		snprintf(buf, len, ".");
-}
-
-static void resolve(char *path, size_t len, const char *base)
-{
-	if (!path[0] || path[0] == '/' || !base || !base[0])
-		return;
-	char tmp[WIM_CFG_PATH_LEN * 2];
-	snprintf(tmp, sizeof(tmp), "%s/%s", base, path);
-	if (strlen(tmp) < len)
-		snprintf(path, len, "%s", tmp);
-}
-
-/* Relative paths: capture files and scenarios next to the configuration file, the archive in
- * the service's state directory (StateDirectory=, else the working directory). */
-static void resolve_paths(struct wim_config *c)
-{
-	char dir[PATH_MAX];
-	dir_of(c->path, dir, sizeof(dir));
-	for (int i = 0; i < c->n_sources; i++) {
-		resolve(c->sources[i].path, sizeof(c->sources[i].path), dir);
-		resolve(c->sources[i].scenario, sizeof(c->sources[i].scenario), dir);
-	}
-	resolve(c->archive.path, sizeof(c->archive.path), getenv("STATE_DIRECTORY"));
-}
-
 /* Load and validate; on failure the diagnostic is logged (file:line:column) and NULL returned. */
 static struct wim_config *load_config(const char *path, struct wim_diag *diag)
 {
@@ -124,7 +91,7 @@ static struct wim_config *load_config(const char *path, struct wim_diag *diag)
 		free(c);
 		return NULL;
 	}
-	resolve_paths(c);
+	/* relative paths are already resolved against the file's directory by the loader */
 	return c;
 }
 
@@ -400,6 +367,7 @@ static int run(struct daemon *d, int sfd)
 				continue;
 			int64_t now = wimd_mono_ns();
 			supervise(d, now);
+			wimd_outputs_tick(d->out);
 			pet_watchdog(d, now);
 			if (now >= d->next_status_ns) {
 				status_s = d->cfg->daemon.status_interval_s > 0

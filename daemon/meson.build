@@ -33,3 +33,14 @@ if systemd_dep.found()
   wimd_core_dep = declare_dependency(link_with : wimd_core, include_directories : wimd_inc,
     dependencies : [wim_dep, thread_dep, systemd_dep])
 endif
+
+# wimd itself: the core above with the archive, the publishers and the correction stage
+# (TEMPORARY guard until those branches are merged: d-archive, d-pubsub, the lead's pipeline)
+if systemd_dep.found() and fs.exists('archive.c') and fs.exists('sink_dds.c') and fs.exists('sink_mqtt.c') and fs.exists(meson.project_source_root() / 'lib' / 'pipeline.c')
+  wimd = executable('wimd', wimd_sources,
+    link_with : wimd_core,
+    include_directories : wimd_inc,
+    dependencies : wimd_deps,
+    install : true,
+    install_dir : get_option('sbindir'))
+endif

@@ -12,6 +12,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <jansson.h>
+
 #include "archive.h"
 #include "log.h"
 #include "sink_dds.h"
@@ -29,6 +31,11 @@ struct wimd_outputs {
 	struct wimd_archive *a;
 	_Atomic uint64_t published_dds, published_mqtt, publish_errors;
 	_Atomic uint64_t axle_errors;
+	/* the MQTT sink asks (on its thread) for records from the outbox; the main thread does it */
+	_Atomic bool refill_wanted;
+	_Atomic size_t refill_room;
+	_Atomic uint64_t refill_generation;
+	size_t mqtt_max_pending;
 };
 
 static void sink_init(struct locked_sink *l)
@@ -82,6 +89,74 @@ static void on_committed(void *ctx, const struct wim_vehicle_record *r, const ch
 	/* MQTT keeps what the broker has not acknowledged in the archive's outbox */
 	if (o->mqtt.started && sink_vehicle(&o->mqtt, r, json) == 0)
 		atomic_fetch_add(&o->published_mqtt, 1);
+}
+
+static void on_acked(void *ctx, const char *record_id)
+{
+	struct wimd_outputs *o = ctx;
+	wimd_archive_mark_published(o->a, record_id, "mqtt");
+}
+
+static void on_need_refill(void *ctx, size_t room, uint64_t generation)
+{
+	struct wimd_outputs *o = ctx;
+	atomic_store(&o->refill_room, room);
+	atomic_store(&o->refill_generation, generation);
+	atomic_store(&o->refill_wanted, true);
+}
+
+struct refill {
+	struct wimd_outputs *o;
+	int requeued, in_memory, rows;
+	bool full;
+};
+
+static int requeue_one(void *ctx, const char *record_id, const char *json)
+{
+	struct refill *r = ctx;
+	r->rows++;
+	json_t *root = json_loads(json, 0, NULL);
+	int lane = root ? (int)json_integer_value(json_object_get(root, "lane")) : 0;
+	json_decref(root);
+	int e = wimd_sink_mqtt_requeue(r->o->mqtt.s, record_id, lane, json);
+	if (e == -ENOSPC) {
+		r->full = true;
+		return 1;
+	}
+	if (e == -EEXIST)
+		r->in_memory++;
+	else if (e == 0)
+		r->requeued++;
+	return 0;
+}
+
+/* Queue unacknowledged records from the outbox into the MQTT sink: after an overflow, and at
+ * start for what the last run left (at least once across restarts). */
+static void refill(struct wimd_outputs *o, size_t room, uint64_t generation, bool tell_done)
+{
+	struct wimd_mqtt_stats ms;
+	wimd_sink_mqtt_get_stats(o->mqtt.s, &ms);
+	/* the oldest rows include those still in memory: ask for enough to get past them */
+	int max = (int)(room + ms.pending + 16);
+	struct refill r = { .o = o };
+	int n = wimd_archive_pending(o->a, "mqtt", max, requeue_one, &r);
+	if (n < 0) {
+		log_warning("mqtt", "cannot read the outbox: %s", strerror(-n));
+		return;
+	}
+	if (r.requeued)
+		log_info("mqtt", "%d unacknowledged records queued again from the archive", r.requeued);
+	if (tell_done && !r.full && r.rows < max) {
+		atomic_store(&o->refill_wanted, false);
+		wimd_sink_mqtt_refill_done(o->mqtt.s, generation);
+	}
+}
+
+void wimd_outputs_tick(struct wimd_outputs *o)
+{
+	if (!o->mqtt.started || !atomic_exchange(&o->refill_wanted, false))
+		return;
+	refill(o, atomic_load(&o->refill_room), atomic_load(&o->refill_generation), true);
 }
 
 int wimd_outputs_open(const struct wim_config *cfg, const char *config_text, struct wimd_outputs **ret,

@@ -24,6 +24,8 @@ void wimd_outputs_vehicle(struct wimd_outputs *o, const struct wim_vehicle_recor
 void wimd_outputs_axle(struct wimd_outputs *o, const struct wim_axle_event *e);
 /* Fill the outputs' counters into h, then hand h to every sink. */
 void wimd_outputs_health(struct wimd_outputs *o, struct wimd_health *h);
+/* Main thread, every tick: work the publishers asked for (refilling MQTT from the outbox). */
+void wimd_outputs_tick(struct wimd_outputs *o);
 /* Counters only (for STATUS=). */
 void wimd_outputs_fill(struct wimd_outputs *o, struct wimd_health *h);
 /* Something happened to a source (stalled, restarted, reconnected): archived as an event. */

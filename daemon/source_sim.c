@@ -2,7 +2,8 @@
  * scenario, plans it and runs the rig one frame period at a time, encoding each lane's frame
  * into the queue like a DAQ would. Paced (rate 1: real time, data times start at the wall
  * clock) or as fast as the processing thread takes frames (rate 0, times of the scenario).
- * When a plan is used up the next one follows seamlessly with the next seed. */
+ * At the end of the plan it is finished, or (loop) the next plan follows seamlessly with the
+ * next seed, so live traffic never ends. */
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -121,6 +122,13 @@ static void *sim_thread(void *arg)
 	while (!wimd_source_stopping(s)) {
 		wimd_source_beat(s);
 		if (wim_rig_done(p->rig)) {
+			if (!s->cfg.loop) {
+				log_notice("acq", "source %s: end of the scenario (%llu passages)",
+					   s->cfg.name, (unsigned long long)p->passages);
+				atomic_store(&s->stats.state, WIMD_SRC_DONE);
+				atomic_store(&s->stats.finished, 1);
+				return NULL;
+			}
 			int64_t next_t = wim_rig_now_ns(p->rig);
 			p->round++;
 			struct wim_diag diag = { 0 };

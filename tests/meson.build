@@ -37,3 +37,33 @@ if is_variable('wimd_core_dep')
     test(t, exe, suite : 'unit', timeout : 60)
   endforeach
 endif
+
+# integration tests: the real wimd with a real mosquitto, real DDS participants and real SQLite
+# files, each in its own temporary directory and bounded in time
+if is_variable('wimd')
+  python3 = find_program('python3')
+  integration_deps = [wimd, wim_sim]
+  foreach v : ['wim_listen', 'wim_process']
+    if is_variable(v)
+      integration_deps += get_variable(v)
+    endif
+  endforeach
+  integration_tests = [
+    # name, script, extra argument, timeout (s)
+    ['wimd-config', 'wimd_config.py', [], 60],
+    ['wimd-unit', 'wimd_unit.py', [], 60],
+    ['wimd-e2e-file', 'wimd_e2e.py', ['file'], 180],
+    ['wimd-e2e-udp', 'wimd_e2e.py', ['udp'], 180],
+    ['wimd-reload', 'wimd_reload.py', [], 180],
+    ['wimd-broker-later', 'wimd_broker_later.py', [], 180],
+    ['wimd-stall', 'wimd_stall.py', [], 180],
+    ['wimd-demo', 'wimd_demo.py', [], 240],
+  ]
+  foreach t : integration_tests
+    test(t[0], python3,
+      args : [files('integration' / t[1]), meson.project_build_root(), meson.project_source_root()] + t[2],
+      env : ['PYTHONDONTWRITEBYTECODE=1', 'PYTHONUNBUFFERED=1'],
+      depends : integration_deps,
+      suite : 'integration', timeout : t[3])
+  endforeach
+endif
