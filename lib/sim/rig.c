@@ -37,7 +37,8 @@ struct active {
 	double force[2][WIM_VEH_MAX_AXLES];
 	int64_t t_prev_ns;
 	/* ground truth accumulators */
-	double sum_n[2][WIM_VEH_MAX_AXLES];
+	double sum_n[2][WIM_VEH_MAX_AXLES]; /* Σ force · share carried by the lamellae */
+	double sum_w[2][WIM_VEH_MAX_AXLES]; /* Σ share */
 	int n_on[WIM_VEH_MAX_AXLES];
 	int lanes_mask;
 	int parked;
@@ -338,8 +339,11 @@ static void finish_truth(const struct wim_rig *r, const struct active *a, struct
 		ax->tyres_per_side = a->tps[i];
 		ax->samples_on_joint = a->n_on[i];
 		if (a->n_on[i]) {
-			ax->mean_left_kn = a->sum_n[0][i] / a->n_on[i] * 1e-3;
-			ax->mean_right_kn = a->sum_n[1][i] / a->n_on[i] * 1e-3;
+			/* each side: what is left of a wheel that is on no segment is its plain mean */
+			for (int side = 0; side < 2; side++) {
+				double m = a->sum_w[side][i] > 0 ? a->sum_n[side][i] / a->sum_w[side][i] : 0;
+				*(side ? &ax->mean_right_kn : &ax->mean_left_kn) = m * 1e-3;
+			}
 			ax->mean_kn = ax->mean_left_kn + ax->mean_right_kn;
 		}
 		t->gvw_kn += ax->static_kn;
@@ -412,6 +416,7 @@ static int advance_vehicle(struct wim_rig *r, struct active *a, int64_t t_ns)
 			continue;
 		for (int side = 0; side < 2; side++) {
 			double f_tyre = a->force[side][i] / a->tps[i];
+			double share = 0;
 			for (int t = 0; t < a->tps[i]; t++) {
 				const struct tyre *ty = &a->tyre[i][side][t];
 				if (ty->lane_index < 0)
@@ -423,9 +428,13 @@ static int advance_vehicle(struct wim_rig *r, struct active *a, int64_t t_ns)
 						wim_joint_add_load(ls->joint, j, ty->y_local_m,
 								   f_tyre * pt->share_lamella[j]);
 						ls->loaded = 1;
+						share += pt->share_lamella[j] / a->tps[i];
 					}
 			}
-			a->sum_n[side][i] += a->force[side][i];
+			/* the truth is the tyre force weighted by how much of it the joint carries:
+			 * what the joint can know */
+			a->sum_n[side][i] += a->force[side][i] * share;
+			a->sum_w[side][i] += share;
 		}
 		a->n_on[i]++;
 	}

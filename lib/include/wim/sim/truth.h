@@ -18,7 +18,8 @@ struct wim_truth_axle {
 	double static_kn, static_left_kn, static_right_kn;
 	double y_left_m, y_right_m; /* wheel centre lines, road coordinates */
 	int tyres_per_side;
-	/* mean instantaneous tyre force while the axle's contact patches touch the lamellae */
+	/* mean instantaneous tyre force while the axle's contact patches touch the lamellae,
+	 * weighted by the share of the force the lamellae carry (what the joint can know) */
 	double mean_kn, mean_left_kn, mean_right_kn;
 	int samples_on_joint;
 };
