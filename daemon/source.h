@@ -25,19 +25,25 @@ struct wimd_source_ops {
 
 /* Counters a source keeps (read by the main thread for health and STATUS=). */
 struct wimd_source_stats {
-	_Atomic uint64_t frames;	  /* pushed */
+	_Atomic uint64_t frames; /* pushed */
 	_Atomic uint64_t bytes;
-	_Atomic uint64_t dropped_full;	  /* queue full */
-	_Atomic uint64_t rejected;	  /* bad frames (splitter counters or datagram decode errors) */
-	_Atomic uint64_t denied;	  /* datagrams from addresses not allowed */
-	_Atomic uint64_t restarts;	  /* reconnects or restarts after a stall */
+	_Atomic uint64_t dropped_full; /* queue full */
+	_Atomic uint64_t rejected; /* bad frames (splitter counters or datagram decode errors) */
+	_Atomic uint64_t denied; /* datagrams from addresses not allowed */
+	_Atomic uint64_t restarts; /* reconnects or restarts after a stall */
 	_Atomic int64_t last_frame_mono_ns;
-	_Atomic uint64_t heartbeat;	  /* advanced by the thread's loop: watchdog */
-	_Atomic int state;		  /* enum wimd_source_state */
-	_Atomic int finished;		  /* file source at its end (not looping) */
+	_Atomic uint64_t heartbeat; /* advanced by the thread's loop: watchdog */
+	_Atomic int state; /* enum wimd_source_state */
+	_Atomic int finished; /* file source at its end (not looping) */
 };
 
-enum wimd_source_state { WIMD_SRC_STARTING = 0, WIMD_SRC_RUNNING, WIMD_SRC_STALLED, WIMD_SRC_RECONNECTING, WIMD_SRC_DONE };
+enum wimd_source_state {
+	WIMD_SRC_STARTING = 0,
+	WIMD_SRC_RUNNING,
+	WIMD_SRC_STALLED,
+	WIMD_SRC_RECONNECTING,
+	WIMD_SRC_DONE
+};
 
 struct wimd_source {
 	const struct wimd_source_ops *ops;
