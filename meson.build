@@ -28,6 +28,11 @@ configure_file(output : 'wim_build_config.h', configuration : conf)
 build_inc = include_directories('.')
 
 subdir('lib')
+have_dds = false # set by idl/ when Cyclone DDS and idlc are found
+if get_option('daemon').allowed()
+  subdir('idl')
+  subdir('daemon')
+endif
 subdir('tools')
 subdir('tests')
 

@@ -26,3 +26,19 @@ if clang_format.found()
   test('clang-format', find_program('check-format'),
     args : [meson.project_source_root()], suite : 'style')
 endif
+
+# Integration tests of the publishers (DDS, MQTT): real Cyclone DDS participants on loopback
+# (config/cyclonedds.xml) and a real mosquitto on 127.0.0.1; each bounded and cleaning up its
+# own processes. log_stub.c stands in for daemon/log.c so that the sinks link on their own.
+if have_dds and mosquitto_dep.found()
+  pubsub_test_sources = ['integration/test_records.c', 'integration/log_stub.c']
+  dds_pub = executable('dds_pub', 'integration/dds_pub.c', pubsub_test_sources,
+    files('../daemon/sink_dds.c'),
+    include_directories : wimd_inc,
+    dependencies : wimd_deps)
+  dds_env = ['CYCLONEDDS_URI=file://' + meson.project_source_root() / 'config' / 'cyclonedds.xml']
+  test('dds', find_program('integration/test_dds.sh'),
+    args : [dds_pub.full_path(), wim_listen.full_path()],
+    depends : [dds_pub, wim_listen], env : dds_env,
+    suite : 'integration', timeout : 90, is_parallel : false)
+endif
