@@ -1,12 +1,14 @@
 # daemon/: wimd's threads and plug-ins (sources, the correction stage's driver, the archive,
 # the publishers). Each helper appends its own files to wimd_sources, one group per line block.
 fs = import('fs')
+mosquitto_dep = dependency('libmosquitto', required : get_option('daemon'))
 systemd_dep = dependency('libsystemd', required : get_option('daemon'))
 
 wimd_sources = []
 wimd_deps = [wim_dep, thread_dep]
 
-# core: main loop, processing thread, queues, sources, logging
+# core: main loop, processing thread, queues, sources, logging (a library of its own, so that
+# unit tests can drive the sources)
 wimd_core_sources = files(
   'log.c',
   'process.c',
@@ -23,10 +25,16 @@ wimd_sources += files(
 )
 wimd_deps += [systemd_dep]
 
+# publishers: DDS and MQTT
+if have_dds and mosquitto_dep.found()
+  wimd_sources += files(
+    'sink_dds.c',
+  )
+  wimd_deps += [wim_idl_dep, mosquitto_dep]
+endif
 wimd_inc = include_directories('.')
 
 if systemd_dep.found()
-  # the threads and sources as a library of their own, so unit tests can drive them
   wimd_core = static_library('wimd-core', wimd_core_sources,
     include_directories : wimd_inc,
     dependencies : [wim_dep, thread_dep, systemd_dep])

@@ -3,3 +3,10 @@ wim_sim = executable('wim-sim',
   'wim-sim/main.c', 'wim-sim/cmd_run.c', 'wim-sim/cmd_modes.c', 'wim-sim/cmd_convert.c',
   'wim-sim/cmd_amplification.c', 'wim-sim/cmd_spectral.c',
   dependencies : [wim_dep], install : true)
+
+# wim-listen: DDS subscriber printing wimd's samples as JSON lines (needs Cyclone DDS)
+if have_dds
+  wim_listen = executable('wim-listen', 'wim-listen.c',
+    dependencies : [wim_dep, wim_idl_dep, jansson_dep],
+    install : true)
+endif
