@@ -28,6 +28,9 @@ configure_file(output : 'wim_build_config.h', configuration : conf)
 build_inc = include_directories('.')
 
 subdir('lib')
+if get_option('daemon').allowed()
+  subdir('daemon')
+endif
 subdir('tools')
 subdir('tests')
 
