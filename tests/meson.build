@@ -16,6 +16,21 @@ foreach t : unit_tests
   test(t, exe, suite : 'unit', timeout : 120)
 endforeach
 
+# Tests of daemon/ (threads, SQLite, real files), built with the daemon. Each helper appends
+# its tests to daemon_unit_tests (sorted); test_<name>_exe is kept for integration tests.
+if get_option('daemon').allowed()
+  daemon_unit_tests = [
+    'archive',
+  ]
+  foreach t : daemon_unit_tests
+    exe = executable('test_' + t, 'unit/test_' + t + '.c',
+      dependencies : [wimd_dep, cmocka_dep])
+    test(t, exe, suite : 'unit', timeout : 120)
+    set_variable('test_' + t + '_exe', exe)
+  endforeach
+
+endif
+
 subdir('fuzz')
 
 # Benchmarks: built, never run by meson test (they time, they do not check).
