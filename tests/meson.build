@@ -29,6 +29,9 @@ if get_option('daemon').allowed()
     set_variable('test_' + t + '_exe', exe)
   endforeach
 
+  test('query', find_program('integration/test_query.sh'),
+    args : [wim_query_exe, test_archive_exe],
+    suite : 'integration', timeout : 60)
 endif
 
 subdir('fuzz')
