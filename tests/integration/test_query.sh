@@ -13,6 +13,8 @@ db=$dir/archive.db
 timeout 30 "$mk" --make-archive "$db"
 
 fail() { echo "FAIL: $*" >&2; exit 1; }
+# has PATTERN TEXT: grep -q on a string (grep -q in a pipe would SIGPIPE the writer under pipefail)
+has() { grep -Eq -- "$1" <<<"$2"; }
 check_eq() { [ "$1" = "$2" ] || fail "$3: got '$1', want '$2'"; }
 wq() { timeout 10 "$q" "$@"; }
 sql() { sqlite3 -readonly "$db" "$1"; }
@@ -22,7 +24,7 @@ wq "$db" --format jsonl >"$dir/all.jsonl"
 check_eq "$(wc -l <"$dir/all.jsonl")" 40 "jsonl lines"
 sql "SELECT json FROM vehicles ORDER BY t_ns" >"$dir/want.jsonl"
 cmp -s "$dir/all.jsonl" "$dir/want.jsonl" || fail "jsonl differs from the stored JSON"
-head -n1 "$dir/all.jsonl" | grep -q '"record_id":"T1-1-1780293600000000000"' || fail "first record"
+has '^\{"schema_version":1,"record_id":"T1-1-1780293600000000000"' "$(head -n1 "$dir/all.jsonl")" || fail "first record"
 grep -q '"schema_version":1' "$dir/all.jsonl" || fail "schema_version in jsonl"
 
 # time range: --from inclusive, --to exclusive (06:00:00 .. 06:05:00 -> 10 vehicles)
@@ -36,7 +38,7 @@ check_eq "$(wq "$db" --format jsonl --lane 2 | wc -l)" 20 "lane 2 only"
 check_eq "$(wq "$db" --format jsonl --class Sattel | wc -l)" "$(sql "SELECT count(*) FROM vehicles WHERE class_tls = 'Sattel'")" "class"
 check_eq "$(wq "$db" --format jsonl --class Sattel | grep -vc '"class_tls":"Sattel"' || true)" 0 "class only"
 check_eq "$(wq "$db" --format jsonl --overload | wc -l)" 6 "overload (i = 0, 7, ..., 35)"
-wq "$db" --format jsonl --overload | grep -q '"overload":\["gross"\]' || fail "overload names"
+has '"overload":\["gross"\]' "$(wq "$db" --format jsonl --overload)" || fail "overload names"
 want=$(sql "SELECT count(*) FROM vehicles WHERE gvw_kn >= 250")
 check_eq "$(wq "$db" --format jsonl --min-gvw 250 | wc -l)" "$want" "min-gvw"
 [ "$want" -gt 0 ] && [ "$want" -lt 40 ] || fail "min-gvw splits the set ($want)"
@@ -53,7 +55,7 @@ check_eq "$(tail -n +2 "$dir/l1.csv" | cut -d, -f3 | sort -u)" 1 "csv lane colum
 
 # table
 wq "$db" --limit 5 >"$dir/t.txt"
-head -n1 "$dir/t.txt" | grep -q '^record_id .*gvw_kn .*class_tls' || fail "table header"
+has '^record_id .*gvw_kn .*class_tls' "$(head -n1 "$dir/t.txt")" || fail "table header"
 check_eq "$(wc -l <"$dir/t.txt")" 6 "table rows"
 grep -q '^T1-2-1780293630000000000 ' "$dir/t.txt" || fail "table row"
 
@@ -61,8 +63,8 @@ grep -q '^T1-2-1780293630000000000 ' "$dir/t.txt" || fail "table row"
 wq "$db" --count --format csv >"$dir/c.csv"
 sql "SELECT lane || ',' || class_tls || ',' || count(*) || ',' || sum(overload != 0) FROM vehicles GROUP BY lane, class_tls ORDER BY lane, class_tls" >"$dir/c.want"
 check_eq "$(tail -n +2 "$dir/c.csv")" "$(cat "$dir/c.want")" "count csv"
-wq "$db" --count | grep -Eq '^ *all +40 +6$' || fail "count table total"
-wq "$db" --count --format jsonl --lane 2 | grep -q '^{"lane":2,"class_tls":"Lkw","vehicles":4,"overloaded":' || fail "count jsonl"
+has '^ *all +40 +6$' "$(wq "$db" --count)" || fail "count table total"
+has '^\{"lane":2,"class_tls":"Lkw","vehicles":4,"overloaded":[0-9]+\}$' "$(wq "$db" --count --format jsonl --lane 2)" || fail "count jsonl"
 
 # --snippet: the raw samples as CSV, bit-exact to %.9g
 id=T1-2-1780293630000000000
@@ -77,7 +79,7 @@ set -e
 check_eq "$rc" 1 "snippet of an unknown record"
 
 # read-only while another connection writes (WAL): the writer holds its transaction open
-sqlite3 "$db" "PRAGMA journal_mode" | grep -q wal || fail "archive not in WAL mode"
+check_eq "$(sqlite3 "$db" "PRAGMA journal_mode")" wal "journal mode"
 ( printf 'BEGIN IMMEDIATE;\nDELETE FROM vehicles WHERE lane = 1;\n'; sleep 3; printf 'ROLLBACK;\n' ) | sqlite3 "$db" &
 writer=$!
 sleep 0.5
@@ -92,9 +94,9 @@ for args in "" "--format xml $db" "--lane x $db" "--lane 0 $db" "--from yesterda
 	out=$(timeout 10 "$q" $args 2>&1 >/dev/null); rc=$?
 	set -e
 	check_eq "$rc" 2 "exit code for '$args'"
-	echo "$out" | grep -q '^usage: wim-query' || fail "usage for '$args'"
+	has '^usage: wim-query' "$out" || fail "usage for '$args'"
 done
-timeout 10 "$q" --help | grep -q '^usage: wim-query' || fail "--help"
+has '^usage: wim-query' "$(timeout 10 "$q" --help)" || fail "--help"
 
 # not an archive, missing file: exit 1
 set +e
