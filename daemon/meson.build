@@ -1,15 +1,18 @@
-# daemon/: wimd's threads and plug-ins (sources, the correction stage's driver, the archive,
-# the publishers). Each helper appends its own files to wimd_sources, one group per line block.
+# daemon/: wimd, the long-running daemon: its threads and plug-ins (sources, the processing
+# thread, the archive, the publishers). Everything but main.c is one static library that the
+# tests and tools link (wimd_dep). Each helper appends its sources to wimd_sources (one per
+# line, sorted) and its dependencies to wimd_deps.
 fs = import('fs')
+sqlite_dep = dependency('sqlite3')
 mosquitto_dep = dependency('libmosquitto', required : get_option('daemon'))
 systemd_dep = dependency('libsystemd', required : get_option('daemon'))
 
-wimd_sources = []
-wimd_deps = [wim_dep, thread_dep]
+wimd_deps = [wim_dep, thread_dep, zlib_dep, jansson_dep]
+wimd_deps += [sqlite_dep]
+wimd_deps += [systemd_dep]
 
-# core: main loop, processing thread, queues, sources, logging (a library of its own, so that
-# unit tests can drive the sources)
-wimd_core_sources = files(
+wimd_sources = files(
+  'archive.c',
   'log.c',
   'process.c',
   'queue.c',
@@ -19,11 +22,6 @@ wimd_core_sources = files(
   'source_tcp.c',
   'source_udp.c',
 )
-wimd_sources += files(
-  'main.c',
-  'outputs.c',
-)
-wimd_deps += [systemd_dep]
 
 # publishers: DDS and MQTT
 if have_dds and mosquitto_dep.found()
@@ -34,21 +32,18 @@ if have_dds and mosquitto_dep.found()
 endif
 wimd_inc = include_directories('.')
 
-if systemd_dep.found()
-  wimd_core = static_library('wimd-core', wimd_core_sources,
-    include_directories : wimd_inc,
-    dependencies : [wim_dep, thread_dep, systemd_dep])
-  wimd_core_dep = declare_dependency(link_with : wimd_core, include_directories : wimd_inc,
-    dependencies : [wim_dep, thread_dep, systemd_dep])
-endif
+wimd_lib = static_library('wimd', wimd_sources,
+  include_directories : wimd_inc,
+  dependencies : wimd_deps)
+wimd_dep = declare_dependency(link_with : wimd_lib,
+  include_directories : wimd_inc,
+  dependencies : wimd_deps)
 
-# wimd itself: the core above with the archive, the publishers and the correction stage
-# (TEMPORARY guard until those branches are merged: d-archive, d-pubsub, the lead's pipeline)
-if systemd_dep.found() and fs.exists('archive.c') and fs.exists('sink_dds.c') and fs.exists('sink_mqtt.c') and fs.exists(meson.project_source_root() / 'lib' / 'pipeline.c')
-  wimd = executable('wimd', wimd_sources,
-    link_with : wimd_core,
-    include_directories : wimd_inc,
-    dependencies : wimd_deps,
+# wimd itself: main loop and the outputs' wiring on top of the library
+# (TEMPORARY guard until sink_mqtt.c, lib/config.c and the lead's pipeline are merged)
+if fs.exists('sink_mqtt.c') and fs.exists(meson.project_source_root() / 'lib' / 'config.c') and fs.exists(meson.project_source_root() / 'lib' / 'pipeline.c')
+  wimd = executable('wimd', 'main.c', 'outputs.c',
+    dependencies : wimd_dep,
     install : true,
     install_dir : get_option('sbindir'))
 endif

@@ -18,6 +18,26 @@ foreach t : unit_tests
   test(t, exe, suite : 'unit', timeout : 120)
 endforeach
 
+# Tests of daemon/ (threads, SQLite, real files), built with the daemon. Each helper appends
+# its tests to daemon_unit_tests (sorted); test_<name>_exe is kept for integration tests.
+if get_option('daemon').allowed()
+  daemon_unit_tests = [
+    'archive',
+    'queue',
+    'sources',
+  ]
+  foreach t : daemon_unit_tests
+    exe = executable('test_' + t, 'unit/test_' + t + '.c',
+      dependencies : [wimd_dep, cmocka_dep])
+    test(t, exe, suite : 'unit', timeout : 120)
+    set_variable('test_' + t + '_exe', exe)
+  endforeach
+
+  test('query', find_program('integration/test_query.sh'),
+    args : [wim_query_exe, test_archive_exe],
+    suite : 'integration', timeout : 60)
+endif
+
 subdir('fuzz')
 
 # Benchmarks: built, never run by meson test (they time, they do not check).
@@ -27,15 +47,6 @@ clang_format = find_program('clang-format', required : false)
 if clang_format.found()
   test('clang-format', find_program('check-format'),
     args : [meson.project_source_root()], suite : 'style')
-endif
-
-# unit tests of the daemon's threads, queues and sources (need the daemon's dependencies)
-if is_variable('wimd_core_dep')
-  foreach t : ['queue', 'sources']
-    exe = executable('test_' + t, 'unit/test_' + t + '.c',
-      dependencies : [wimd_core_dep, cmocka_dep])
-    test(t, exe, suite : 'unit', timeout : 60)
-  endforeach
 endif
 
 # integration tests: the real wimd with a real mosquitto, real DDS participants and real SQLite

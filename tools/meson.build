@@ -10,3 +10,10 @@ if have_dds
     dependencies : [wim_dep, wim_idl_dep, jansson_dep],
     install : true)
 endif
+
+if get_option('daemon').allowed()
+  # the operators' query tool reads the daemon's archive (snippet decoding is in daemon/archive.c)
+  wim_query_exe = executable('wim-query', 'wim-query.c',
+    dependencies : [wimd_dep],
+    install : true)
+endif
