@@ -61,9 +61,16 @@ void wimd_log(int priority, const char *subsys, const char *fmt, ...)
 	va_start(ap, fmt);
 	vsnprintf(msg, sizeof(msg), fmt, ap);
 	va_end(ap);
+	/* callers pass "acq" or "[acq]": the tag is printed once, in brackets */
+	char tag[32];
+	size_t tl = strcspn(subsys + (subsys[0] == '['), "]");
+	if (tl >= sizeof(tag))
+		tl = sizeof(tag) - 1;
+	memcpy(tag, subsys + (subsys[0] == '['), tl);
+	tag[tl] = '\0';
 	if (atomic_load(&log_to_journal)) {
-		sd_journal_send("MESSAGE=[%s] %s", subsys, msg, "PRIORITY=%d", priority,
-				"SYSLOG_IDENTIFIER=wimd", "WIM_SUBSYSTEM=%s", subsys, NULL);
+		sd_journal_send("MESSAGE=[%s] %s", tag, msg, "PRIORITY=%d", priority,
+				"SYSLOG_IDENTIFIER=wimd", "WIM_SUBSYSTEM=%s", tag, NULL);
 		return;
 	}
 	struct timespec ts;
@@ -73,7 +80,7 @@ void wimd_log(int priority, const char *subsys, const char *fmt, ...)
 	char line[1200];
 	int n = snprintf(line, sizeof(line), "%04d-%02d-%02dT%02d:%02d:%02d.%03ldZ wimd %s: [%s] %s\n",
 			 tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec,
-			 ts.tv_nsec / 1000000, prio_name(priority), subsys, msg);
+			 ts.tv_nsec / 1000000, prio_name(priority), tag, msg);
 	if (n < 0)
 		return;
 	if ((size_t)n >= sizeof(line)) {

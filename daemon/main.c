@@ -61,6 +61,7 @@ struct daemon {
 	uint64_t hb_proc;
 	uint64_t hb_src[WIM_CFG_MAX_SOURCES];
 	bool wd_warned;
+	const char *state; /* for STATUS=: starting, running, reloading, stopping */
 };
 
 static char *read_text(const char *path)
@@ -149,6 +150,13 @@ static void destroy_sources(struct wimd_source **s, int n)
 		s[i]->ops->destroy(s[i]);
 }
 
+static void set_state(struct daemon *d, const char *state)
+{
+	d->state = state;
+	if (d->proc)
+		wimd_process_set_state(d->proc, state);
+}
+
 static void status_line(struct daemon *d, char *buf, size_t len)
 {
 	struct wimd_health *h = malloc(sizeof(*h));
@@ -156,7 +164,12 @@ static void status_line(struct daemon *d, char *buf, size_t len)
 		snprintf(buf, len, "running");
 		return;
 	}
+	/* the alarm from the last health snapshot, the counters fresh */
 	wimd_process_health(d->proc, h);
+	wimd_outputs_fill(d->out, h);
+	const char *state = d->state;
+	if (!strcmp(state, "running") && h->alarm[0])
+		state = "degraded";
 	uint64_t frames = 0, dropped = 0, rejected = 0;
 	for (int i = 0; i < d->n_sources; i++) {
 		frames += atomic_load(&d->sources[i]->stats.frames);
@@ -167,9 +180,9 @@ static void status_line(struct daemon *d, char *buf, size_t len)
 	int n = snprintf(buf, len,
 			 "%s: frames %" PRIu64 " (rejected %" PRIu64 ", dropped %" PRIu64
 			 "), vehicles %" PRIu64 ", archived %" PRIu64 ", dds %" PRIu64 ", mqtt %" PRIu64 "%s",
-			 h->state[0] ? h->state : "running", frames, rejected, dropped, h->pipeline.vehicles,
+			 state, frames, rejected, dropped, wimd_process_vehicles(d->proc),
 			 h->records_archived, h->records_published_dds, h->records_published_mqtt,
-			 h->mqtt_connected ? "" : " (broker down)");
+			 d->boot_cfg->mqtt.enabled && !h->mqtt_connected ? " (broker down)" : "");
 	if (n > 0 && (size_t)n < len && h->alarm[0])
 		snprintf(buf + n, len - (size_t)n, "; alarm: %s", h->alarm);
 	free(h);
@@ -282,7 +295,7 @@ static void reload(struct daemon *d)
 {
 	sd_notifyf(0, "RELOADING=1\nMONOTONIC_USEC=%" PRIu64 "\nSTATUS=reloading %s",
 		   (uint64_t)(wimd_mono_ns() / 1000), d->config_path);
-	wimd_process_set_state(d->proc, "reloading");
+	set_state(d, "reloading");
 	log_notice("main", "SIGHUP: reloading %s", d->config_path);
 	struct wim_diag diag = { 0 };
 	char msg[1024];
@@ -329,7 +342,7 @@ static void reload(struct daemon *d)
 	log_notice("main", "configuration reloaded (%d lanes, %d sources%s)", c->n_lanes, c->n_sources,
 		   new_sources ? ", sources restarted" : "");
 done:
-	wimd_process_set_state(d->proc, "running");
+	set_state(d, "running");
 	notify_status(d, "READY=1\n");
 }
 
@@ -373,7 +386,9 @@ static int run(struct daemon *d, int sfd)
 				status_s = d->cfg->daemon.status_interval_s > 0
 						   ? d->cfg->daemon.status_interval_s
 						   : 10;
-				d->next_status_ns = now + (int64_t)(status_s * 1e9);
+				d->next_status_ns += (int64_t)(status_s * 1e9);
+				if (d->next_status_ns < now)
+					d->next_status_ns = now + (int64_t)(status_s * 1e9);
 				notify_status(d, NULL);
 			}
 		}
@@ -385,8 +400,7 @@ static int run(struct daemon *d, int sfd)
 static void shutdown_daemon(struct daemon *d)
 {
 	sd_notify(0, "STOPPING=1\nSTATUS=stopping: draining queues");
-	if (d->proc)
-		wimd_process_set_state(d->proc, "stopping");
+	set_state(d, "stopping");
 	stop_sources(d->sources, d->n_sources);
 	if (d->proc)
 		wimd_process_stop(d->proc);
@@ -441,7 +455,7 @@ static int start(struct daemon *d)
 		d->wd_usec = 0;
 	d->hb_proc = wimd_process_heartbeat(d->proc);
 	/* configuration, archive, DDS writer and sources are up; MQTT may still be connecting */
-	wimd_process_set_state(d->proc, "running");
+	set_state(d, "running");
 	notify_status(d, "READY=1\n");
 	log_notice("main", "ready%s", d->wd_usec ? " (watchdog on)" : "");
 	d->next_status_ns =
@@ -463,6 +477,7 @@ int main(int argc, char **argv)
 	struct daemon *d = calloc(1, sizeof(*d));
 	if (!d)
 		return EXIT_FAILURE;
+	d->state = "starting";
 	const char *config = NULL;
 	int o;
 	while ((o = getopt_long(argc, argv, "c:C:Vh", opts, NULL)) != -1) {

@@ -196,13 +196,20 @@ int wimd_outputs_open(const struct wim_config *cfg, const char *config_text, str
 	}
 	if (cfg->mqtt.enabled) {
 		/* the sink connects in the background: a broker that is down is retried, never waited for */
-		if ((e = wimd_sink_mqtt_create(cfg, o->a, &o->mqtt.s)) ||
+		const struct wimd_mqtt_hooks hooks = { .ctx = o,
+						       .acked = on_acked,
+						       .need_refill = on_need_refill };
+		o->mqtt_max_pending = cfg->daemon.record_queue > 0 ? (size_t)cfg->daemon.record_queue : 0;
+		if ((e = wimd_sink_mqtt_create(cfg, o->mqtt_max_pending, &hooks, &o->mqtt.s)) ||
 		    (e = o->mqtt.s->ops->start(o->mqtt.s))) {
 			snprintf(err, errlen, "MQTT client for %s port %d: %s", cfg->mqtt.host,
 				 cfg->mqtt.port, strerror(-e));
 			goto fail;
 		}
 		o->mqtt.started = true;
+		/* what the last run published but the broker never acknowledged goes out again */
+		refill(o, o->mqtt_max_pending ? o->mqtt_max_pending : WIMD_MQTT_DEFAULT_MAX_PENDING, 0,
+		       false);
 	}
 	*ret = o;
 	return 0;
@@ -247,11 +254,14 @@ void wimd_outputs_fill(struct wimd_outputs *o, struct wimd_health *h)
 	if (o->dds.started) {
 		struct wimd_dds_stats ds;
 		wimd_sink_dds_get_stats(o->dds.s, &ds);
+		h->records_published_dds = ds.vehicles; /* written */
 		h->dds_ok = true;
 	}
 	if (o->mqtt.started) {
 		struct wimd_mqtt_stats ms;
 		wimd_sink_mqtt_get_stats(o->mqtt.s, &ms);
+		/* published means acknowledged by the broker: the rest is pending */
+		h->records_published_mqtt = ms.acknowledged;
 		h->mqtt_connected = ms.connected;
 		h->mqtt_pending = ms.pending;
 	}

@@ -40,6 +40,8 @@ struct wimd_process {
 	uint64_t dropped_seen[WIM_CFG_MAX_SOURCES];
 	bool pushed_since_flush;
 	uint64_t frames, push_errors, decode_errors;
+	/* since start: a pipeline counts only its own, and reloads and flushes replace it */
+	_Atomic uint64_t vehicles, axles;
 	_Atomic uint64_t heartbeat;
 	_Atomic(const char *) state;
 	/* control from the main thread */
@@ -57,12 +59,14 @@ struct wimd_process {
 static void on_vehicle(void *ctx, const struct wim_vehicle_record *r, const struct wim_snippet *sn, int n)
 {
 	struct wimd_process *p = ctx;
+	p->vehicles++;
 	wimd_outputs_vehicle(p->out, r, sn, n);
 }
 
 static void on_axle(void *ctx, const struct wim_axle_event *e)
 {
 	struct wimd_process *p = ctx;
+	p->axles++;
 	wimd_outputs_axle(p->out, e);
 }
 
@@ -95,6 +99,8 @@ int wimd_process_create(const struct wim_config *cfg, struct wimd_outputs *out, 
 	p->cfg = cfg;
 	p->epfd = p->ctl_fd = p->timer_fd = -1;
 	atomic_init(&p->heartbeat, 0);
+	atomic_init(&p->vehicles, 0);
+	atomic_init(&p->axles, 0);
 	atomic_init(&p->state, "starting");
 	pthread_mutex_init(&p->mu, NULL);
 	pthread_cond_init(&p->cv, NULL);
@@ -261,6 +267,8 @@ static void make_health(struct wimd_process *p, struct wimd_health *h)
 	clock_gettime(CLOCK_REALTIME, &ts);
 	h->t_ns = (int64_t)ts.tv_sec * WIM_NS_PER_S + ts.tv_nsec;
 	wim_pipeline_get_health(p->pipe, &h->pipeline);
+	h->pipeline.vehicles = p->vehicles;
+	h->pipeline.axles = p->axles;
 	h->n_sources = p->n_sources;
 	for (int i = 0; i < p->n_sources; i++) {
 		struct wimd_source *s = p->sources[i];
@@ -429,6 +437,11 @@ void wimd_process_health(struct wimd_process *p, struct wimd_health *ret)
 void wimd_process_set_state(struct wimd_process *p, const char *state)
 {
 	atomic_store(&p->state, state);
+}
+
+uint64_t wimd_process_vehicles(struct wimd_process *p)
+{
+	return atomic_load(&p->vehicles);
 }
 
 uint64_t wimd_process_heartbeat(struct wimd_process *p)

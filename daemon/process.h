@@ -38,5 +38,7 @@ void wimd_process_health(struct wimd_process *p, struct wimd_health *ret);
 /* The daemon's state for the health reports ("running", "reloading", "stopping"). */
 void wimd_process_set_state(struct wimd_process *p, const char *state);
 uint64_t wimd_process_heartbeat(struct wimd_process *p);
+/* Vehicles out of the correction stage since start (any thread). */
+uint64_t wimd_process_vehicles(struct wimd_process *p);
 
 #endif

@@ -17,9 +17,16 @@ def test(h):
     def archived():
         return int(h.sql("SELECT count(*) FROM vehicles") or 0)
 
-    h.wait_for(lambda: archived() > 0 and "broker down" in (notify.last("STATUS") or ""), 20,
-               "vehicles archived while the broker is down")
-    n = archived()
+    last = [-1]
+
+    def settled():
+        n, last[0] = last[0], archived()
+        return n == last[0] and n > 0
+
+    h.wait_for(settled, 20, "every vehicle archived while the broker is down", poll=0.5)
+    n = last[0]
+    h.wait_for(lambda: "archived %d" % n in (notify.last("STATUS") or "") and
+               "mqtt 0 (broker down)" in notify.last("STATUS"), 10, "STATUS saying the broker is down")
     log("%d vehicles archived, STATUS=%s" % (n, notify.last("STATUS")))
 
     h.mosquitto(port)

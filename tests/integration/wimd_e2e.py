@@ -47,9 +47,10 @@ def test(h):
                len(h.lines_by_id("dds.jsonl", "dds")) >= len(expected), 30, "every record on MQTT and DDS")
 
     check(notify.count("WATCHDOG", "1") >= 2, "the watchdog was fed: %d" % notify.count("WATCHDOG", "1"))
-    status = notify.last("STATUS") or ""
-    check("vehicles %d" % len(expected) in status, "STATUS counts the vehicles: %r" % status)
-    log("STATUS=%s" % status)
+    # STATUS= comes every status interval (1 s here)
+    want = "vehicles %d, archived %d, dds %d, mqtt %d" % ((len(expected),) * 4)
+    h.wait_for(lambda: want in (notify.last("STATUS") or ""), 5, "STATUS with %s (last: %r)" % (want, notify.last("STATUS")))
+    log("STATUS=%s" % notify.last("STATUS"))
     rc = h.stop(wimd)
     check(rc == 0, "SIGTERM: exit status %d" % rc)
     check(notify.count("STOPPING", "1") == 1, "STOPPING=1 sent")

@@ -24,8 +24,8 @@ def test(h):
     h.wait_for(lambda: "source daq: stalled" in h.read("wimd.log"), 20, "the stall detected")
     h.wait_for(lambda: "end of input" in h.read("wimd.log"), 20, "the pipeline flushed at the end of input")
     log("stall detected and restarted")
-    events = int(h.sql("SELECT count(*) FROM source_events WHERE source = 'daq'"))
-    check(events >= 1, "the stall is a source event in the archive")
+    h.wait_for(lambda: int(h.sql("SELECT count(*) FROM source_events WHERE source = 'daq'")) >= 1, 10,
+               "the stall as a source event in the archive")
     stream(22)
     h.wait_for(lambda: re.search(r"source daq: frames again after \d+ restarts", h.read("wimd.log")), 20,
                "frames again after the restart")
