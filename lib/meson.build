@@ -4,6 +4,7 @@ wim_inc = include_directories('include')
 wim_lib_sources = files(
   'capture.c',
   'common.c',
+  'config.c',
   'linalg.c',
   'meta.c',
   'record.c',
