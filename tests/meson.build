@@ -9,6 +9,7 @@ unit_tests = [
   'joint',
   'road',
   'spectral',
+  'config',
 ]
 foreach t : unit_tests
   exe = executable('test_' + t, 'unit/test_' + t + '.c',

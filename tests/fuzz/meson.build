@@ -5,6 +5,7 @@ fuzz_targets = {
   'frame' : 'fuzz_frame.c',
   'yaml' : 'fuzz_yaml.c',
   'meta' : 'fuzz_meta.c',
+  'config' : 'fuzz_config.c',
 }
 foreach name, src : fuzz_targets
   drv = executable('fuzz_' + name + '_replay', [src, 'fuzz_driver.c'],
