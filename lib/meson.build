@@ -3,6 +3,7 @@
 wim_inc = include_directories('include')
 wim_lib_sources = files(
   'capture.c',
+  'classify.c',
   'common.c',
   'config.c',
   'linalg.c',

@@ -10,6 +10,7 @@ unit_tests = [
   'road',
   'spectral',
   'config',
+  'classify',
 ]
 foreach t : unit_tests
   exe = executable('test_' + t, 'unit/test_' + t + '.c',
