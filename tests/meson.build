@@ -11,6 +11,8 @@ unit_tests = [
   'spectral',
   'vehicle',
   'rig',
+  'config',
+  'classify',
 ]
 foreach t : unit_tests
   exe = executable('test_' + t, 'unit/test_' + t + '.c',
