@@ -2,12 +2,15 @@
 # tests link. Subdirectories append their sources to wim_lib_sources.
 wim_inc = include_directories('include')
 wim_lib_sources = files(
+  'assembly.c',
   'capture.c',
   'classify.c',
   'common.c',
   'config.c',
+  'event.c',
   'linalg.c',
   'meta.c',
+  'pipeline.c',
   'record.c',
   'stream.c',
   'yamldoc.c',

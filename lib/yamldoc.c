@@ -100,12 +100,14 @@ static int finish(struct wim_ydoc *d, struct building *b)
 	n->items = doc_alloc(d, b->n * sizeof(*n->items));
 	if (!n->items)
 		return -ENOMEM;
-	memcpy(n->items, b->items, b->n * sizeof(*n->items));
+	if (b->n)
+		memcpy(n->items, b->items, b->n * sizeof(*n->items));
 	if (n->type == WIM_Y_MAP) {
 		n->keys = doc_alloc(d, b->n * sizeof(*n->keys));
 		if (!n->keys)
 			return -ENOMEM;
-		memcpy(n->keys, b->keys, b->n * sizeof(*n->keys));
+		if (b->n)
+			memcpy(n->keys, b->keys, b->n * sizeof(*n->keys));
 	}
 	free(b->items);
 	free(b->keys);

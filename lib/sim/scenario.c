@@ -93,7 +93,7 @@ static void parse_lane(struct wim_yctx *c, struct wim_scenario *s, const struct 
 		wim_joint_params_parse(c, jn, &l->joint);
 	l->joint.geom.segment_y0_m = wim_y_num(c, ln, "y0_m", false, l->joint.geom.segment_y0_m, -100, 100);
 	l->flow_veh_h = wim_y_num(c, ln, "flow_veh_h", false, 600, 0, 4000);
-	l->min_gap_s = wim_y_num(c, ln, "min_gap_s", false, 0.4, 0.05, 60);
+	l->min_gap_s = wim_y_num(c, ln, "min_gap_s", false, 0.8, 0.05, 60);
 	l->straddle_fraction = wim_y_num(c, ln, "straddle_fraction", false, 0, 0, 1);
 	l->braking_fraction = wim_y_num(c, ln, "braking_fraction", false, 0, 0, 1);
 	l->offset_mean_m = 0;

@@ -1,0 +1,404 @@
+/* assembly.c: from axles to vehicle records. Axles wait until every lane's data has passed
+ * them (the watermark), so that a vehicle on the boundary of two lane segments can be merged
+ * from both, deterministically whatever the order in which the streams arrive; then they
+ * join their lane's open vehicle if speed, lateral position and spacing agree; a vehicle is
+ * closed when no further axle can belong to it, and gets its groups, classes, limits, flags,
+ * uncertainty, record id and raw snippets. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "pipeline_internal.h"
+#include "wim/classify.h"
+
+/* track widths of road vehicles: the lateral distance of a straddler's two wheel loads */
+#define STRADDLE_TRACK_MIN_M 1.0
+#define STRADDLE_TRACK_MAX_M 2.4
+
+/* ---- snippets ---- */
+
+int pl_snippet_store(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int64_t k1, uint32_t event_id)
+{
+	if (p->n_snips == p->cap_snips) {
+		int nc = p->cap_snips ? 2 * p->cap_snips : 16;
+		struct pl_snippet *ns = realloc(p->snips, sizeof(*ns) * (size_t)nc);
+		if (!ns)
+			return -ENOMEM;
+		p->snips = ns;
+		p->cap_snips = nc;
+	}
+	size_t n = (size_t)(k1 - k0);
+	float *buf = malloc(n * (size_t)l->n_slots * sizeof(float));
+	if (!buf)
+		return -ENOMEM;
+	for (size_t i = 0; i < n; i++)
+		memcpy(buf + i * (size_t)l->n_slots,
+		       l->raw + pl_ring_pos(l, k0 + (int64_t)i) * (size_t)l->n_slots,
+		       sizeof(float) * (size_t)l->n_slots);
+	struct pl_snippet *s = &p->snips[p->n_snips++];
+	s->event_id = event_id;
+	s->lane_index = l->index;
+	s->refs = 1;
+	s->buf = buf;
+	s->s = (struct wim_snippet){ .stream_id = l->stream_id,
+				     .t0_ns = pl_lane_t_ns(l, k0),
+				     .sample_rate_hz = l->rate_hz,
+				     .n_channels = l->n_slots,
+				     .n_samples = (int)n,
+				     .samples = buf };
+	return 0;
+}
+
+static struct pl_snippet *find_snippet(struct wim_pipeline *p, uint32_t event_id, int lane_index)
+{
+	for (int i = 0; i < p->n_snips; i++)
+		if (p->snips[i].event_id == event_id && p->snips[i].lane_index == lane_index)
+			return &p->snips[i];
+	return NULL;
+}
+
+void pl_snippet_release(struct wim_pipeline *p, uint32_t event_id, int lane_index)
+{
+	struct pl_snippet *s = find_snippet(p, event_id, lane_index);
+	if (!s || --s->refs > 0)
+		return;
+	free(s->buf);
+	*s = p->snips[--p->n_snips];
+}
+
+/* ---- records ---- */
+
+static double lane_centre_y(const struct pl_lane *l)
+{
+	return l->cfg->geom.segment_y0_m + 0.5 * l->cfg->geom.segment_length_m;
+}
+
+static void steer_tracking(struct pl_lane *l, const struct wim_vehicle_record *r)
+{
+	/* loaded five-axle articulated trucks: their steer axle hardly depends on the payload */
+	if (r->n_axles != 5 || strcmp(r->class_tls, "Sattel-Kfz") || r->gvw_kn < 300 || !r->valid)
+		return;
+	int n = l->n_steer < 64 ? l->n_steer : 64;
+	l->steer_hist[l->n_steer % 64] = r->axles[0].load_kn;
+	l->n_steer++;
+	n = l->n_steer < 64 ? l->n_steer : 64;
+	double tmp[64];
+	memcpy(tmp, l->steer_hist, sizeof(double) * (size_t)n);
+	for (int i = 1; i < n; i++)
+		for (int j = i; j > 0 && tmp[j - 1] > tmp[j]; j--) {
+			double t = tmp[j];
+			tmp[j] = tmp[j - 1];
+			tmp[j - 1] = t;
+		}
+	double median = n % 2 ? tmp[n / 2] : 0.5 * (tmp[n / 2 - 1] + tmp[n / 2]);
+	double target = l->cfg->cal.steer_target_kn;
+	l->h.steer_samples = (uint64_t)l->n_steer;
+	if (target > 0 && median > 0 && n >= 10)
+		l->h.steer_drift_factor = target / median;
+}
+
+static void emit_vehicle(struct wim_pipeline *p, struct pl_vehicle_open *ov, int lane_index)
+{
+	const struct wim_config *cfg = p->cfg;
+	const struct wim_processing_cfg *pc = &cfg->processing;
+	struct pl_lane *l = &p->lanes[lane_index];
+	double vmean = 0;
+	/* The vehicle's speed is better known than one axle's: each axle's own estimate is
+	 * disturbed by how its tyre force varies over the lamellae and, for light axles, by the
+	 * joint's ringing. Use the load-weighted mean of the axles (without the farthest one when
+	 * there are four or more) and re-derive the area loads from it. */
+	int far = -1;
+	for (int pass = 0; pass < 2; pass++) {
+		double wsum = 0, vw = 0;
+		for (int i = 0; i < ov->n; i++) {
+			if (i == far)
+				continue;
+			double w = fmax(ov->axles[i].load_kn, 0.1);
+			wsum += w;
+			vw += w * ov->axles[i].speed_kmh;
+		}
+		vmean = vw / wsum;
+		if (pass == 1 || ov->n < 4)
+			break;
+		far = 0;
+		for (int i = 1; i < ov->n; i++)
+			if (fabs(ov->axles[i].speed_kmh - vmean) > fabs(ov->axles[far].speed_kmh - vmean))
+				far = i;
+	}
+	bool steady = true;
+	for (int i = 0; i < ov->n; i++)
+		steady &= fabs(ov->axles[i].speed_kmh - vmean) <= pc->speed_tolerance_rel * vmean;
+	for (int i = 0; i < ov->n && steady && vmean > 0; i++) {
+		struct pl_axle *a = &ov->axles[i];
+		if (a->b_eff_m > 0 && !a->partner_event && !(a->flags & WIM_FLAG_IMPLAUSIBLE)) {
+			double scale = vmean / a->speed_kmh;
+			if (isfinite(scale) && scale > 0) {
+				a->load_kn *= scale;
+				a->load_uncal_kn *= scale;
+				a->uncertainty_kn *= scale;
+				a->left_kn *= scale;
+				a->right_kn *= scale;
+			}
+		}
+	}
+	struct wim_vehicle_record r;
+	memset(&r, 0, sizeof(r));
+	r.schema_version = WIM_RECORD_SCHEMA_VERSION;
+	snprintf(r.station_id, sizeof(r.station_id), "%s", cfg->station.id);
+	r.lane = l->lane;
+	r.n_axles = ov->n;
+	double vsum = 0, ysum = 0;
+	for (int i = 0; i < ov->n; i++) {
+		const struct pl_axle *a = &ov->axles[i];
+		struct wim_axle_record *ar = &r.axles[i];
+		ar->t_ns = a->t_ns;
+		ar->load_kn = a->load_kn;
+		ar->load_left_kn = a->left_kn;
+		ar->load_right_kn = a->right_kn;
+		ar->uncertainty_kn = a->uncertainty_kn;
+		ar->speed_kmh = a->speed_kmh;
+		ar->lateral_offset_m = a->y_road_m - lane_centre_y(l);
+		ar->raw_peak_kn = a->peak_kn;
+		if (i > 0) {
+			double v = 0.5 * (a->speed_kmh + ov->axles[i - 1].speed_kmh) / 3.6;
+			ar->spacing_m = v * (double)(a->t_ns - ov->axles[i - 1].t_ns) * 1e-9;
+			r.length_m += ar->spacing_m;
+			if (ar->spacing_m < 0.6)
+				r.flags |= WIM_FLAG_IMPLAUSIBLE;
+		}
+		r.flags |= a->flags;
+		r.lanes_mask |= a->lanes_mask;
+		r.gvw_kn += a->load_kn;
+		r.gvw_uncertainty_kn += a->uncertainty_kn * a->uncertainty_kn;
+		vsum += a->speed_kmh;
+		ysum += ar->lateral_offset_m;
+	}
+	r.t_ns = r.axles[0].t_ns;
+	r.speed_kmh = vmean > 0 ? vmean : vsum / ov->n;
+	r.lateral_offset_m = ysum / ov->n;
+	r.gvw_uncertainty_kn = sqrt(r.gvw_uncertainty_kn);
+	for (int i = 0; i < ov->n; i++)
+		if (fabs(r.axles[i].speed_kmh - r.speed_kmh) > pc->speed_tolerance_rel * r.speed_kmh)
+			r.flags |= WIM_FLAG_SPEED_CHANGE;
+	if (ov->n == 1 && r.gvw_kn < pc->ghost_max_kn)
+		r.flags |= WIM_FLAG_GHOST_SUSPECT;
+	if (ov->n == 1)
+		r.flags |= WIM_FLAG_IMPLAUSIBLE;
+	wim_group_axles(pc->group_spacing_m, &r);
+	wim_classify(&cfg->classification, &r);
+	wim_check_limits(&cfg->limits, &r);
+	const uint32_t invalid = WIM_FLAG_PARTIAL | WIM_FLAG_SENSOR_FAULT | WIM_FLAG_DATA_GAP |
+				 WIM_FLAG_CLOCK | WIM_FLAG_SATURATED | WIM_FLAG_IMPLAUSIBLE |
+				 WIM_FLAG_GHOST_SUSPECT;
+	r.valid = !(r.flags & invalid);
+	snprintf(r.method, sizeof(r.method), "%s", wim_method_str(pc->method));
+	snprintf(r.calibration_id, sizeof(r.calibration_id), "%s", l->cfg->cal.id);
+	wim_record_make_id(&r);
+	steer_tracking(l, &r);
+	l->h.vehicles++;
+	if (r.flags)
+		l->h.flagged++;
+	p->vehicles++;
+
+	/* the raw snippets of the events the axles came from (each once) */
+	struct wim_snippet sn[WIM_RECORD_MAX_AXLES];
+	int n_sn = 0;
+	for (int i = 0; i < ov->n; i++) {
+		for (int lane = 0; lane < p->n_lanes; lane++) {
+			if (!(ov->axles[i].lanes_mask & (1 << (p->lanes[lane].lane - 1))))
+				continue;
+			uint32_t ev = lane == ov->axles[i].lane_index	  ? ov->axles[i].event_id
+				      : lane == ov->axles[i].partner_lane ? ov->axles[i].partner_event
+									  : 0;
+			struct pl_snippet *s = ev ? find_snippet(p, ev, lane) : NULL;
+			if (!s)
+				continue;
+			bool dup = false;
+			for (int k = 0; k < n_sn; k++)
+				dup |= sn[k].samples == s->s.samples;
+			if (!dup && n_sn < WIM_RECORD_MAX_AXLES)
+				sn[n_sn++] = s->s;
+		}
+	}
+	if (p->sink.vehicle)
+		p->sink.vehicle(p->sink.ctx, &r, sn, n_sn);
+	for (int i = 0; i < ov->n; i++) {
+		pl_snippet_release(p, ov->axles[i].event_id, ov->axles[i].lane_index);
+		if (ov->axles[i].partner_event)
+			pl_snippet_release(p, ov->axles[i].partner_event, ov->axles[i].partner_lane);
+	}
+	ov->active = 0;
+	ov->n = 0;
+}
+
+/* ---- pending axles ---- */
+
+int pl_assembly_add(struct wim_pipeline *p, const struct pl_axle *a)
+{
+	if (p->n_pending == PL_MAX_PENDING) {
+		/* a stalled watermark must not grow memory: assign the oldest now */
+		p->dropped_axles++;
+		pl_assembly_advance(p, p->pending[0].t_ns + 1, 0);
+		if (p->n_pending == PL_MAX_PENDING)
+			return -ENOSPC;
+	}
+	int i = p->n_pending++;
+	while (i > 0 && p->pending[i - 1].t_ns > a->t_ns) {
+		p->pending[i] = p->pending[i - 1];
+		i--;
+	}
+	p->pending[i] = *a;
+	struct pl_snippet *s = find_snippet(p, a->event_id, a->lane_index);
+	if (s)
+		s->refs++;
+	return 0;
+}
+
+/* A straddler leaves one wheel on each of two neighbouring segments: the two load centroids
+ * are a track width apart across the shared edge. Two vehicles side by side are a lane apart. */
+static int adjacent(const struct wim_pipeline *p, const struct pl_axle *a, const struct pl_axle *b)
+{
+	const struct wim_joint_geometry *ga = &p->lanes[a->lane_index].cfg->geom,
+					*gb = &p->lanes[b->lane_index].cfg->geom;
+	double ea = ga->segment_y0_m + ga->segment_length_m, eb = gb->segment_y0_m + gb->segment_length_m;
+	double gap_max = 0.5 + fmax(p->lanes[a->lane_index].cfg->neighbour_gap_m, 0);
+	double edge;
+	if (fabs(ea - gb->segment_y0_m) < gap_max)
+		edge = 0.5 * (ea + gb->segment_y0_m); /* b right of a */
+	else if (fabs(eb - ga->segment_y0_m) < gap_max)
+		edge = 0.5 * (eb + ga->segment_y0_m);
+	else
+		return 0;
+	double d = fabs(a->y_road_m - b->y_road_m);
+	if (d < STRADDLE_TRACK_MIN_M || d > STRADDLE_TRACK_MAX_M)
+		return 0;
+	/* the edge lies between the two wheels */
+	return (a->y_road_m - edge) * (b->y_road_m - edge) < 0;
+}
+
+static void merge_straddlers(struct wim_pipeline *p, int64_t final_before)
+{
+	const struct wim_processing_cfg *pc = &p->cfg->processing;
+	int64_t win = (int64_t)(pc->straddle_window_s * 1e9);
+	for (int i = 0; i < p->n_pending; i++) {
+		struct pl_axle *a = &p->pending[i];
+		if (a->t_ns >= final_before)
+			break;
+		if (a->merged)
+			continue;
+		for (int k = i + 1; k < p->n_pending && p->pending[k].t_ns - a->t_ns <= win; k++) {
+			struct pl_axle *b = &p->pending[k];
+			if (b->merged || b->lane_index == a->lane_index || !adjacent(p, a, b))
+				continue;
+			double v = 0.5 * (a->speed_kmh + b->speed_kmh);
+			if (fabs(a->speed_kmh - b->speed_kmh) > 2 * pc->speed_tolerance_rel * v)
+				continue;
+			double w = a->load_kn + b->load_kn;
+			a->y_road_m = (a->y_road_m * a->load_kn + b->y_road_m * b->load_kn) / w;
+			a->t_ns = a->t_ns + (int64_t)((double)(b->t_ns - a->t_ns) * b->load_kn / w);
+			a->speed_kmh = (a->speed_kmh * a->load_kn + b->speed_kmh * b->load_kn) / w;
+			a->left_kn = a->lane_index < b->lane_index ? a->load_kn : b->load_kn;
+			a->right_kn = a->lane_index < b->lane_index ? b->load_kn : a->load_kn;
+			a->load_uncal_kn += b->load_uncal_kn;
+			a->peak_kn += b->peak_kn;
+			a->uncertainty_kn = sqrt(a->uncertainty_kn * a->uncertainty_kn +
+						 b->uncertainty_kn * b->uncertainty_kn);
+			a->load_kn = w;
+			a->flags |= b->flags | WIM_FLAG_STRADDLING;
+			a->lanes_mask |= b->lanes_mask;
+			/* the partner's snippet reference moves to a */
+			a->partner_event = b->event_id;
+			a->partner_lane = b->lane_index;
+			b->merged = 1;
+			break;
+		}
+	}
+}
+
+static int lane_of_y(const struct wim_pipeline *p, double y, int fallback)
+{
+	for (int l = 0; l < p->n_lanes; l++) {
+		const struct wim_joint_geometry *g = &p->lanes[l].cfg->geom;
+		if (y >= g->segment_y0_m && y < g->segment_y0_m + g->segment_length_m)
+			return l;
+	}
+	return fallback;
+}
+
+static int fits(const struct wim_pipeline *p, const struct pl_vehicle_open *ov, const struct pl_axle *a)
+{
+	const struct wim_processing_cfg *pc = &p->cfg->processing;
+	if (!ov->active || ov->n >= WIM_RECORD_MAX_AXLES)
+		return 0;
+	const struct pl_axle *last = &ov->axles[ov->n - 1];
+	double v = 0.5 * (a->speed_kmh + last->speed_kmh) / 3.6;
+	double spacing = v * (double)(a->t_ns - last->t_ns) * 1e-9;
+	if (spacing > pc->max_axle_spacing_m)
+		return 0;
+	/* speed may change between axles (braking: flagged later), but not like another vehicle */
+	if (fabs(a->speed_kmh - last->speed_kmh) > 3 * pc->speed_tolerance_rel * fmax(v * 3.6, 1))
+		return 0;
+	if (fabs(a->y_road_m - last->y_road_m) > pc->offset_tolerance_m)
+		return 0;
+	return 1;
+}
+
+static int64_t close_time(const struct wim_pipeline *p, const struct pl_vehicle_open *ov)
+{
+	double v = fmax(ov->last_speed_kmh / 3.6, 1.0);
+	double wait = p->cfg->processing.max_axle_spacing_m / v;
+	if (wait > p->cfg->processing.max_axle_gap_s + p->cfg->processing.max_axle_spacing_m / 5.0)
+		wait = p->cfg->processing.max_axle_gap_s + p->cfg->processing.max_axle_spacing_m / 5.0;
+	return ov->last_t_ns + (int64_t)(wait * 1e9);
+}
+
+void pl_assembly_advance(struct wim_pipeline *p, int64_t watermark_ns, int flush)
+{
+	if (watermark_ns == INT64_MIN && !flush)
+		return;
+	int64_t win = (int64_t)(p->cfg->processing.straddle_window_s * 1e9);
+	int64_t final_before = flush ? INT64_MAX : watermark_ns - win;
+	merge_straddlers(p, final_before);
+	int used = 0;
+	for (; used < p->n_pending; used++) {
+		struct pl_axle *a = &p->pending[used];
+		if (a->t_ns >= final_before)
+			break;
+		if (a->merged)
+			continue;
+		/* close vehicles that this axle is too late for */
+		for (int l = 0; l < p->n_lanes; l++)
+			if (p->open[l].active && close_time(p, &p->open[l]) < a->t_ns)
+				emit_vehicle(p, &p->open[l], l);
+		int lane = a->lane_index;
+		if (a->lanes_mask & ~(1 << (p->lanes[lane].lane - 1))) {
+			/* a straddler: the lane whose open vehicle it continues, else its centroid's */
+			int other = -1;
+			for (int l = 0; l < p->n_lanes; l++)
+				if (l != lane && (a->lanes_mask & (1 << (p->lanes[l].lane - 1))))
+					other = l;
+			if (!fits(p, &p->open[lane], a) && other >= 0 && fits(p, &p->open[other], a))
+				lane = other;
+			else if (!fits(p, &p->open[lane], a))
+				lane = lane_of_y(p, a->y_road_m, lane);
+		}
+		struct pl_vehicle_open *ov = &p->open[lane];
+		if (!fits(p, ov, a) && ov->active)
+			emit_vehicle(p, ov, lane);
+		if (!ov->active) {
+			ov->active = 1;
+			ov->n = 0;
+		}
+		ov->axles[ov->n++] = *a;
+		ov->last_t_ns = a->t_ns;
+		ov->last_speed_kmh = a->speed_kmh;
+	}
+	if (used > 0) {
+		memmove(p->pending, p->pending + used, sizeof(*p->pending) * (size_t)(p->n_pending - used));
+		p->n_pending -= used;
+	}
+	for (int l = 0; l < p->n_lanes; l++)
+		if (p->open[l].active && (flush || close_time(p, &p->open[l]) < final_before))
+			emit_vehicle(p, &p->open[l], l);
+}

@@ -1,0 +1,504 @@
+/* event.c: the axles of one closed event of a lane, with the joint's own dynamics removed.
+ *
+ * The joint is a linear structure resting on its bearings only, so over a window in which it
+ * starts and ends at rest, the integral of the bearing forces equals the integral of the
+ * applied tyre loads (momentum), and their first time moments agree as well (angular
+ * momentum): the ringing integrates out exactly. Axles follow each other before the ringing
+ * has died, so each window boundary between two axles is corrected by the momentum the joint
+ * carries across it, which is the tail integral of the free vibration fitted in the quiet
+ * interval between the axles with the identified modes (boundary placed where that momentum
+ * is smallest). From the corrected integrals:
+ *   load  W = v · ∫S dt / b_eff,   b_eff = n_lamellae · (lamella width + gap)
+ *   speed v = K / (t̄_rear − t̄_front),   K = 4 Σ x_j² / (n_lamellae · L_bar)
+ * where t̄ are the first-moment times of the front and rear bearing sums, x_j the lamella
+ * positions (they move with the measured gap) and L_bar the bearing distance: both follow
+ * from statics of the bars (lever rule), nothing from ground truth. The lateral load centroid
+ * is Σ y_b ∫B_b / Σ ∫B_b over the bars (moment equilibrium).
+ * The seed 001 method (dominant mode excited at contact, subtracted) and the raw peak are
+ * computed as well and selectable. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "pipeline_internal.h"
+#include "wim/linalg.h"
+
+#define MAX_SIG (2 + WIM_MAX_BARS) /* front sum, rear sum, bars */
+#define MAX_FIT_MODES 6
+
+struct fit {
+	int ok;
+	int n_modes;
+	int i0; /* reference sample of τ = 0 */
+	double dt;
+	double sigma[MAX_FIT_MODES], omega[MAX_FIT_MODES];
+	double c[MAX_SIG][MAX_FIT_MODES], d[MAX_SIG][MAX_FIT_MODES];
+};
+
+/* Tail integrals from sample m on: T = ∫ X dτ, U = ∫ (τ − τ_m) X dτ of the fitted ringing. */
+static void tail(const struct fit *f, int sig, int m, double *ret_T, double *ret_U)
+{
+	double T = 0, U = 0;
+	if (f->ok) {
+		double tm = (m - f->i0) * f->dt;
+		for (int k = 0; k < f->n_modes; k++) {
+			double s = f->sigma[k], w = f->omega[k], e = exp(-s * tm);
+			double cw = cos(w * tm), sw = sin(w * tm);
+			double c1 = e * (f->c[sig][k] * cw + f->d[sig][k] * sw);
+			double d1 = e * (-f->c[sig][k] * sw + f->d[sig][k] * cw);
+			double q = s * s + w * w;
+			T += (c1 * s + d1 * w) / q;
+			U += (c1 * (s * s - w * w) + d1 * 2 * s * w) / (q * q);
+		}
+	}
+	*ret_T = T;
+	*ret_U = U;
+}
+
+/* Fit free vibration with the lane's modes (plus a constant) on [i0, i1) of each signal;
+ * Tikhonov-regularised because closely spaced modes are nearly collinear on short windows. */
+static void fit_ringing(const struct pl_lane *l, double *const *sig, int n_sig, int i0, int i1, struct fit *f)
+{
+	memset(f, 0, sizeof(*f));
+	f->i0 = i0;
+	f->dt = l->dt;
+	const struct wim_lane_cfg *lc = l->cfg;
+	int nm = 0;
+	for (int k = 0; k < lc->n_modes && nm < MAX_FIT_MODES; k++) {
+		if (lc->modes[k].f_hz <= 0 || lc->modes[k].f_hz > 0.4 * l->rate_hz)
+			continue;
+		double w0 = 2 * M_PI * lc->modes[k].f_hz, z = lc->modes[k].zeta;
+		f->sigma[nm] = z * w0;
+		f->omega[nm] = w0 * sqrt(fmax(1 - z * z, 1e-6));
+		nm++;
+	}
+	int n = i1 - i0, nu = 2 * nm + 1;
+	if (nm == 0 || n < 2 * nu)
+		return;
+	f->n_modes = nm;
+	int rows = n + nu;
+	double *A = calloc((size_t)rows * nu, sizeof(double)), *b = calloc((size_t)rows, sizeof(double));
+	double *x = calloc((size_t)nu, sizeof(double));
+	if (!A || !b || !x)
+		goto out;
+	for (int s = 0; s < n_sig; s++) {
+		double scale = 0;
+		for (int i = 0; i < n; i++)
+			scale = fmax(scale, fabs(sig[s][i0 + i]));
+		if (scale == 0) {
+			f->ok = 1;
+			continue;
+		}
+		memset(A, 0, sizeof(double) * (size_t)rows * nu);
+		for (int i = 0; i < n; i++) {
+			double tau = i * l->dt;
+			for (int k = 0; k < nm; k++) {
+				double e = exp(-f->sigma[k] * tau);
+				A[(size_t)i * nu + 2 * k] = e * cos(f->omega[k] * tau);
+				A[(size_t)i * nu + 2 * k + 1] = e * sin(f->omega[k] * tau);
+			}
+			A[(size_t)i * nu + 2 * nm] = 1.0;
+			b[i] = sig[s][i0 + i] / scale;
+		}
+		double lambda = 0.05 * sqrt((double)n);
+		for (int k = 0; k < nu; k++) {
+			A[(size_t)(n + k) * nu + k] = lambda;
+			b[n + k] = 0;
+		}
+		if (wim_la_lstsq(rows, nu, A, b, x) != 0)
+			goto out;
+		for (int k = 0; k < nm; k++) {
+			f->c[s][k] = x[2 * k] * scale;
+			f->d[s][k] = x[2 * k + 1] * scale;
+		}
+	}
+	f->ok = 1;
+out:
+	free(A);
+	free(b);
+	free(x);
+}
+
+static double cal_factor(const struct wim_calibration_cfg *c, double v_kmh)
+{
+	if (c->n_points == 0)
+		return c->factor > 0 ? c->factor : 1.0;
+	if (v_kmh <= c->speed_kmh[0])
+		return c->factor_at[0];
+	for (int i = 1; i < c->n_points; i++)
+		if (v_kmh <= c->speed_kmh[i]) {
+			double u = (v_kmh - c->speed_kmh[i - 1]) / (c->speed_kmh[i] - c->speed_kmh[i - 1]);
+			return c->factor_at[i - 1] + u * (c->factor_at[i] - c->factor_at[i - 1]);
+		}
+	return c->factor_at[c->n_points - 1];
+}
+
+struct hump {
+	int lo, hi, c; /* extent and peak of the smoothed sum */
+	double peak;
+};
+
+/* Axles: maxima of the smoothed sum above thr, split where the sum dips below half of the
+ * smaller neighbouring maximum. */
+static int find_humps(const double *ss, int n, double thr, struct hump *h, int max)
+{
+	int nh = 0;
+	int i = 0;
+	while (i < n && nh < max) {
+		while (i < n && ss[i] <= thr)
+			i++;
+		if (i >= n)
+			break;
+		int lo = i;
+		while (i < n && ss[i] > thr)
+			i++;
+		int hi = i; /* [lo, hi) above the threshold */
+		/* local maxima inside, merged unless a deep dip separates them */
+		int first = nh;
+		for (int k = lo; k < hi && nh < max; k++) {
+			bool is_max = (k == lo || ss[k] >= ss[k - 1]) && (k == hi - 1 || ss[k] > ss[k + 1]);
+			if (!is_max)
+				continue;
+			if (nh > first) {
+				struct hump *prev = &h[nh - 1];
+				double dip = ss[prev->c];
+				int dip_i = prev->c;
+				for (int j = prev->c; j <= k; j++)
+					if (ss[j] < dip) {
+						dip = ss[j];
+						dip_i = j;
+					}
+				if (dip > 0.5 * fmin(prev->peak, ss[k])) {
+					if (ss[k] > prev->peak) {
+						prev->peak = ss[k];
+						prev->c = k;
+					}
+					continue;
+				}
+				prev->hi = dip_i;
+				h[nh] = (struct hump){ .lo = dip_i, .hi = hi, .c = k, .peak = ss[k] };
+				nh++;
+				continue;
+			}
+			h[nh] = (struct hump){ .lo = lo, .hi = hi, .c = k, .peak = ss[k] };
+			nh++;
+		}
+	}
+	return nh;
+}
+
+int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int64_t k1, uint32_t flags,
+		     uint32_t event_id)
+{
+	const struct wim_processing_cfg *pc = &p->cfg->processing;
+	const struct wim_lane_cfg *lc = l->cfg;
+	const struct wim_joint_geometry *g = &lc->geom;
+	int n = (int)(k1 - k0);
+	int nb = l->n_bars, n_sig = 2 + nb;
+	double *w = p->work;
+	double *sig[MAX_SIG], *S = w + (size_t)n * n_sig, *ss = S + n;
+	for (int s = 0; s < n_sig; s++)
+		sig[s] = w + (size_t)s * n;
+	for (int i = 0; i < n; i++) {
+		size_t pos = pl_ring_pos(l, k0 + i);
+		const float *c = l->cond + pos * (size_t)l->n_slots;
+		double fsum = 0, rsum = 0;
+		for (int b = 0; b < nb; b++) {
+			fsum += c[2 * b];
+			rsum += c[2 * b + 1];
+			sig[2 + b][i] = (double)c[2 * b] + c[2 * b + 1];
+		}
+		sig[0][i] = fsum;
+		sig[1][i] = rsum;
+		S[i] = fsum + rsum;
+		if (l->bad[pos])
+			flags |= WIM_FLAG_SENSOR_FAULT;
+	}
+	/* smoothing over one period of the dominant mode cancels its ringing */
+	double f_dom = lc->n_modes > 0 ? lc->modes[0].f_hz : 100.0;
+	int box = (int)lround(l->rate_hz / f_dom);
+	if (box < 1)
+		box = 1;
+	double acc = 0;
+	for (int i = 0; i < n + box / 2; i++) {
+		if (i < n)
+			acc += S[i];
+		if (i - box >= 0)
+			acc -= S[i - box];
+		int j = i - box / 2;
+		if (j >= 0 && j < n)
+			ss[j] = acc / box;
+	}
+	/* humps are axles only if they stand out: ringing leaking through the smoothing makes
+	 * short, low humps after heavy axles */
+	double smax = 0;
+	for (int i = 0; i < n; i++)
+		smax = fmax(smax, ss[i]);
+	double thr = fmax(fmax(0.75 * pc->detect_on_kn, 3 * l->noise_sum_kn), 0.08 * smax);
+	struct hump hu_all[PL_MAX_EVENT_AXLES], hu[PL_MAX_EVENT_AXLES];
+	int n_all = find_humps(ss, n, thr, hu_all, PL_MAX_EVENT_AXLES), na = 0;
+	int min_width = (int)(0.006 * l->rate_hz);
+	for (int i = 0; i < n_all; i++) {
+		int width = 0;
+		for (int k = hu_all[i].lo; k < hu_all[i].hi; k++)
+			width += ss[k] > 0.5 * hu_all[i].peak;
+		if (width >= min_width && hu_all[i].peak > fmax(pc->detect_on_kn, 0.1 * smax))
+			hu[na++] = hu_all[i];
+		else if (na > 0)
+			hu[na - 1].hi = hu_all[i].hi; /* its samples stay with the axle before */
+	}
+	if (na == 0)
+		return 0;
+	/* Windows: each axle from just before its hump to just after it, so that noise over long
+	 * quiet stretches does not enter its moments. The ringing present at a window's start
+	 * and end is the free vibration fitted in the quiet interval around it; its tail
+	 * integrals are the momentum entering and leaving the window. Within a period of the
+	 * dominant mode the window edge goes where that momentum is smallest. */
+	int ws[PL_MAX_EVENT_AXLES], we[PL_MAX_EVENT_AXLES];
+	double Ts[PL_MAX_EVENT_AXLES][MAX_SIG], Us[PL_MAX_EVENT_AXLES][MAX_SIG];
+	double Te[PL_MAX_EVENT_AXLES][MAX_SIG], Ue[PL_MAX_EVENT_AXLES][MAX_SIG];
+	uint32_t overlap[PL_MAX_EVENT_AXLES] = { 0 };
+	memset(Ts, 0, sizeof(Ts));
+	memset(Us, 0, sizeof(Us));
+	memset(Te, 0, sizeof(Te));
+	memset(Ue, 0, sizeof(Ue));
+	int margin = box / 2 + (int)(0.002 * l->rate_hz), period = box;
+	int min_quiet = 4 * (2 * (lc->n_modes < MAX_FIT_MODES ? lc->n_modes : MAX_FIT_MODES) + 1);
+	ws[0] = hu[0].lo - margin > 0 ? hu[0].lo - margin : 0;
+	for (int a = 0; a < na; a++) {
+		int e_min = hu[a].hi + margin < n ? hu[a].hi + margin : n;
+		int s_max = a + 1 < na ? hu[a + 1].lo - margin : n;
+		struct fit f;
+		if (a + 1 < na && s_max - e_min < min_quiet) {
+			/* no quiet interval: both windows meet where the sum dips, the fit is made
+			 * around the dip where the quasi-static load is smallest */
+			int d = hu[a].c;
+			for (int j = hu[a].c; j <= hu[a + 1].c; j++)
+				if (ss[j] < ss[d])
+					d = j;
+			double qthr = fmax(0.08 * fmin(hu[a].peak, hu[a + 1].peak), 2 * thr / 3);
+			int q0 = d, q1 = d;
+			while (q0 > hu[a].c && ss[q0 - 1] < qthr)
+				q0--;
+			while (q1 < hu[a + 1].c && ss[q1 + 1] < qthr)
+				q1++;
+			fit_ringing(l, sig, n_sig, q0, q1 + 1, &f);
+			int m = d;
+			if (f.ok) {
+				double best = INFINITY;
+				for (int k = q0; k <= q1; k++) {
+					double t0, u0, t1, u1;
+					tail(&f, 0, k, &t0, &u0);
+					tail(&f, 1, k, &t1, &u1);
+					if (fabs(t0 + t1) < best) {
+						best = fabs(t0 + t1);
+						m = k;
+					}
+				}
+			} else {
+				overlap[a] |= WIM_FLAG_OVERLAP;
+				overlap[a + 1] |= WIM_FLAG_OVERLAP;
+			}
+			we[a] = ws[a + 1] = m;
+			for (int sg = 0; sg < n_sig; sg++) {
+				tail(&f, sg, m, &Te[a][sg], &Ue[a][sg]);
+				Ts[a + 1][sg] = Te[a][sg];
+				Us[a + 1][sg] = Ue[a][sg];
+			}
+			continue;
+		}
+		int q0 = e_min, q1 = s_max;
+		fit_ringing(l, sig, n_sig, q0, q1, &f);
+		we[a] = q0;
+		if (f.ok && q1 > q0) {
+			double best = INFINITY;
+			for (int k = q0; k < q1 && k < q0 + period; k++) {
+				double t0, u0, t1, u1;
+				tail(&f, 0, k, &t0, &u0);
+				tail(&f, 1, k, &t1, &u1);
+				if (fabs(t0 + t1) < best) {
+					best = fabs(t0 + t1);
+					we[a] = k;
+				}
+			}
+		}
+		for (int sg = 0; sg < n_sig; sg++)
+			tail(&f, sg, we[a], &Te[a][sg], &Ue[a][sg]);
+		if (a + 1 < na) {
+			ws[a + 1] = q1;
+			if (f.ok) {
+				double best = INFINITY;
+				for (int k = q1 - 1; k >= q0 && k > q1 - period; k--) {
+					double t0, u0, t1, u1;
+					tail(&f, 0, k, &t0, &u0);
+					tail(&f, 1, k, &t1, &u1);
+					if (fabs(t0 + t1) < best) {
+						best = fabs(t0 + t1);
+						ws[a + 1] = k;
+					}
+				}
+			}
+			for (int sg = 0; sg < n_sig; sg++)
+				tail(&f, sg, ws[a + 1], &Ts[a + 1][sg], &Us[a + 1][sg]);
+		}
+	}
+
+	/* geometry at the measured gap */
+	double gap = l->gap_m, pitch = g->lamella_width_m + gap;
+	double sum_x2 = 0;
+	for (int j = 0; j < g->n_lamellae; j++) {
+		double xj = (j - 0.5 * (g->n_lamellae - 1)) * pitch;
+		sum_x2 += xj * xj;
+	}
+	double l_bar = 2 * wim_joint_bearing_x_m(g, gap, WIM_END_REAR);
+	double K = 4 * sum_x2 / (g->n_lamellae * l_bar);
+	double b_eff = g->n_lamellae * pitch;
+	if (!l->gap_ok)
+		flags |= WIM_FLAG_GAP_FALLBACK;
+	int64_t t_ev0 = pl_lane_t_ns(l, k0);
+
+	for (int a = 0; a < na; a++) {
+		double A[MAX_SIG], M[MAX_SIG];
+		int i0 = ws[a], i1 = we[a];
+		for (int sg = 0; sg < n_sig; sg++) {
+			double a0 = 0, m0 = 0;
+			for (int i = i0; i < i1; i++) {
+				a0 += sig[sg][i];
+				m0 += (double)i * sig[sg][i];
+			}
+			a0 *= l->dt;
+			m0 *= l->dt * l->dt;
+			/* + momentum leaving at the end, - momentum entering at the start */
+			a0 += Te[a][sg] - Ts[a][sg];
+			m0 += (i1 * l->dt * Te[a][sg] + Ue[a][sg]) - (i0 * l->dt * Ts[a][sg] + Us[a][sg]);
+			A[sg] = a0;
+			M[sg] = m0;
+		}
+		struct pl_axle ax = { 0 };
+		ax.lane_index = l->index;
+		ax.lanes_mask = 1 << (l->lane - 1);
+		ax.event_id = event_id;
+		ax.flags = flags | overlap[a];
+		double area = A[0] + A[1];
+		double tf = A[0] != 0 ? M[0] / A[0] : 0, tr = A[1] != 0 ? M[1] / A[1] : 0;
+		double dtfr = g->direction * (tr - tf);
+		double v = dtfr > 0 ? K / dtfr * (lc->cal.speed_factor > 0 ? lc->cal.speed_factor : 1.0) : 0;
+		if (!(v > 0.5 && v < 75)) {
+			ax.flags |= WIM_FLAG_IMPLAUSIBLE;
+			v = fmax(v, 0);
+		}
+		double tc = area != 0 ? (M[0] + M[1]) / area : (hu[a].c * l->dt);
+		ax.t_ns = t_ev0 + (int64_t)llround(tc * 1e9);
+		ax.speed_kmh = v * 3.6;
+		double peak = 0;
+		for (int i = hu[a].lo; i < hu[a].hi; i++)
+			peak = fmax(peak, S[i]);
+		ax.peak_kn = peak;
+		double w_area = v > 0 ? v * area / b_eff : 0;
+		double w_method = w_area;
+		switch (pc->method) {
+		case WIM_METHOD_PEAK:
+			w_method = peak;
+			break;
+		case WIM_METHOD_SEED001: {
+			/* the dominant mode, started at the tyre contact, fitted after the axle has
+			 * left and subtracted over the axle */
+			int onset = hu[a].lo;
+			while (onset < hu[a].c && ss[onset] < 0.1 * hu[a].peak)
+				onset++;
+			struct pl_lane one = *l;
+			struct wim_lane_cfg lc1 = *lc;
+			lc1.n_modes = lc->n_modes > 0 ? 1 : 0;
+			if (lc->n_modes == 0) {
+				lc1.n_modes = 1;
+				lc1.modes[0] = (struct wim_mode_cfg){ 100.0, 0.03 };
+			}
+			one.cfg = &lc1;
+			int q0 = hu[a].hi, q1 = a + 1 < na ? hu[a + 1].lo : n;
+			if (q1 - q0 > 10) {
+				double *s0 = S;
+				struct fit f;
+				fit_ringing(&one, &s0, 1, q0, q1, &f);
+				double best = 0;
+				if (f.ok) {
+					double s1 = f.sigma[0], w1 = f.omega[0];
+					double tq = (q0 - onset) * l->dt;
+					/* coefficients referred to the onset */
+					double e = exp(s1 * tq);
+					double cq = f.c[0][0] * e, dq = f.d[0][0] * e;
+					double c0 = cq * cos(w1 * tq) - dq * sin(w1 * tq);
+					double d0 = cq * sin(w1 * tq) + dq * cos(w1 * tq);
+					double run = 0;
+					int win = box;
+					for (int i = onset; i < hu[a].hi; i++) {
+						double tau = (i - onset) * l->dt;
+						double dyn = exp(-s1 * tau) *
+							     (c0 * cos(w1 * tau) + d0 * sin(w1 * tau));
+						double corr = S[i] - dyn;
+						run += corr;
+						if (i - onset >= win) {
+							double tau2 = (i - win - onset) * l->dt;
+							run -= S[i - win] -
+							       exp(-s1 * tau2) * (c0 * cos(w1 * tau2) +
+										  d0 * sin(w1 * tau2));
+						}
+						if (i - onset >= win - 1)
+							best = fmax(best, run / win);
+					}
+				}
+				w_method = best > 0 ? best : peak;
+			} else {
+				w_method = peak;
+				ax.flags |= WIM_FLAG_OVERLAP;
+			}
+			break;
+		}
+		default:
+			break;
+		}
+		ax.load_uncal_kn = w_method;
+		ax.area_kns = area;
+		ax.b_eff_m = pc->method == WIM_METHOD_AREA ? b_eff : 0;
+		ax.cal_at_speed = cal_factor(&lc->cal, ax.speed_kmh);
+		ax.load_kn = w_method * ax.cal_at_speed;
+		/* lateral centroid by moment equilibrium over the bars */
+		double sb = 0, syb = 0;
+		for (int b = 0; b < nb; b++) {
+			sb += A[2 + b];
+			syb += A[2 + b] * g->bar_y_m[b];
+		}
+		double yc = sb > 0 ? syb / sb : 0.5 * g->segment_length_m;
+		ax.y_road_m = g->segment_y0_m + yc;
+		ax.left_kn = ax.right_kn = 0.5 * ax.load_kn;
+		double u_rel = lc->cal.residual_rel > 0 ? lc->cal.residual_rel : 0.05;
+		double u_noise = v > 0 ? v / b_eff * l->noise_sum_kn * sqrt((double)(i1 - i0)) * l->dt : 0;
+		ax.uncertainty_kn = sqrt(pow(u_rel * ax.load_kn, 2) + u_noise * u_noise);
+		if (ax.flags &
+		    (WIM_FLAG_OVERLAP | WIM_FLAG_SENSOR_FAULT | WIM_FLAG_DATA_GAP | WIM_FLAG_PARTIAL))
+			ax.uncertainty_kn *= 2;
+		if (lc->cal.max_speed_kmh > 0 && (ax.speed_kmh > lc->cal.max_speed_kmh * 1.05 ||
+						  ax.speed_kmh < lc->cal.min_speed_kmh * 0.95))
+			ax.flags |= WIM_FLAG_OUT_OF_RANGE;
+		if (lc->cal.max_load_kn > 0 && ax.load_kn > lc->cal.max_load_kn * 1.1)
+			ax.flags |= WIM_FLAG_OUT_OF_RANGE;
+		l->h.axles++;
+		p->axles++;
+		if (p->sink.axle) {
+			struct wim_axle_event e = { 0 };
+			snprintf(e.station_id, sizeof(e.station_id), "%s", p->cfg->station.id);
+			e.lane = l->lane;
+			e.t_ns = ax.t_ns;
+			e.load_kn = ax.load_kn;
+			e.speed_kmh = ax.speed_kmh;
+			e.lateral_offset_m = ax.y_road_m - g->segment_y0_m - 0.5 * g->segment_length_m;
+			e.flags = ax.flags;
+			e.seq = ++p->axle_seq[l->index];
+			p->sink.axle(p->sink.ctx, &e);
+		}
+		int e = pl_assembly_add(p, &ax);
+		if (e)
+			return e;
+	}
+	return 0;
+}

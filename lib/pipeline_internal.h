@@ -1,0 +1,162 @@
+/* pipeline_internal.h: the correction stage's internal state, shared by pipeline.c (streams,
+ * channels, detection), event.c (axles of one event: the joint's dynamics removed) and
+ * assembly.c (straddling, vehicles, records). Not a public header. */
+#ifndef WIM_PIPELINE_INTERNAL_H
+#define WIM_PIPELINE_INTERNAL_H
+
+#include "wim/pipeline.h"
+
+#define PL_MAX_SLOTS (2 * WIM_MAX_BARS + 1) /* bearings then the gap sensor */
+#define PL_RING_S 4.0 /* history kept per lane beyond the longest event */
+#define PL_MAX_EVENT_AXLES 24
+#define PL_MAX_PENDING 256 /* axles waiting for straddle merging and assembly */
+
+struct pl_channel {
+	int cfg_index;
+	int lane_index;
+	int slot;
+	double scale, offset, range_kn;
+	double zero_kn, var_kn2;
+	uint64_t n_idle;
+	float last_value;
+	uint64_t same_run; /* consecutive identical samples */
+	enum wim_channel_status status;
+	uint64_t bad_samples;
+	int seen;
+};
+
+struct pl_stream {
+	uint32_t id;
+	int lane_index; /* the lane its channels feed */
+	int n_map;
+	int map[WIM_FRAME_MAX_CHANNELS]; /* frame channel index -> pipeline channel, -1 unused */
+	int started;
+	uint32_t next_seq;
+	int64_t next_t_ns;
+	uint32_t rate_hz;
+	struct wim_stream_health h;
+};
+
+/* One measured axle, before vehicle assembly. */
+struct pl_axle {
+	int lane_index;
+	int lanes_mask;
+	int64_t t_ns;
+	double speed_kmh;
+	double load_kn; /* calibrated */
+	double load_uncal_kn;
+	double area_kns; /* corrected ∫S dt (kN·s); load = v · area / b_eff for the area method */
+	double b_eff_m;
+	double cal_at_speed; /* calibration factor used */
+	double peak_kn;
+	double left_kn, right_kn;
+	double y_road_m; /* load centroid in road coordinates */
+	double uncertainty_kn;
+	uint32_t flags;
+	uint32_t event_id;
+	int merged; /* consumed by a straddle merge into another axle */
+	uint32_t partner_event; /* the event of the axle merged into this one (0: none) */
+	int partner_lane;
+};
+
+/* A closed event's raw samples, kept until the vehicles that use it are emitted. */
+struct pl_snippet {
+	uint32_t event_id;
+	int lane_index;
+	int refs;
+	struct wim_snippet s;
+	float *buf;
+};
+
+struct pl_lane {
+	const struct wim_lane_cfg *cfg;
+	int lane;
+	int index;
+	int n_bars, n_bearings, n_slots;
+	int ch[PL_MAX_SLOTS]; /* pipeline channel per slot, -1 if not configured */
+	uint32_t stream_id;
+	uint32_t rate_hz;
+	double dt;
+	/* timeline: sample k was taken at t_base_ns + (k - k_base) / rate */
+	int64_t t_base_ns;
+	int64_t k_base;
+	int64_t k; /* next sample index */
+	int timeline_ok;
+	/* rings of conditioned (zero removed, kN/mm) and raw engineering values */
+	size_t ring_n;
+	float *cond;
+	float *raw;
+	uint8_t *bad; /* per sample: a bad channel value was replaced */
+	/* detection */
+	double noise_sum_kn;
+	int in_event;
+	int64_t ev_start_k, ev_last_above_k, ev_quiet_until_k;
+	uint32_t ev_flags;
+	uint32_t next_event_id;
+	int64_t warmup_k;
+	/* gap */
+	double gap_m; /* one gap (of n_lamellae + 1) */
+	int gap_ok;
+	double gap_filt_mm;
+	/* last sample time with data */
+	int64_t last_t_ns;
+	struct wim_lane_health h;
+	/* steer-axle drift tracking: recent steer loads of loaded articulated trucks */
+	double steer_hist[64];
+	int n_steer;
+};
+
+struct pl_vehicle_open {
+	int active;
+	int n;
+	struct pl_axle axles[WIM_RECORD_MAX_AXLES];
+	int64_t last_t_ns;
+	double last_speed_kmh;
+};
+
+struct wim_pipeline {
+	const struct wim_config *cfg;
+	struct wim_pipeline_sink sink;
+	int n_channels;
+	struct pl_channel ch[WIM_CFG_MAX_CHANNELS];
+	int n_streams;
+	struct pl_stream streams[WIM_MAX_STREAMS];
+	int n_lanes;
+	struct pl_lane lanes[WIM_MAX_LANES];
+	/* axles waiting for the watermark */
+	int n_pending;
+	struct pl_axle pending[PL_MAX_PENDING];
+	struct pl_vehicle_open open[WIM_MAX_LANES];
+	int n_snips, cap_snips;
+	struct pl_snippet *snips;
+	uint64_t axle_seq[WIM_MAX_LANES];
+	uint64_t unknown_stream_frames, metadata_frames, vehicles, axles, dropped_axles;
+	/* work buffers for event analysis, sized at create */
+	size_t work_n;
+	double *work;
+};
+
+/* event.c: analyse one closed event of a lane: samples [k0, k1) of its ring. Appends the
+ * axles found to the pipeline's pending list. */
+int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int64_t k1, uint32_t flags,
+		     uint32_t event_id);
+/* ring access */
+static inline size_t pl_ring_pos(const struct pl_lane *l, int64_t k)
+{
+	return (size_t)(k % (int64_t)l->ring_n);
+}
+
+/* assembly.c */
+int pl_assembly_add(struct wim_pipeline *p, const struct pl_axle *a);
+/* everything older than the watermark can be merged and assigned; flush: all of it */
+void pl_assembly_advance(struct wim_pipeline *p, int64_t watermark_ns, int flush);
+void pl_snippet_release(struct wim_pipeline *p, uint32_t event_id, int lane_index);
+int pl_snippet_store(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int64_t k1, uint32_t event_id);
+
+/* time of a lane sample */
+static inline int64_t pl_lane_t_ns(const struct pl_lane *l, int64_t k)
+{
+	return l->t_base_ns + (int64_t)((double)(k - l->k_base) * 1e9 / l->rate_hz + 0.5);
+}
+
+#endif
