@@ -78,46 +78,51 @@ static void fit_ringing(const struct pl_lane *l, double *const *sig, int n_sig, 
 		return;
 	f->n_modes = nm;
 	int rows = n + nu;
-	double *A = calloc((size_t)rows * nu, sizeof(double)), *b = calloc((size_t)rows, sizeof(double));
-	double *x = calloc((size_t)nu, sizeof(double));
-	if (!A || !b || !x)
+	double *A = calloc((size_t)rows * nu, sizeof(double));
+	double *B = calloc((size_t)rows * n_sig, sizeof(double));
+	double *X = calloc((size_t)nu * n_sig, sizeof(double));
+	double scale[MAX_SIG];
+	if (!A || !B || !X)
 		goto out;
-	for (int s = 0; s < n_sig; s++) {
-		double scale = 0;
-		for (int i = 0; i < n; i++)
-			scale = fmax(scale, fabs(sig[s][i0 + i]));
-		if (scale == 0) {
-			f->ok = 1;
-			continue;
-		}
-		memset(A, 0, sizeof(double) * (size_t)rows * nu);
+	/* basis e^(-σt)(cos ωt, sin ωt) by complex rotation, one exp and sincos per mode */
+	for (int k = 0; k < nm; k++) {
+		double zr = exp(-f->sigma[k] * l->dt) * cos(f->omega[k] * l->dt);
+		double zi = exp(-f->sigma[k] * l->dt) * sin(f->omega[k] * l->dt);
+		double re = 1, im = 0;
 		for (int i = 0; i < n; i++) {
-			double tau = i * l->dt;
-			for (int k = 0; k < nm; k++) {
-				double e = exp(-f->sigma[k] * tau);
-				A[(size_t)i * nu + 2 * k] = e * cos(f->omega[k] * tau);
-				A[(size_t)i * nu + 2 * k + 1] = e * sin(f->omega[k] * tau);
-			}
-			A[(size_t)i * nu + 2 * nm] = 1.0;
-			b[i] = sig[s][i0 + i] / scale;
-		}
-		double lambda = 0.05 * sqrt((double)n);
-		for (int k = 0; k < nu; k++) {
-			A[(size_t)(n + k) * nu + k] = lambda;
-			b[n + k] = 0;
-		}
-		if (wim_la_lstsq(rows, nu, A, b, x) != 0)
-			goto out;
-		for (int k = 0; k < nm; k++) {
-			f->c[s][k] = x[2 * k] * scale;
-			f->d[s][k] = x[2 * k + 1] * scale;
+			A[(size_t)i * nu + 2 * k] = re;
+			A[(size_t)i * nu + 2 * k + 1] = im;
+			double nr = re * zr - im * zi;
+			im = re * zi + im * zr;
+			re = nr;
 		}
 	}
+	for (int i = 0; i < n; i++)
+		A[(size_t)i * nu + 2 * nm] = 1.0;
+	double lambda = 0.05 * sqrt((double)n);
+	for (int k = 0; k < nu; k++)
+		A[(size_t)(n + k) * nu + k] = lambda;
+	/* each signal scaled to unit peak so that the regularisation weighs them alike */
+	for (int s = 0; s < n_sig; s++) {
+		scale[s] = 0;
+		for (int i = 0; i < n; i++)
+			scale[s] = fmax(scale[s], fabs(sig[s][i0 + i]));
+		double inv = scale[s] > 0 ? 1.0 / scale[s] : 0;
+		for (int i = 0; i < n; i++)
+			B[(size_t)i * n_sig + s] = sig[s][i0 + i] * inv;
+	}
+	if (wim_la_lstsq_multi(rows, nu, n_sig, A, B, X) != 0)
+		goto out;
+	for (int s = 0; s < n_sig; s++)
+		for (int k = 0; k < nm; k++) {
+			f->c[s][k] = X[(size_t)(2 * k) * n_sig + s] * scale[s];
+			f->d[s][k] = X[(size_t)(2 * k + 1) * n_sig + s] * scale[s];
+		}
 	f->ok = 1;
 out:
 	free(A);
-	free(b);
-	free(x);
+	free(B);
+	free(X);
 }
 
 static double cal_factor(const struct wim_calibration_cfg *c, double v_kmh)
@@ -308,8 +313,12 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 			}
 			continue;
 		}
+		/* fit where the boundary is, a few periods of the dominant mode at most: a long
+		 * quiet stretch gets one fit at each end */
 		int q0 = e_min, q1 = s_max;
-		fit_ringing(l, sig, n_sig, q0, q1, &f);
+		int span = 4 * period > 2 * min_quiet ? 4 * period : 2 * min_quiet;
+		int e_hi = q1 - q0 > 2 * span ? q0 + span : q1;
+		fit_ringing(l, sig, n_sig, q0, e_hi, &f);
 		we[a] = q0;
 		if (f.ok && q1 > q0) {
 			double best = INFINITY;
@@ -326,6 +335,8 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 		for (int sg = 0; sg < n_sig; sg++)
 			tail(&f, sg, we[a], &Te[a][sg], &Ue[a][sg]);
 		if (a + 1 < na) {
+			if (e_hi < q1)
+				fit_ringing(l, sig, n_sig, q1 - span, q1, &f);
 			ws[a + 1] = q1;
 			if (f.ok) {
 				double best = INFINITY;

@@ -142,6 +142,25 @@ out:
 	return r;
 }
 
+int wim_la_lstsq_multi(int m, int n, int nrhs, const double *A, const double *B, double *ret_X)
+{
+	if (m < n || nrhs < 1)
+		return -EINVAL;
+	double *a = malloc(sizeof(double) * (size_t)m * n), *x = malloc(sizeof(double) * (size_t)m * nrhs);
+	int r = -ENOMEM;
+	if (!a || !x)
+		goto out;
+	memcpy(a, A, sizeof(double) * (size_t)m * n);
+	memcpy(x, B, sizeof(double) * (size_t)m * nrhs);
+	r = LAPACKE_dgels(LAPACK_ROW_MAJOR, 'N', m, n, nrhs, a, n, x, nrhs) == 0 ? 0 : -EDOM;
+	if (!r)
+		memcpy(ret_X, x, sizeof(double) * (size_t)n * nrhs);
+out:
+	free(a);
+	free(x);
+	return r;
+}
+
 void wim_la_mul(int m, int k, int n, const double *A, const double *B, double *ret_C)
 {
 	for (int i = 0; i < m; i++)

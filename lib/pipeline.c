@@ -240,17 +240,13 @@ static void lane_sample(struct wim_pipeline *p, struct pl_lane *l, const double 
 			channel_fault(c, c->last_value == 0 ? WIM_CH_DEAD : WIM_CH_STUCK);
 		}
 		if (idle) {
-			double alpha = l->dt / pc->zero_tau_s;
-			if (c->n_idle < (uint64_t)(1.0 / alpha))
+			double alpha = l->zero_alpha;
+			if (c->n_idle < l->zero_n)
 				alpha = 1.0 / (double)(c->n_idle + 1);
 			double dev = v - c->zero_kn;
 			c->zero_kn += alpha * dev;
 			c->var_kn2 += alpha * (dev * dev - c->var_kn2);
 			c->n_idle++;
-			if (c->status == WIM_CH_NOISY || c->status == WIM_CH_OK)
-				c->status = sqrt(c->var_kn2) > pc->noise_max_kn && c->n_idle > 1000
-						    ? WIM_CH_NOISY
-						    : WIM_CH_OK;
 		}
 		cond[s] = (float)(v - c->zero_kn);
 		sum += cond[s];
@@ -282,13 +278,8 @@ static void lane_sample(struct wim_pipeline *p, struct pl_lane *l, const double 
 	if (bad)
 		l->ev_flags |= data_ok ? WIM_FLAG_SENSOR_FAULT : WIM_FLAG_DATA_GAP;
 
-	/* detection with hysteresis on the lane sum */
-	double noise = 0;
-	for (int s = 0; s < l->n_bearings; s++)
-		noise += p->ch[l->ch[s]].var_kn2;
-	l->noise_sum_kn = sqrt(noise);
-	double on = fmax(pc->detect_on_kn, pc->detect_sigma * l->noise_sum_kn);
-	double off = fmax(pc->detect_off_kn, 0.5 * pc->detect_sigma * l->noise_sum_kn);
+	/* detection with hysteresis on the lane sum (thresholds follow the noise, per frame) */
+	double on = l->thr_on_kn, off = l->thr_off_kn;
 	if (!l->in_event) {
 		if (l->k >= l->warmup_k && sum > on) {
 			l->in_event = 1;
@@ -326,12 +317,33 @@ static void lane_sample(struct wim_pipeline *p, struct pl_lane *l, const double 
 	}
 }
 
+/* Once per frame: detection thresholds from the idle noise, zero-tracking constants. */
+static void lane_frame_params(struct wim_pipeline *p, struct pl_lane *l)
+{
+	const struct wim_processing_cfg *pc = &p->cfg->processing;
+	double noise = 0;
+	for (int s = 0; s < l->n_bearings; s++)
+		noise += p->ch[l->ch[s]].var_kn2;
+	l->noise_sum_kn = sqrt(noise);
+	l->thr_on_kn = fmax(pc->detect_on_kn, pc->detect_sigma * l->noise_sum_kn);
+	l->thr_off_kn = fmax(pc->detect_off_kn, 0.5 * pc->detect_sigma * l->noise_sum_kn);
+	l->zero_alpha = l->dt / pc->zero_tau_s;
+	l->zero_n = (uint64_t)(pc->zero_tau_s / l->dt);
+	for (int s = 0; s < l->n_bearings; s++) {
+		struct pl_channel *c = &p->ch[l->ch[s]];
+		if ((c->status == WIM_CH_NOISY || c->status == WIM_CH_OK) && c->n_idle > 1000)
+			c->status =
+				c->var_kn2 > pc->noise_max_kn * pc->noise_max_kn ? WIM_CH_NOISY : WIM_CH_OK;
+	}
+}
+
 /* Data lost: the timeline goes on with missing samples if the hole is short, else restarts. */
 static void lane_hole(struct wim_pipeline *p, struct pl_lane *l, int64_t n_missing)
 {
 	double values[PL_MAX_SLOTS];
 	for (int s = 0; s < PL_MAX_SLOTS; s++)
 		values[s] = NAN;
+	lane_frame_params(p, l);
 	if (n_missing <= (int64_t)(l->ring_n / 4)) {
 		for (int64_t i = 0; i < n_missing; i++)
 			lane_sample(p, l, values, 0);
@@ -439,18 +451,39 @@ int wim_pipeline_push(struct wim_pipeline *p, const struct wim_frame_view *f)
 	for (int c = 0; c < st->n_map; c++)
 		if (st->map[c] >= 0)
 			p->ch[st->map[c]].seen = 1;
+	lane_frame_params(p, l);
+	/* the frame's channels that feed the lane, with their slot and scaling */
+	int n_used = 0, used_c[PL_MAX_SLOTS], used_slot[PL_MAX_SLOTS];
+	double used_scale[PL_MAX_SLOTS], used_offset[PL_MAX_SLOTS];
+	for (int c = 0; c < st->n_map && n_used < PL_MAX_SLOTS; c++) {
+		int pc = st->map[c];
+		if (pc < 0)
+			continue;
+		used_c[n_used] = c;
+		used_slot[n_used] = p->ch[pc].slot;
+		used_scale[n_used] = p->ch[pc].scale;
+		used_offset[n_used] = p->ch[pc].offset;
+		n_used++;
+	}
 	double values[PL_MAX_SLOTS];
-	for (unsigned k = 0; k < h->samples_per_channel; k++) {
-		for (int s = 0; s < l->n_slots; s++)
-			values[s] = NAN;
-		for (int c = 0; c < st->n_map; c++) {
-			int pc = st->map[c];
-			if (pc < 0)
-				continue;
-			double raw = h->encoding == WIM_ENC_F32_KN
-					     ? (double)wim_frame_get_f32(f, k, (unsigned)c)
-					     : (double)wim_frame_get_i32(f, k, (unsigned)c);
-			values[p->ch[pc].slot] = raw * p->ch[pc].scale + p->ch[pc].offset;
+	for (int s = 0; s < PL_MAX_SLOTS; s++)
+		values[s] = NAN;
+	const uint8_t *pl = f->payload;
+	size_t stride = 4u * h->channel_count;
+	for (unsigned k = 0; k < h->samples_per_channel; k++, pl += stride) {
+		for (int u = 0; u < n_used; u++) {
+			const uint8_t *q = pl + 4 * used_c[u];
+			uint32_t bits = (uint32_t)q[0] | ((uint32_t)q[1] << 8) | ((uint32_t)q[2] << 16) |
+					((uint32_t)q[3] << 24);
+			double raw;
+			if (h->encoding == WIM_ENC_F32_KN) {
+				float fv;
+				memcpy(&fv, &bits, sizeof(fv));
+				raw = fv;
+			} else {
+				raw = (double)(int32_t)bits;
+			}
+			values[used_slot[u]] = raw * used_scale[u] + used_offset[u];
 		}
 		lane_sample(p, l, values, 1);
 	}

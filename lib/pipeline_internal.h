@@ -89,6 +89,9 @@ struct pl_lane {
 	uint8_t *bad; /* per sample: a bad channel value was replaced */
 	/* detection */
 	double noise_sum_kn;
+	double thr_on_kn, thr_off_kn; /* per frame */
+	double zero_alpha; /* EWMA weight of the zero tracking */
+	uint64_t zero_n; /* samples until the EWMA replaces the running mean */
 	int in_event;
 	int64_t ev_start_k, ev_last_above_k, ev_quiet_until_k;
 	uint32_t ev_flags;

@@ -7,6 +7,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
+#include <time.h>
 
 #include "wim/capture.h"
 #include "wim/pipeline.h"
@@ -14,7 +16,7 @@
 
 static const char usage[] =
 	"usage: wim-process CAPTURE --config FILE [-o RECORDS.jsonl] [--method area|modal|seed001|peak]\n"
-	"                   [--axles FILE.jsonl] [--health] [--quiet]\n"
+	"                   [--axles FILE.jsonl] [--health] [--stats] [--quiet]\n"
 	"  writes one JSON line per vehicle (to standard output without -o)\n";
 
 struct out {
@@ -131,16 +133,14 @@ static void print_health(const struct wim_pipeline_health *h)
 int main(int argc, char **argv)
 {
 	const char *config = NULL, *output = NULL, *axles = NULL, *method = NULL;
-	int health = 0, quiet = 0;
-	static const struct option opts[] = { { "config", required_argument, 0, 'c' },
-					      { "output", required_argument, 0, 'o' },
-					      { "method", required_argument, 0, 'm' },
-					      { "axles", required_argument, 0, 'a' },
-					      { "health", no_argument, 0, 'H' },
-					      { "quiet", no_argument, 0, 'q' },
-					      { "help", no_argument, 0, 'h' },
-					      { "version", no_argument, 0, 'V' },
-					      { 0, 0, 0, 0 } };
+	int health = 0, quiet = 0, stats = 0;
+	static const struct option opts[] = {
+		{ "config", required_argument, 0, 'c' }, { "output", required_argument, 0, 'o' },
+		{ "method", required_argument, 0, 'm' }, { "axles", required_argument, 0, 'a' },
+		{ "health", no_argument, 0, 'H' },	 { "stats", no_argument, 0, 'S' },
+		{ "quiet", no_argument, 0, 'q' },	 { "help", no_argument, 0, 'h' },
+		{ "version", no_argument, 0, 'V' },	 { 0, 0, 0, 0 }
+	};
 	int c;
 	while ((c = getopt_long(argc, argv, "c:o:qh", opts, NULL)) != -1) {
 		switch (c) {
@@ -161,6 +161,9 @@ int main(int argc, char **argv)
 			break;
 		case 'q':
 			quiet = 1;
+			break;
+		case 'S':
+			stats = 1;
 			break;
 		case 'h':
 			fputs(usage, stdout);
@@ -234,7 +237,12 @@ int main(int argc, char **argv)
 	}
 	struct wim_frame_view v;
 	int e;
+	uint64_t ch_samples = 0;
+	struct timespec w0, w1;
+	clock_gettime(CLOCK_MONOTONIC, &w0);
 	while ((e = wim_capture_read(&r, &v)) == 1) {
+		if (v.h.type == WIM_FRAME_SAMPLES)
+			ch_samples += (uint64_t)v.h.channel_count * v.h.samples_per_channel;
 		if ((e = wim_pipeline_push(p, &v)) < 0)
 			break;
 	}
@@ -243,6 +251,21 @@ int main(int argc, char **argv)
 		goto out;
 	}
 	wim_pipeline_flush(p);
+	clock_gettime(CLOCK_MONOTONIC, &w1);
+	if (stats) {
+		/* CPU time of this process: reading, CRC checks and the whole correction stage */
+		struct rusage ru;
+		getrusage(RUSAGE_SELF, &ru);
+		double cpu = (double)ru.ru_utime.tv_sec + 1e-6 * (double)ru.ru_utime.tv_usec +
+			     (double)ru.ru_stime.tv_sec + 1e-6 * (double)ru.ru_stime.tv_usec;
+		double wall = (double)(w1.tv_sec - w0.tv_sec) + 1e-9 * (double)(w1.tv_nsec - w0.tv_nsec);
+		fprintf(stderr,
+			"wim-process: %llu channel-samples, %lu vehicles in %.3f s CPU (%.3f s wall): %.1f "
+			"million "
+			"channel-samples per CPU second, peak RSS %ld MB\n",
+			(unsigned long long)ch_samples, o.vehicles, cpu, wall,
+			(double)ch_samples / cpu * 1e-6, ru.ru_maxrss / 1024);
+	}
 	if (r.sp.c.bytes_skipped && !quiet)
 		fprintf(stderr,
 			"wim-process: warning: %llu damaged or truncated bytes skipped (%llu bad CRC, %llu "

@@ -24,6 +24,9 @@ int wim_la_zinv(int n, const double complex *A, double complex *ret_inv);
 /* Least squares min |A x - b| for A m x n (m >= n), full rank; b has m values, x gets n. */
 int wim_la_lstsq(int m, int n, const double *A, const double *b, double *ret_x);
 
+/* The same for nrhs right-hand sides at once: B is m x nrhs, X gets n x nrhs (row-major). */
+int wim_la_lstsq_multi(int m, int n, int nrhs, const double *A, const double *B, double *ret_X);
+
 /* C = A (m x k) * B (k x n). */
 void wim_la_mul(int m, int k, int n, const double *A, const double *B, double *ret_C);
 
