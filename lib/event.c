@@ -25,7 +25,7 @@
 #include "wim/linalg.h"
 
 #define MAX_SIG (2 + WIM_MAX_BARS) /* front sum, rear sum, bars */
-#define MAX_FIT_MODES 6
+#define MAX_FIT_MODES 8
 
 struct fit {
 	int ok;
@@ -217,8 +217,29 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 		sig[0][i] = fsum;
 		sig[1][i] = rsum;
 		S[i] = fsum + rsum;
-		if (l->bad[pos])
+		if (l->bad[pos] & PL_BAD_SENSOR)
 			flags |= WIM_FLAG_SENSOR_FAULT;
+		if (l->bad[pos] & PL_BAD_DATA_GAP)
+			flags |= WIM_FLAG_DATA_GAP;
+	}
+	/* a bearing that does not move while the lane is loaded is dead or stuck, even before
+	 * its status has had time to say so */
+	{
+		double smin = INFINITY, smax = -INFINITY;
+		for (int i = 0; i < n; i++) {
+			smin = fmin(smin, S[i]);
+			smax = fmax(smax, S[i]);
+		}
+		for (int b = 0; b < l->n_bearings && smax - smin > 10 * pc->detect_on_kn; b++) {
+			double cmin = INFINITY, cmax = -INFINITY;
+			for (int i = 0; i < n; i++) {
+				float v = l->cond[pl_ring_pos(l, k0 + i) * (size_t)l->n_slots + (size_t)b];
+				cmin = fmin(cmin, v);
+				cmax = fmax(cmax, v);
+			}
+			if (cmax - cmin < 0.01 * (smax - smin))
+				flags |= WIM_FLAG_SENSOR_FAULT;
+		}
 	}
 	/* smoothing over one period of the dominant mode cancels its ringing */
 	double f_dom = lc->n_modes > 0 ? lc->modes[0].f_hz : 100.0;

@@ -215,7 +215,7 @@ static void lane_sample(struct wim_pipeline *p, struct pl_lane *l, const double 
 	size_t pos = pl_ring_pos(l, l->k);
 	float *cond = l->cond + pos * (size_t)l->n_slots, *raw = l->raw + pos * (size_t)l->n_slots;
 	double sum = 0;
-	int bad = !data_ok;
+	int bad = data_ok ? 0 : PL_BAD_DATA_GAP;
 	int idle = !l->in_event && l->k >= l->ev_quiet_until_k;
 	for (int s = 0; s < l->n_bearings; s++) {
 		struct pl_channel *c = &p->ch[l->ch[s]];
@@ -224,7 +224,7 @@ static void lane_sample(struct wim_pipeline *p, struct pl_lane *l, const double 
 		if (!isfinite(v)) {
 			channel_fault(c, data_ok ? WIM_CH_NAN : WIM_CH_MISSING);
 			cond[s] = 0;
-			bad = 1;
+			bad |= data_ok ? PL_BAD_SENSOR : 0;
 			continue;
 		}
 		if (fabs(v) >= c->range_kn) {
@@ -236,7 +236,8 @@ static void lane_sample(struct wim_pipeline *p, struct pl_lane *l, const double 
 		else
 			c->same_run = 0;
 		c->last_value = (float)v;
-		if (l->in_event && c->same_run > (uint64_t)(pc->stuck_s * l->rate_hz)) {
+		/* real channels are never constant for seconds: noise alone moves them */
+		if (c->same_run > (uint64_t)(pc->stuck_s * l->rate_hz)) {
 			channel_fault(c, c->last_value == 0 ? WIM_CH_DEAD : WIM_CH_STUCK);
 		}
 		if (idle) {
@@ -275,8 +276,10 @@ static void lane_sample(struct wim_pipeline *p, struct pl_lane *l, const double 
 		l->gap_ok = 0;
 	}
 	l->bad[pos] = (uint8_t)bad;
-	if (bad)
-		l->ev_flags |= data_ok ? WIM_FLAG_SENSOR_FAULT : WIM_FLAG_DATA_GAP;
+	if (bad & PL_BAD_SENSOR)
+		l->ev_flags |= WIM_FLAG_SENSOR_FAULT;
+	if (bad & PL_BAD_DATA_GAP)
+		l->ev_flags |= WIM_FLAG_DATA_GAP;
 
 	/* detection with hysteresis on the lane sum (thresholds follow the noise, per frame) */
 	double on = l->thr_on_kn, off = l->thr_off_kn;

@@ -10,6 +10,8 @@
 #define PL_RING_S 4.0 /* history kept per lane beyond the longest event */
 #define PL_MAX_EVENT_AXLES 24
 #define PL_MAX_PENDING 256 /* axles waiting for straddle merging and assembly */
+#define PL_BAD_SENSOR 1 /* a channel value was unusable and replaced by 0 */
+#define PL_BAD_DATA_GAP 2 /* the sample was lost (sequence gap) */
 
 struct pl_channel {
 	int cfg_index;

@@ -1,0 +1,387 @@
+/* test_pipeline.c: the correction stage fed with the rig's frames in memory: vehicles found
+ * and measured, and every kind of bad input (lost, duplicated, reordered frames, clock jumps,
+ * NaN and dead channels, frames of unknown streams or the wrong layout, a lane missing a
+ * channel) counted and flagged without a crash, and the same records whatever the
+ * interleaving of the streams. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <cmocka.h>
+#include <math.h>
+
+#include "wim/capture.h"
+#include "wim/pipeline.h"
+#include "wim/sim/rig.h"
+#include "wim_build_config.h"
+
+#define LANE_CHANNELS(l)                                                                                     \
+	"    channels:\n"                                                                                    \
+	"      - {name: L" #l "_B1_F, stream: " #l ", index: 0, bar: 1, end: front}\n"                       \
+	"      - {name: L" #l "_B1_R, stream: " #l ", index: 1, bar: 1, end: rear}\n"                        \
+	"      - {name: L" #l "_B2_F, stream: " #l ", index: 2, bar: 2, end: front}\n"                       \
+	"      - {name: L" #l "_B2_R, stream: " #l ", index: 3, bar: 2, end: rear}\n"                        \
+	"      - {name: L" #l "_B3_F, stream: " #l ", index: 4, bar: 3, end: front}\n"                       \
+	"      - {name: L" #l "_B3_R, stream: " #l ", index: 5, bar: 3, end: rear}\n"                        \
+	"      - {name: L" #l "_GAP, stream: " #l ", index: 6, end: gap}\n"
+#define MODES                                                                                                \
+	"    modes: [{f_hz: 109.0, zeta: 0.0165}, {f_hz: 120.3, zeta: 0.0207}, {f_hz: 130, zeta: 0.0205},"       \
+	" {f_hz: 139, zeta: 0.0227}, {f_hz: 147, zeta: 0.029}, {f_hz: 159, zeta: 0.033}]\n"
+
+static const char config_text[] = "station: {id: T}\n"
+				  "lanes:\n"
+				  "  - lane: 1\n"
+				  "    joint: {segment_y0_m: 0.0}\n" MODES LANE_CHANNELS(1) "  - lane: 2\n"
+				  "    joint: {segment_y0_m: 3.75}\n" MODES LANE_CHANNELS(2);
+
+/* frames of a short rig run, encoded as on the wire */
+struct frames {
+	int n, cap;
+	uint8_t **buf;
+	size_t *len;
+	struct wim_truth_vehicle truth[64];
+	int n_truth;
+};
+
+static int on_frame(void *ctx, const struct wim_frame_header *h, const float *s)
+{
+	struct frames *f = ctx;
+	if (f->n == f->cap) {
+		f->cap = f->cap ? 2 * f->cap : 1024;
+		f->buf = realloc(f->buf, sizeof(*f->buf) * (size_t)f->cap);
+		f->len = realloc(f->len, sizeof(*f->len) * (size_t)f->cap);
+	}
+	static uint32_t seq[8];
+	struct wim_frame_header hh = *h;
+	hh.seq = seq[h->stream_id % 8]++;
+	size_t cap = wim_frame_len(h->payload_len);
+	f->buf[f->n] = malloc(cap);
+	assert_int_equal(wim_frame_encode_values(&hh, s, NULL, f->buf[f->n], cap, &f->len[f->n]), 0);
+	f->n++;
+	return 0;
+}
+
+static int on_truth(void *ctx, const struct wim_truth_vehicle *t)
+{
+	struct frames *f = ctx;
+	if (f->n_truth < 64)
+		f->truth[f->n_truth++] = *t;
+	return 0;
+}
+
+static struct frames frames;
+
+static void make_frames(void)
+{
+	struct wim_scenario *s = calloc(1, sizeof(*s));
+	char path[512];
+	snprintf(path, sizeof(path), "%s/config/scenarios/traffic.yaml", WIM_SOURCE_ROOT);
+	struct wim_diag d = {0};
+	assert_int_equal(wim_scenario_load(path, s, &d), 0);
+	s->duration_s = 40;
+	struct wim_plan p;
+	assert_int_equal(wim_scenario_plan(s, &p), 0);
+	struct wim_rig *rig;
+	assert_int_equal(wim_rig_create(s, &p, &rig, &d), 0);
+	struct wim_rig_sink sink = {.ctx = &frames, .frame = on_frame, .truth = on_truth};
+	assert_int_equal(wim_rig_run(rig, 0, &sink), 0);
+	wim_rig_free(rig);
+	wim_plan_free(&p);
+	free(s);
+}
+
+struct result {
+	int n;
+	struct wim_vehicle_record r[128];
+	int snippets;
+};
+
+static void on_vehicle(void *ctx, const struct wim_vehicle_record *r, const struct wim_snippet *sn, int n_sn)
+{
+	struct result *res = ctx;
+	if (res->n < 128)
+		res->r[res->n++] = *r;
+	res->snippets += n_sn;
+	for (int i = 0; i < n_sn; i++) {
+		assert_true(sn[i].n_samples > 0);
+		assert_int_equal(sn[i].n_channels, 7);
+	}
+}
+
+static struct wim_config cfg;
+
+static struct wim_pipeline *new_pipeline(struct result *res)
+{
+	struct wim_diag d = {0};
+	assert_int_equal(wim_config_load_string("t.yaml", config_text, strlen(config_text), &cfg, &d), 0);
+	struct wim_pipeline *p;
+	struct wim_pipeline_sink sink = {.ctx = res, .vehicle = on_vehicle};
+	assert_int_equal(wim_pipeline_create(&cfg, &sink, &p, &d), 0);
+	return p;
+}
+
+static void push_raw(struct wim_pipeline *p, const uint8_t *buf, size_t len)
+{
+	struct wim_frame_view v;
+	assert_int_equal(wim_frame_decode(buf, len, &v, NULL), WIM_DECODE_OK);
+	assert_int_equal(wim_pipeline_push(p, &v), 0);
+}
+
+static const struct wim_vehicle_record *find(const struct result *res, int64_t t_ns, int lane_mask)
+{
+	for (int i = 0; i < res->n; i++)
+		if (llabs(res->r[i].t_ns - t_ns) < 20000000 && (res->r[i].lanes_mask & lane_mask))
+			return &res->r[i];
+	return NULL;
+}
+
+/* Every passage found with its axles; loads against the joint-weighted tyre force and speed
+ * within what an uncalibrated run can promise. */
+static void vehicles_measured(void **state)
+{
+	struct result *res = calloc(1, sizeof(*res));
+	struct wim_pipeline *p = new_pipeline(res);
+	for (int i = 0; i < frames.n; i++)
+		push_raw(p, frames.buf[i], frames.len[i]);
+	wim_pipeline_flush(p);
+	assert_true(frames.n_truth >= 6);
+	int found = 0;
+	double sum_ev = 0;
+	for (int t = 0; t < frames.n_truth; t++) {
+		const struct wim_truth_vehicle *tv = &frames.truth[t];
+		const struct wim_vehicle_record *r = find(res, tv->t_ns, tv->lanes_mask);
+		if (!r)
+			continue;
+		found++;
+		if (r->n_axles != tv->n_axles) {
+			char *j = wim_record_to_json(r);
+			fprintf(stderr, "truth %u %s v %.1f y %.2f axles %d: %s\n", tv->id, tv->vehicle, tv->speed_kmh, tv->y_center_m, tv->n_axles, j);
+			free(j);
+		}
+		assert_int_equal(r->n_axles, tv->n_axles);
+		double ev = (r->speed_kmh - tv->speed_kmh) / tv->speed_kmh;
+		printf("# %s %.1f km/h: speed %+.2f %%\n", tv->vehicle, tv->speed_kmh, 100 * ev);
+		sum_ev += fabs(ev);
+		assert_true(fabs(ev) < 0.08);
+		assert_true(fabs(r->lateral_offset_m - tv->lateral_offset_m) < 0.1 || tv->straddling);
+		for (int a = 0; a < tv->n_axles; a++)
+			if (tv->axles[a].mean_kn > 20)
+				assert_true(fabs(r->axles[a].load_kn - tv->axles[a].mean_kn) < 0.08 * tv->axles[a].mean_kn);
+		assert_true(r->valid);
+		assert_string_equal(r->station_id, "T");
+	}
+	assert_int_equal(found, frames.n_truth);
+	assert_int_equal(res->n, frames.n_truth);
+	assert_true(sum_ev / found < 0.025);
+	assert_int_equal(res->snippets >= res->n, 1);
+	struct wim_pipeline_health h;
+	wim_pipeline_get_health(p, &h);
+	assert_int_equal(h.streams[0].seq_gaps, 0);
+	assert_int_equal(h.lanes[0].gap_ok, 1);
+	wim_pipeline_free(p);
+	free(res);
+}
+
+/* lane 1's frames all before lane 2's, or interleaved: the same records */
+static void interleaving_does_not_matter(void **state)
+{
+	struct result *a = calloc(1, sizeof(*a)), *b = calloc(1, sizeof(*b));
+	struct wim_pipeline *pa = new_pipeline(a), *pb = new_pipeline(b);
+	for (int i = 0; i < frames.n; i++)
+		push_raw(pa, frames.buf[i], frames.len[i]);
+	for (int pass = 1; pass <= 2; pass++)
+		for (int i = 0; i < frames.n; i++) {
+			struct wim_frame_view v;
+			wim_frame_decode(frames.buf[i], frames.len[i], &v, NULL);
+			if ((int)v.h.stream_id == pass)
+				push_raw(pb, frames.buf[i], frames.len[i]);
+		}
+	wim_pipeline_flush(pa);
+	wim_pipeline_flush(pb);
+	assert_int_equal(a->n, b->n);
+	for (int i = 0; i < a->n; i++) {
+		const struct wim_vehicle_record *r = find(b, a->r[i].t_ns, a->r[i].lanes_mask);
+		assert_non_null(r);
+		char *ja = wim_record_to_json(&a->r[i]), *jb = wim_record_to_json(r);
+		assert_string_equal(ja, jb);
+		free(ja);
+		free(jb);
+	}
+	wim_pipeline_free(pa);
+	wim_pipeline_free(pb);
+	free(a);
+	free(b);
+}
+
+/* frames lost, duplicated, reordered, clock jumps: counted; records in the hole flagged */
+static void sequence_faults(void **state)
+{
+	struct result *res = calloc(1, sizeof(*res));
+	struct wim_pipeline *p = new_pipeline(res);
+	/* the frame index of lane 1 in the middle of the first truth vehicle on lane 1 */
+	int64_t t_hole = 0;
+	for (int t = 0; t < frames.n_truth; t++)
+		if (frames.truth[t].lane == 1 && !frames.truth[t].straddling) {
+			t_hole = frames.truth[t].t_ns;
+			break;
+		}
+	assert_true(t_hole > 0);
+	int dropped = 0, duplicated = 0, swapped = 0, jumped = 0;
+	for (int i = 0; i < frames.n; i++) {
+		struct wim_frame_view v;
+		wim_frame_decode(frames.buf[i], frames.len[i], &v, NULL);
+		if (v.h.stream_id == 1 && !dropped && v.h.t0_ns <= t_hole && v.h.t0_ns + 50000000 > t_hole) {
+			dropped = 1; /* lost in the middle of an axle */
+			continue;
+		}
+		push_raw(p, frames.buf[i], frames.len[i]);
+		if (v.h.stream_id == 2 && i > frames.n / 2 && !duplicated) {
+			push_raw(p, frames.buf[i], frames.len[i]);
+			duplicated = 1;
+		}
+		if (v.h.stream_id == 2 && i > 2 * frames.n / 3 && !swapped && i >= 4) {
+			/* an old frame arrives late */
+			push_raw(p, frames.buf[i - 4], frames.len[i - 4]);
+			swapped = 1;
+		}
+	}
+	/* a clock jump: the last frames of lane 2 again, 10 s later, as new frames */
+	for (int i = frames.n - 40; i < frames.n; i++) {
+		struct wim_frame_view v;
+		wim_frame_decode(frames.buf[i], frames.len[i], &v, NULL);
+		if (v.h.stream_id != 2)
+			continue;
+		struct wim_frame_header h = v.h;
+		h.seq += 1000;
+		h.t0_ns += 10 * 1000000000LL;
+		uint8_t buf[8192];
+		size_t n;
+		assert_int_equal(wim_frame_encode(&h, v.payload, buf, sizeof(buf), &n), 0);
+		if (!jumped)
+			jumped = 1;
+		push_raw(p, buf, n);
+	}
+	wim_pipeline_flush(p);
+	struct wim_pipeline_health h;
+	wim_pipeline_get_health(p, &h);
+	assert_int_equal(h.streams[0].seq_gaps, 1);
+	assert_int_equal(h.streams[0].frames_lost, 1);
+	assert_int_equal(h.streams[1].duplicates, 1);
+	assert_int_equal(h.streams[1].reordered, 1);
+	assert_true(h.streams[1].clock_jumps >= 1);
+	const struct wim_vehicle_record *r = find(res, t_hole, 1);
+	if (!r) /* the hole may have split the vehicle: any record near it */
+		for (int i = 0; i < res->n && !r; i++)
+			if (llabs(res->r[i].t_ns - t_hole) < 1000000000LL && (res->r[i].lanes_mask & 1))
+				r = &res->r[i];
+	assert_non_null(r);
+	assert_true(r->flags & WIM_FLAG_DATA_GAP);
+	assert_false(r->valid);
+	assert_true(res->n >= frames.n_truth - 1);
+	wim_pipeline_free(p);
+	free(res);
+}
+
+/* a NaN channel and a dead one: records kept and flagged, health says which */
+static void channel_faults(void **state)
+{
+	struct result *res = calloc(1, sizeof(*res));
+	struct wim_pipeline *p = new_pipeline(res);
+	for (int i = 0; i < frames.n; i++) {
+		struct wim_frame_view v;
+		wim_frame_decode(frames.buf[i], frames.len[i], &v, NULL);
+		float vals[7 * 250];
+		for (unsigned k = 0; k < v.h.samples_per_channel; k++)
+			for (unsigned c = 0; c < v.h.channel_count; c++)
+				vals[k * v.h.channel_count + c] = wim_frame_get_f32(&v, k, c);
+		if (v.h.stream_id == 1)
+			for (unsigned k = 0; k < v.h.samples_per_channel; k++)
+				vals[k * 7 + 3] = NAN; /* L1_B2_R */
+		if (v.h.stream_id == 2)
+			for (unsigned k = 0; k < v.h.samples_per_channel; k++)
+				vals[k * 7 + 0] = 0; /* L2_B1_F dead */
+		uint8_t buf[8192];
+		size_t n;
+		assert_int_equal(wim_frame_encode_values(&v.h, vals, NULL, buf, sizeof(buf), &n), 0);
+		push_raw(p, buf, n);
+	}
+	wim_pipeline_flush(p);
+	assert_true(res->n > 0);
+	for (int i = 0; i < res->n; i++) {
+		assert_true(res->r[i].flags & WIM_FLAG_SENSOR_FAULT);
+		assert_false(res->r[i].valid);
+	}
+	struct wim_pipeline_health h;
+	wim_pipeline_get_health(p, &h);
+	assert_int_equal(h.channels[3].status, WIM_CH_NAN);
+	assert_true(h.channels[3].bad_samples > 0);
+	assert_int_equal(h.channels[7].status, WIM_CH_DEAD);
+	wim_pipeline_free(p);
+	free(res);
+}
+
+/* frames nobody configured, frames too narrow, metadata frames: counted, harmless */
+static void foreign_frames(void **state)
+{
+	struct result *res = calloc(1, sizeof(*res));
+	struct wim_pipeline *p = new_pipeline(res);
+	float vals[3 * 10] = {0};
+	struct wim_frame_header h = {.stream_id = 9, .t0_ns = 1, .sample_rate_hz = 5000, .channel_count = 3,
+				     .samples_per_channel = 10, .encoding = WIM_ENC_F32_KN};
+	uint8_t buf[4096];
+	size_t n;
+	assert_int_equal(wim_frame_encode_values(&h, vals, NULL, buf, sizeof(buf), &n), 0);
+	push_raw(p, buf, n);
+	h.stream_id = 1; /* stream 1 needs 7 channels */
+	assert_int_equal(wim_frame_encode_values(&h, vals, NULL, buf, sizeof(buf), &n), 0);
+	push_raw(p, buf, n);
+	struct wim_pipeline_health hl;
+	wim_pipeline_get_health(p, &hl);
+	assert_int_equal(hl.unknown_stream_frames, 1);
+	assert_int_equal(hl.streams[0].wrong_layout, 1);
+	wim_pipeline_flush(p);
+	assert_int_equal(res->n, 0);
+	wim_pipeline_free(p);
+	free(res);
+}
+
+/* a lane without one of its bearings cannot be measured: refused at create, with a message */
+static void missing_channel_refused(void **state)
+{
+	struct wim_config *c = calloc(1, sizeof(*c));
+	struct wim_diag d = {0};
+	assert_int_equal(wim_config_load_string("t.yaml", config_text, strlen(config_text), c, &d), 0);
+	c->channels[2] = c->channels[--c->n_channels]; /* drop L1_B2_F */
+	struct wim_pipeline *p;
+	assert_int_equal(wim_pipeline_create(c, NULL, &p, &d), -EINVAL);
+	assert_non_null(strstr(d.msg, "bar 2 front"));
+	free(c);
+}
+
+static int setup(void **state)
+{
+	make_frames();
+	return 0;
+}
+
+static int teardown(void **state)
+{
+	for (int i = 0; i < frames.n; i++)
+		free(frames.buf[i]);
+	free(frames.buf);
+	free(frames.len);
+	return 0;
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+	    cmocka_unit_test(vehicles_measured),	cmocka_unit_test(interleaving_does_not_matter),
+	    cmocka_unit_test(sequence_faults),		cmocka_unit_test(channel_faults),
+	    cmocka_unit_test(foreign_frames),		cmocka_unit_test(missing_channel_refused),
+	};
+	return cmocka_run_group_tests(tests, setup, teardown);
+}
