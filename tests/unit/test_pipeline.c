@@ -28,14 +28,15 @@
 	"      - {name: L" #l "_B3_R, stream: " #l ", index: 5, bar: 3, end: rear}\n"                        \
 	"      - {name: L" #l "_GAP, stream: " #l ", index: 6, end: gap}\n"
 #define MODES                                                                                                \
-	"    modes: [{f_hz: 109.0, zeta: 0.0165}, {f_hz: 120.3, zeta: 0.0207}, {f_hz: 130, zeta: 0.0205},"       \
+	"    modes: [{f_hz: 109.0, zeta: 0.0165}, {f_hz: 120.3, zeta: 0.0207}, {f_hz: 130, zeta: 0.0205},"   \
 	" {f_hz: 139, zeta: 0.0227}, {f_hz: 147, zeta: 0.029}, {f_hz: 159, zeta: 0.033}]\n"
 
 static const char config_text[] = "station: {id: T}\n"
 				  "lanes:\n"
 				  "  - lane: 1\n"
-				  "    joint: {segment_y0_m: 0.0}\n" MODES LANE_CHANNELS(1) "  - lane: 2\n"
-				  "    joint: {segment_y0_m: 3.75}\n" MODES LANE_CHANNELS(2);
+				  "    joint: {segment_y0_m: 0.0}\n" MODES LANE_CHANNELS(
+					  1) "  - lane: 2\n"
+					     "    joint: {segment_y0_m: 3.75}\n" MODES LANE_CHANNELS(2);
 
 /* frames of a short rig run, encoded as on the wire */
 struct frames {
@@ -79,14 +80,14 @@ static void make_frames(void)
 	struct wim_scenario *s = calloc(1, sizeof(*s));
 	char path[512];
 	snprintf(path, sizeof(path), "%s/config/scenarios/traffic.yaml", WIM_SOURCE_ROOT);
-	struct wim_diag d = {0};
+	struct wim_diag d = { 0 };
 	assert_int_equal(wim_scenario_load(path, s, &d), 0);
 	s->duration_s = 40;
 	struct wim_plan p;
 	assert_int_equal(wim_scenario_plan(s, &p), 0);
 	struct wim_rig *rig;
 	assert_int_equal(wim_rig_create(s, &p, &rig, &d), 0);
-	struct wim_rig_sink sink = {.ctx = &frames, .frame = on_frame, .truth = on_truth};
+	struct wim_rig_sink sink = { .ctx = &frames, .frame = on_frame, .truth = on_truth };
 	assert_int_equal(wim_rig_run(rig, 0, &sink), 0);
 	wim_rig_free(rig);
 	wim_plan_free(&p);
@@ -115,10 +116,10 @@ static struct wim_config cfg;
 
 static struct wim_pipeline *new_pipeline(struct result *res)
 {
-	struct wim_diag d = {0};
+	struct wim_diag d = { 0 };
 	assert_int_equal(wim_config_load_string("t.yaml", config_text, strlen(config_text), &cfg, &d), 0);
 	struct wim_pipeline *p;
-	struct wim_pipeline_sink sink = {.ctx = res, .vehicle = on_vehicle};
+	struct wim_pipeline_sink sink = { .ctx = res, .vehicle = on_vehicle };
 	assert_int_equal(wim_pipeline_create(&cfg, &sink, &p, &d), 0);
 	return p;
 }
@@ -158,7 +159,8 @@ static void vehicles_measured(void **state)
 		found++;
 		if (r->n_axles != tv->n_axles) {
 			char *j = wim_record_to_json(r);
-			fprintf(stderr, "truth %u %s v %.1f y %.2f axles %d: %s\n", tv->id, tv->vehicle, tv->speed_kmh, tv->y_center_m, tv->n_axles, j);
+			fprintf(stderr, "truth %u %s v %.1f y %.2f axles %d: %s\n", tv->id, tv->vehicle,
+				tv->speed_kmh, tv->y_center_m, tv->n_axles, j);
 			free(j);
 		}
 		assert_int_equal(r->n_axles, tv->n_axles);
@@ -169,7 +171,8 @@ static void vehicles_measured(void **state)
 		assert_true(fabs(r->lateral_offset_m - tv->lateral_offset_m) < 0.1 || tv->straddling);
 		for (int a = 0; a < tv->n_axles; a++)
 			if (tv->axles[a].mean_kn > 20)
-				assert_true(fabs(r->axles[a].load_kn - tv->axles[a].mean_kn) < 0.08 * tv->axles[a].mean_kn);
+				assert_true(fabs(r->axles[a].load_kn - tv->axles[a].mean_kn) <
+					    0.08 * tv->axles[a].mean_kn);
 		assert_true(r->valid);
 		assert_string_equal(r->station_id, "T");
 	}
@@ -328,9 +331,13 @@ static void foreign_frames(void **state)
 {
 	struct result *res = calloc(1, sizeof(*res));
 	struct wim_pipeline *p = new_pipeline(res);
-	float vals[3 * 10] = {0};
-	struct wim_frame_header h = {.stream_id = 9, .t0_ns = 1, .sample_rate_hz = 5000, .channel_count = 3,
-				     .samples_per_channel = 10, .encoding = WIM_ENC_F32_KN};
+	float vals[3 * 10] = { 0 };
+	struct wim_frame_header h = { .stream_id = 9,
+				      .t0_ns = 1,
+				      .sample_rate_hz = 5000,
+				      .channel_count = 3,
+				      .samples_per_channel = 10,
+				      .encoding = WIM_ENC_F32_KN };
 	uint8_t buf[4096];
 	size_t n;
 	assert_int_equal(wim_frame_encode_values(&h, vals, NULL, buf, sizeof(buf), &n), 0);
@@ -352,7 +359,7 @@ static void foreign_frames(void **state)
 static void missing_channel_refused(void **state)
 {
 	struct wim_config *c = calloc(1, sizeof(*c));
-	struct wim_diag d = {0};
+	struct wim_diag d = { 0 };
 	assert_int_equal(wim_config_load_string("t.yaml", config_text, strlen(config_text), c, &d), 0);
 	c->channels[2] = c->channels[--c->n_channels]; /* drop L1_B2_F */
 	struct wim_pipeline *p;
@@ -379,9 +386,9 @@ static int teardown(void **state)
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
-	    cmocka_unit_test(vehicles_measured),	cmocka_unit_test(interleaving_does_not_matter),
-	    cmocka_unit_test(sequence_faults),		cmocka_unit_test(channel_faults),
-	    cmocka_unit_test(foreign_frames),		cmocka_unit_test(missing_channel_refused),
+		cmocka_unit_test(vehicles_measured), cmocka_unit_test(interleaving_does_not_matter),
+		cmocka_unit_test(sequence_faults),   cmocka_unit_test(channel_faults),
+		cmocka_unit_test(foreign_frames),    cmocka_unit_test(missing_channel_refused),
 	};
 	return cmocka_run_group_tests(tests, setup, teardown);
 }
