@@ -11,6 +11,9 @@ unit_tests = [
   'spectral',
   'vehicle',
   'rig',
+  'config',
+  'classify',
+  'pipeline',
 ]
 foreach t : unit_tests
   exe = executable('test_' + t, 'unit/test_' + t + '.c',
