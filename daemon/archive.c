@@ -1054,7 +1054,7 @@ void wimd_archive_opts_default(struct wimd_archive_opts *o)
 {
 	memset(o, 0, sizeof(*o));
 	o->queue_max = 1024;
-	o->memory_max = (size_t)32 << 20;
+	o->memory_max = (size_t)16 << 20;
 	o->retry_min_s = 0.1;
 	o->retry_max_s = 10;
 	o->maintenance_s = 60;

@@ -24,7 +24,7 @@ struct wimd_archive;
 /* Tuning that is not part of the configuration file; zero fields take the defaults. */
 struct wimd_archive_opts {
 	int queue_max; /* items waiting for the writer (default 1024) */
-	size_t memory_max; /* bytes of records and snippets held (queue + batch; default 32 MiB) */
+	size_t memory_max; /* bytes of records and snippets held (queue + batch; default 16 MiB) */
 	double retry_min_s; /* back-off after a failed transaction (default 0.1 s) ... */
 	double retry_max_s; /* ... doubling up to this (default 10 s) */
 	double maintenance_s; /* retention runs this often (default 60 s) */
