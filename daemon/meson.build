@@ -9,6 +9,7 @@ wimd_deps = [wim_dep, thread_dep]
 if have_dds and mosquitto_dep.found()
   wimd_sources += files(
     'sink_dds.c',
+    'sink_mqtt.c',
   )
   wimd_deps += [wim_idl_dep, mosquitto_dep]
 endif

@@ -36,9 +36,20 @@ if have_dds and mosquitto_dep.found()
     files('../daemon/sink_dds.c'),
     include_directories : wimd_inc,
     dependencies : wimd_deps)
+  mqtt_pub = executable('mqtt_pub', 'integration/mqtt_pub.c', pubsub_test_sources,
+    files('../daemon/sink_mqtt.c'),
+    include_directories : wimd_inc,
+    dependencies : wimd_deps)
   dds_env = ['CYCLONEDDS_URI=file://' + meson.project_source_root() / 'config' / 'cyclonedds.xml']
   test('dds', find_program('integration/test_dds.sh'),
     args : [dds_pub.full_path(), wim_listen.full_path()],
     depends : [dds_pub, wim_listen], env : dds_env,
     suite : 'integration', timeout : 90, is_parallel : false)
+  mosquitto_prog = find_program('mosquitto', '/usr/sbin/mosquitto', required : false)
+  if mosquitto_prog.found()
+    test('mqtt', find_program('integration/test_mqtt.sh'),
+      args : [mqtt_pub.full_path(), mosquitto_prog.full_path()],
+      depends : [mqtt_pub],
+      suite : 'integration', timeout : 120, is_parallel : false)
+  endif
 endif

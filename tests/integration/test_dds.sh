@@ -17,6 +17,7 @@ cleanup() {
 	rm -rf "$work"
 }
 trap cleanup EXIT
+trap 'exit 1' TERM INT
 fail() {
 	echo "FAIL: $*" >&2
 	exit 1
