@@ -27,6 +27,7 @@ wimd_sources = files(
 if have_dds and mosquitto_dep.found()
   wimd_sources += files(
     'sink_dds.c',
+    'sink_mqtt.c',
   )
   wimd_deps += [wim_idl_dep, mosquitto_dep]
 endif
