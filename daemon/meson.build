@@ -2,7 +2,6 @@
 # thread, the archive, the publishers). Everything but main.c is one static library that the
 # tests and tools link (wimd_dep). Each helper appends its sources to wimd_sources (one per
 # line, sorted) and its dependencies to wimd_deps.
-fs = import('fs')
 sqlite_dep = dependency('sqlite3')
 mosquitto_dep = dependency('libmosquitto', required : get_option('daemon'))
 systemd_dep = dependency('libsystemd', required : get_option('daemon'))
@@ -41,8 +40,7 @@ wimd_dep = declare_dependency(link_with : wimd_lib,
   dependencies : wimd_deps)
 
 # wimd itself: main loop and the outputs' wiring on top of the library
-# (TEMPORARY guard until sink_mqtt.c, lib/config.c and the lead's pipeline are merged)
-if fs.exists('sink_mqtt.c') and fs.exists(meson.project_source_root() / 'lib' / 'config.c') and fs.exists(meson.project_source_root() / 'lib' / 'pipeline.c')
+if have_dds and mosquitto_dep.found() and systemd_dep.found()
   wimd = executable('wimd', 'main.c', 'outputs.c',
     dependencies : wimd_dep,
     install : true,
