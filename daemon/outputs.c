@@ -19,6 +19,9 @@
 #include "sink_dds.h"
 #include "sink_mqtt.h"
 
+/* Records waiting for the archive's writer before a replay waits for its commits. */
+#define WIMD_REPLAY_BACKLOG 32
+
 struct locked_sink {
 	struct wimd_sink *s;
 	pthread_mutex_t mu;
@@ -31,6 +34,7 @@ struct wimd_outputs {
 	struct wimd_archive *a;
 	_Atomic uint64_t published_dds, published_mqtt, publish_errors;
 	_Atomic uint64_t axle_errors;
+	_Atomic uint64_t submit_failures;
 	/* the MQTT sink asks (on its thread) for records from the outbox; the main thread does it */
 	_Atomic bool refill_wanted;
 	_Atomic size_t refill_room;
@@ -220,13 +224,24 @@ fail:
 }
 
 void wimd_outputs_vehicle(struct wimd_outputs *o, const struct wim_vehicle_record *r,
-			  const struct wim_snippet *sn, int n_sn)
+			  const struct wim_snippet *sn, int n_sn, bool can_wait)
 {
+	if (can_wait) {
+		/* a replay runs faster than the archive compresses snippets: keep the writer's queue
+		 * short by having it commit what it holds now (it would wait for a full batch or
+		 * batch_max_s otherwise), so its memory bound is never reached and nothing dropped */
+		struct wimd_archive_stats as;
+		wimd_archive_get_stats(o->a, &as);
+		if (as.backlog >= WIMD_REPLAY_BACKLOG && wimd_archive_sync(o->a, 30) < 0)
+			log_warning("db", "the archive does not keep up with the replay");
+	}
 	/* the archive copies the record and snippets into its queue and never blocks */
 	int e = wimd_archive_submit(o->a, r, sn, n_sn);
-	if (e)
-		log_warning("db", "record %s not archived (and so not published): %s", r->record_id,
-			    strerror(-e));
+	if (e && atomic_fetch_add(&o->submit_failures, 1) == 0)
+		log_warning("db",
+			    "record %s not archived (and so not published): %s; the archive counts "
+			    "and reports every further one",
+			    r->record_id, strerror(-e));
 }
 
 void wimd_outputs_axle(struct wimd_outputs *o, const struct wim_axle_event *ev)

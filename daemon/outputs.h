@@ -18,9 +18,10 @@ struct wimd_outputs;
  * configured (a broker that is down does not fail this). -errno with a sentence in err. */
 int wimd_outputs_open(const struct wim_config *cfg, const char *config_text, struct wimd_outputs **ret,
 		      char *err, size_t errlen);
-/* From the processing thread; never block. */
+/* From the processing thread; never block, except can_wait (every input can wait: a replay),
+ * which waits for the archive rather than outrun it. */
 void wimd_outputs_vehicle(struct wimd_outputs *o, const struct wim_vehicle_record *r,
-			  const struct wim_snippet *sn, int n_sn);
+			  const struct wim_snippet *sn, int n_sn, bool can_wait);
 void wimd_outputs_axle(struct wimd_outputs *o, const struct wim_axle_event *e);
 /* Fill the outputs' counters into h, then hand h to every sink. */
 void wimd_outputs_health(struct wimd_outputs *o, struct wimd_health *h);

@@ -39,6 +39,7 @@ struct wimd_process {
 	int64_t last_pop_ns[WIM_CFG_MAX_SOURCES];
 	uint64_t dropped_seen[WIM_CFG_MAX_SOURCES];
 	bool pushed_since_flush;
+	bool can_wait; /* every source is a replay (file, simulator at full speed) */
 	uint64_t frames, push_errors, decode_errors;
 	/* since start: a pipeline counts only its own, and reloads and flushes replace it */
 	_Atomic uint64_t vehicles, axles;
@@ -60,7 +61,7 @@ static void on_vehicle(void *ctx, const struct wim_vehicle_record *r, const stru
 {
 	struct wimd_process *p = ctx;
 	p->vehicles++;
-	wimd_outputs_vehicle(p->out, r, sn, n);
+	wimd_outputs_vehicle(p->out, r, sn, n, p->can_wait);
 }
 
 static void on_axle(void *ctx, const struct wim_axle_event *e)
@@ -152,7 +153,11 @@ static void set_sources(struct wimd_process *p, struct wimd_source **sources, in
 	watch_sources(p, EPOLL_CTL_DEL);
 	p->n_sources = n;
 	int64_t now = wimd_mono_ns();
+	p->can_wait = n > 0;
 	for (int i = 0; i < n; i++) {
+		const struct wim_source_cfg *c = &sources[i]->cfg;
+		if (!(c->kind == WIM_SRC_FILE || (c->kind == WIM_SRC_SIM && c->rate <= 0)))
+			p->can_wait = false;
 		p->sources[i] = sources[i];
 		p->last_pop_ns[i] = now;
 		p->dropped_seen[i] = atomic_load(&sources[i]->stats.dropped_full);

@@ -255,7 +255,7 @@ class Harness:
         return text[start:end].rstrip() + "\n"
 
     def write_config(self, name, sources, mqtt_port=None, archive="archive.sqlite", extra="", level="debug",
-                     status_s=1.0, mqtt_extra=""):
+                     status_s=1.0, mqtt_extra="", archive_extra=""):
         lines = [self.station_and_lanes(), "sources:"]
         for s in sources:
             lines.append("  - {" + ", ".join("%s: %s" % (k, v) for k, v in s.items()) + "}")
@@ -264,7 +264,7 @@ class Harness:
         if mqtt_port:
             lines.append("  mqtt: {enabled: true, host: 127.0.0.1, port: %d, reconnect_min_s: 0.5, "
                          "reconnect_max_s: 1%s}" % (mqtt_port, mqtt_extra))
-        lines.append("archive: {path: %s, batch_max_s: 0.1}" % self.path(archive))
+        lines.append("archive: {path: %s, batch_max_s: 0.1%s}" % (self.path(archive), archive_extra))
         lines.append("logging: {level: %s, target: stderr}" % level)
         lines.append("daemon: {status_interval_s: %g}" % status_s)
         if extra:
