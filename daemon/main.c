@@ -402,6 +402,14 @@ static void shutdown_daemon(struct daemon *d)
 	sd_notify(0, "STOPPING=1\nSTATUS=stopping: draining queues");
 	set_state(d, "stopping");
 	stop_sources(d->sources, d->n_sources);
+	for (int i = 0; i < d->n_sources; i++) {
+		const struct wimd_source_stats *st = &d->sources[i]->stats;
+		log_info("acq",
+			 "source %s: %" PRIu64 " frames queued, %" PRIu64 " dropped, %" PRIu64
+			 " rejected, %" PRIu64 " denied, %" PRIu64 " restarts",
+			 d->sources[i]->cfg.name, atomic_load(&st->frames), atomic_load(&st->dropped_full),
+			 atomic_load(&st->rejected), atomic_load(&st->denied), atomic_load(&st->restarts));
+	}
 	if (d->proc)
 		wimd_process_stop(d->proc);
 	if (d->out)

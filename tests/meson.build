@@ -71,6 +71,7 @@ if is_variable('wimd')
     ['wimd-reload', 'wimd_reload.py', [], 180],
     ['wimd-broker-later', 'wimd_broker_later.py', [], 180],
     ['wimd-stall', 'wimd_stall.py', [], 180],
+    ['wimd-stop', 'wimd_stop.py', [], 180],
     ['wimd-demo', 'wimd_demo.py', [], 240],
   ]
   foreach t : integration_tests

@@ -280,6 +280,38 @@ static void test_udp_source(void **state)
 	s->ops->destroy(s);
 }
 
+static void test_udp_source_full_queue_drops(void **state)
+{
+	/* nobody drains the queue: a live source drops and counts, it never waits */
+	int port = free_port(SOCK_DGRAM);
+	struct wim_source_cfg c = { .kind = WIM_SRC_UDP, .port = port, .queue_frames = 8 };
+	snprintf(c.name, sizeof(c.name), "full");
+	snprintf(c.address, sizeof(c.address), "127.0.0.1");
+	struct wimd_source *s;
+	assert_int_equal(wimd_source_create(&c, &s), 0);
+	assert_int_equal(s->ops->start(s), 0);
+	for (int i = 0; i < 200 && atomic_load(&s->stats.state) != WIMD_SRC_RUNNING; i++)
+		usleep(5000);
+	uint8_t buf[4096];
+	for (uint32_t k = 0; k < 20; k++) {
+		size_t len = make_frame(k, buf, sizeof(buf));
+		send_udp(port, buf, len);
+	}
+	for (int i = 0; i < 200 && atomic_load(&s->stats.frames) + atomic_load(&s->stats.dropped_full) < 20;
+	     i++)
+		usleep(5000);
+	assert_int_equal(atomic_load(&s->stats.frames), 8);
+	assert_int_equal(atomic_load(&s->stats.dropped_full), 12);
+	assert_int_equal(atomic_load(&s->queue.dropped), 12);
+	/* the oldest frames are the ones kept */
+	struct wim_frame_header h[8];
+	assert_int_equal(collect(s, h, 8, 5, true), 8);
+	for (uint32_t k = 0; k < 8; k++)
+		assert_int_equal(h[k].seq, k);
+	s->ops->stop(s);
+	s->ops->destroy(s);
+}
+
 static int accept_one(int lfd, double timeout_s)
 {
 	struct pollfd pfd = { .fd = lfd, .events = POLLIN };
@@ -389,6 +421,7 @@ int main(void)
 		cmocka_unit_test(test_file_source_loops_continuously),
 		cmocka_unit_test(test_file_source_paced),
 		cmocka_unit_test(test_udp_source),
+		cmocka_unit_test(test_udp_source_full_queue_drops),
 		cmocka_unit_test(test_tcp_source_reconnects),
 		cmocka_unit_test(test_sim_source),
 	};
