@@ -96,18 +96,37 @@ static struct wim_config *load_config(const char *path, struct wim_diag *diag)
 	return c;
 }
 
+static int create_sources(const struct wim_config *c, struct wimd_source **ret);
+static void destroy_sources(struct wimd_source **s, int n);
+
+/* What start-up checks before it opens anything: the file, the correction stage it describes
+ * and the sources (a scenario that does not load, an allowed address that does not parse). */
 static int check_config(const char *path)
 {
 	struct wim_diag diag = { 0 };
+	char msg[1024];
 	struct wim_config *c = load_config(path, &diag);
 	if (!c) {
-		char msg[1024];
 		fprintf(stderr, "%s\n", wim_diag_format(&diag, msg, sizeof(msg)));
 		return EXIT_CONFIG;
 	}
-	free(c);
+	int rc = EXIT_CONFIG;
+	struct wim_pipeline *pipe;
+	const struct wim_pipeline_sink none = { 0 };
+	if (wim_pipeline_create(c, &none, &pipe, &diag)) {
+		fprintf(stderr, "%s\n", wim_diag_format(&diag, msg, sizeof(msg)));
+		goto free_config;
+	}
+	wim_pipeline_free(pipe);
+	struct wimd_source *sources[WIM_CFG_MAX_SOURCES];
+	if (create_sources(c, sources))
+		goto free_config; /* logged with the source's name */
+	destroy_sources(sources, c->n_sources);
 	printf("ok\n");
-	return 0;
+	rc = 0;
+free_config:
+	free(c);
+	return rc;
 }
 
 static int create_sources(const struct wim_config *c, struct wimd_source **ret)

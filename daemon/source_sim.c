@@ -169,6 +169,11 @@ static void *sim_thread(void *arg)
 static int sim_start(struct wimd_source *s)
 {
 	struct sim_priv *p = s->priv;
+	if (!p->meta_sent)
+		log_info("acq", "source %s: scenario %s, %d lanes at %u Hz, seed %llu, %s", s->cfg.name,
+			 s->cfg.scenario, p->scen->n_lanes, p->scen->sample_rate_hz,
+			 (unsigned long long)p->base_seed,
+			 s->cfg.rate > 0 ? "real time" : "as fast as possible");
 	int e = wimd_source_thread_start(s, sim_thread);
 	p->has_thread = e == 0;
 	return e;
@@ -248,9 +253,6 @@ int wimd_source_sim_init(struct wimd_source *s)
 	e = wimd_source_queue_init(s, slot);
 	if (e)
 		goto free_round;
-	log_info("acq", "source %s: scenario %s, %d lanes at %u Hz, seed %llu, %s", s->cfg.name,
-		 s->cfg.scenario, p->scen->n_lanes, p->scen->sample_rate_hz, (unsigned long long)p->base_seed,
-		 s->cfg.rate > 0 ? "real time" : "as fast as possible");
 	s->ops = &sim_ops;
 	s->priv = p;
 	return 0;

@@ -50,6 +50,20 @@ def test(h):
     rc, out, err = h.run([h.wimd, "--config", h.path("missing.yaml")])
     check(rc == 78 and "missing.yaml" in err, "missing file: rc %d %r" % (rc, err))
 
+    # a scenario that does not load is a configuration error too, found by --check-config
+    with open(h.root + "/config/scenarios/traffic.yaml") as f:
+        scen = f.read().replace("vehicle_dir: ../vehicles", "vehicle_dir: " + h.root + "/config/vehicles")
+    scen = scen.rstrip("\n") + "\nno_such_scenario_key: 1\n"
+    with open(h.path("broken-scenario.yaml"), "w") as f:
+        f.write(scen)
+    sline = scen.rstrip("\n").count("\n") + 1
+    cfg = h.write_config("sim.yaml", [{"name": "rig", "kind": "sim", "scenario": h.path("broken-scenario.yaml")}])
+    rc, out, err = h.run([h.wimd, "--check-config", cfg])
+    check(rc == 78 and re.search(r"broken-scenario\.yaml:%d:1: " % sline, err),
+          "a broken scenario: rc %d %r" % (rc, err))
+    p = h.start_wimd(cfg, err="start-scenario.log", wait_ready=False)
+    check(p.wait(timeout=20) == 78, "wimd with a broken scenario exits 78, got %d" % p.returncode)
+
     rc, out, err = h.run([h.wimd, "--version"])
     check(rc == 0 and re.match(r"wimd \d+\.\d+\.\d+", out), "--version: %r" % out)
     rc, out, err = h.run([h.wimd, "--help"])
