@@ -25,7 +25,7 @@
 struct locked_sink {
 	struct wimd_sink *s;
 	pthread_mutex_t mu;
-	bool started;
+	_Atomic bool started; /* read by the archive's writer thread */
 };
 
 struct wimd_outputs {
@@ -69,14 +69,14 @@ static void sink_health(struct locked_sink *l, const struct wimd_health *h)
 
 static void sink_close(struct locked_sink *l)
 {
+	bool was_started = atomic_exchange(&l->started, false);
 	if (l->s) {
-		if (l->started && l->s->ops->stop)
+		if (was_started && l->s->ops->stop)
 			l->s->ops->stop(l->s);
 		if (l->s->ops->destroy)
 			l->s->ops->destroy(l->s);
 	}
 	l->s = NULL;
-	l->started = false;
 	pthread_mutex_destroy(&l->mu);
 }
 
@@ -309,10 +309,13 @@ void wimd_outputs_close(struct wimd_outputs *o)
 {
 	if (!o)
 		return;
-	/* the archive first: its last commits still go out through the publishers */
-	sink_close(&o->archive);
-	o->a = NULL;
+	/* everything submitted is committed, and so published, before the publishers stop; the
+	 * broker's last acknowledgements still reach the outbox before the archive closes */
+	if (o->a && wimd_archive_sync(o->a, 30) < 0)
+		log_warning("db", "the last records were not all committed within 30 s");
 	sink_close(&o->mqtt);
 	sink_close(&o->dds);
+	sink_close(&o->archive);
+	o->a = NULL;
 	free(o);
 }

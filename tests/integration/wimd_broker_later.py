@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """wimd_broker_later.py: MQTT's broker is down when wimd starts: wimd is READY anyway, archives
 every vehicle and says "broker down" in STATUS; when the broker comes up, every archived record
-arrives on MQTT (at least once, identical to the archive)."""
+arrives on MQTT (at least once, identical to the archive). And across a restart: records the
+broker never acknowledged before wimd stopped are published by the next wimd on the same
+archive."""
 from wimd_harness import check, log, main, same_records
 
 
@@ -38,6 +40,31 @@ def test(h):
     archive = h.archive_records()
     same_records(archive, "the archive", h.lines_by_id("mqtt.jsonl", "mqtt"), "MQTT")
     log("%d records delivered after the broker came up" % len(archive))
+
+    # a run that never reaches its broker, then a restart with the broker up
+    port2 = h.free_port()
+    cfg2 = h.write_config("wimd2.yaml", [{"name": "cap", "kind": "file", "path": cap, "rate": 0}], mqtt_port=port2,
+                          archive="archive2.sqlite")
+    wimd = h.start_wimd(cfg2, err="wimd2.log")
+    h.wait_for(lambda: "end of input" in h.read("wimd2.log"), 60, "the end of the capture (second run)")
+    h.wait_for(lambda: int(h.sql("SELECT count(*) FROM vehicles", archive="archive2.sqlite") or 0) >= n, 20,
+               "the second archive filled")
+    check(h.stop(wimd) == 0, "SIGTERM with the broker still down")
+    pending = int(h.sql("SELECT count(*) FROM outbox WHERE published_at IS NULL", archive="archive2.sqlite"))
+    check(pending == n, "%d unacknowledged records in the outbox, expected %d" % (pending, n))
+    h.mosquitto(port2)
+    h.mqtt_subscriber(port2, "mqtt2.jsonl")
+    udp = h.free_port(kind=2)  # an input that stays silent: only the outbox has something to say
+    cfg3 = h.write_config("wimd3.yaml", [{"name": "daq", "kind": "udp", "address": "127.0.0.1", "port": udp}],
+                          mqtt_port=port2, archive="archive2.sqlite")
+    wimd = h.start_wimd(cfg3, err="wimd3.log")
+    h.wait_for(lambda: len(h.lines_by_id("mqtt2.jsonl", "mqtt")) >= n, 30, "the outbox published after the restart")
+    h.wait_for(lambda: int(h.sql("SELECT count(*) FROM outbox WHERE published_at IS NULL",
+                                 archive="archive2.sqlite")) == 0, 20, "the outbox acknowledged")
+    check(h.stop(wimd) == 0, "SIGTERM after the restart")
+    same_records(h.archive_records("archive2.sqlite"), "the second archive", h.lines_by_id("mqtt2.jsonl", "mqtt"),
+                 "MQTT after the restart")
+    log("%d unacknowledged records published again after a restart" % n)
 
 
 if __name__ == "__main__":
