@@ -282,6 +282,10 @@ static void pet_watchdog(struct daemon *d, int64_t now)
 			stuck = s->cfg.name;
 		d->hb_src[i] = b;
 	}
+	/* the archive's writer has no heartbeat of its own: it progresses if it commits, has
+	 * nothing to do, or is retrying a failing database (which raises its own alarm) */
+	if (!wimd_outputs_progress(d->out) && !stuck)
+		stuck = "archive writer";
 	if (stuck) {
 		if (!d->wd_warned)
 			log_error("main", "thread %s made no progress: not feeding the watchdog", stuck);

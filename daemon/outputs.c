@@ -40,6 +40,7 @@ struct wimd_outputs {
 	_Atomic size_t refill_room;
 	_Atomic uint64_t refill_generation;
 	size_t mqtt_max_pending;
+	uint64_t wd_transactions; /* main thread: the archive's progress at the last watchdog pet */
 };
 
 static void sink_init(struct locked_sink *l)
@@ -154,6 +155,15 @@ static void refill(struct wimd_outputs *o, size_t room, uint64_t generation, boo
 		atomic_store(&o->refill_wanted, false);
 		wimd_sink_mqtt_refill_done(o->mqtt.s, generation);
 	}
+}
+
+bool wimd_outputs_progress(struct wimd_outputs *o)
+{
+	struct wimd_archive_stats as;
+	wimd_archive_get_stats(o->a, &as);
+	bool ok = as.backlog == 0 || as.failing || as.transactions != o->wd_transactions;
+	o->wd_transactions = as.transactions;
+	return ok;
 }
 
 void wimd_outputs_tick(struct wimd_outputs *o)

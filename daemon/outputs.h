@@ -27,6 +27,9 @@ void wimd_outputs_axle(struct wimd_outputs *o, const struct wim_axle_event *e);
 void wimd_outputs_health(struct wimd_outputs *o, struct wimd_health *h);
 /* Main thread, every tick: work the publishers asked for (refilling MQTT from the outbox). */
 void wimd_outputs_tick(struct wimd_outputs *o);
+/* Main thread, at each watchdog pet: false if the archive's writer has work but committed
+ * nothing since the previous call. */
+bool wimd_outputs_progress(struct wimd_outputs *o);
 /* Counters only (for STATUS=). */
 void wimd_outputs_fill(struct wimd_outputs *o, struct wimd_health *h);
 /* Something happened to a source (stalled, restarted, reconnected): archived as an event. */
