@@ -7,6 +7,7 @@
 #define WIM_SIM_SPECTRAL_H
 
 #include <complex.h>
+#include <stdint.h>
 
 #include "wim/sim/road.h"
 #include "wim/sim/vehicle.h"
@@ -51,6 +52,36 @@ struct wim_spectral_psd {
  * -EINVAL for inconsistent dimensions or parameters, -EDOM if jωI − A is singular. */
 int wim_spectral_run(const struct wim_spectral_input *in, struct wim_spectral_result *ret,
 		     const struct wim_spectral_psd *psd);
+
+/* The widest track of a vehicle type: the lateral distance for the left/right coherence of
+ * its road, as the rig uses it (1 m for a single-track vehicle, where the planar model
+ * averages two tracks anyway). */
+double wim_spectral_track_m(const struct wim_veh_params *p);
+
+/* wim_spectral_run for a vehicle type at a payload (kg per body, NULL: the minimum): its
+ * linearised model (wim_veh_state_space), axle positions and wim_spectral_track_m. The
+ * road's own f_limit and n_freq are the arguments (0: defaults); psd as for _run. */
+int wim_spectral_vehicle(const struct wim_veh_params *p, const double *payload_kg,
+			 const struct wim_road_params *road, double speed_m_s, double f_limit_hz, int n_freq,
+			 struct wim_spectral_result *ret, const struct wim_spectral_psd *psd);
+
+/* Time-domain reference of the spectral method: the real vehicle (wim_veh_create: the
+ * planar models with their degressive dampers and tyre lift-off, so not linearised) driven
+ * with wim_veh_step over a synthesised road (wim_road_generate with the road's band, PSD,
+ * coherence and input mode, left and right track, every axle on the same profile a_i/v
+ * later). The road is synthesised as one period of exactly speed·duration_s metres on a grid
+ * of at most road->dx_m and at least 32 points per shortest wave, and is looked up
+ * periodically, so the measured duration_s covers each synthesised wave a whole number of
+ * times. Before it, the vehicle settles (from static equilibrium on the road under it) for
+ * 8 time constants of its slowest linearised mode, 5 to 60 s. Steps of at most 1 ms, and
+ * at least 20 per period of the highest road frequency. Returns the standard deviations of
+ * the wheel, axle and gross forces about their means, f_lo/f_hi the road band in Hz.
+ * Allocates the vehicle and the road at the start, nothing while stepping. -EINVAL for bad
+ * parameters or a vehicle that wim_veh_create refuses, -E2BIG for a road too long, -ERANGE
+ * when a wheel force leaves 10 times its static load (a self-excited model, see spectral.c). */
+int wim_spectral_time_domain(const struct wim_veh_params *p, const double *payload_kg,
+			     const struct wim_road_params *road, double speed_m_s, double duration_s,
+			     uint64_t seed, struct wim_spectral_result *ret);
 
 /* Frequency response matrix H(f) = C (jωI − A)⁻¹ (B0 + jωB1) + D0 + jωD1 of the model at f:
  * ny × nu complex, row-major, N/m. */
