@@ -28,6 +28,8 @@ subdir('fuzz')
 
 # Benchmarks: built, never run by meson test (they time, they do not check).
 bench_joint = executable('bench_joint', 'bench/bench_joint.c', dependencies : [wim_dep])
+# the dynamic-load floor per vehicle type and the spectral/time-domain agreement matrix
+spectral_table = executable('spectral_table', 'bench/spectral_table.c', dependencies : [wim_dep])
 
 clang_format = find_program('clang-format', required : false)
 if clang_format.found()
