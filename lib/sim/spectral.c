@@ -48,6 +48,24 @@ static double complex input_gain(const double *M0, const double *M1, int cols, i
 	return g;
 }
 
+/* Slowest decay rate of the model, min −Re λ(A) (1/s); not positive for an unstable or
+ * undamped model, whose response to a stationary road has no standard deviation. */
+static int slowest_decay_rate(const struct wim_veh_ss *ss, double *ret_rate)
+{
+	double complex *lambda = malloc(sizeof(*lambda) * (size_t)ss->nx);
+	if (!lambda)
+		return -ENOMEM;
+	int r = wim_la_eig(ss->nx, ss->A, lambda, NULL);
+	if (!r) {
+		double rate = INFINITY;
+		for (int k = 0; k < ss->nx; k++)
+			rate = fmin(rate, -creal(lambda[k]));
+		*ret_rate = rate;
+	}
+	free(lambda);
+	return r;
+}
+
 int wim_spectral_frf(const struct wim_veh_ss *ss, double f_hz, double complex *ret_H)
 {
 	if (!ss_valid(ss) || !ret_H || !isfinite(f_hz))
@@ -105,6 +123,13 @@ int wim_spectral_run(const struct wim_spectral_input *in, struct wim_spectral_re
 		if (!isfinite(in->axle_pos_m[i]))
 			return -EINVAL;
 
+	double rate;
+	int r = slowest_decay_rate(ss, &rate);
+	if (r)
+		return r;
+	if (!(rate > 0))
+		return -ERANGE; /* H(f) exists, but no stationary response does */
+
 	double v = in->speed_m_s;
 	int nf = in->n_freq ? in->n_freq : WIM_SPECTRAL_DEFAULT_NFREQ;
 	double f_lo = road->n_min_cyc_m * v, f_hi = road->n_max_cyc_m * v;
@@ -116,7 +141,7 @@ int wim_spectral_run(const struct wim_spectral_input *in, struct wim_spectral_re
 		.n_wheels = 2 * na, .n_axles = na, .f_lo_hz = f_lo, .f_hi_hz = f_hi
 	};
 
-	int r = -ENOMEM;
+	r = -ENOMEM;
 	double complex *M = malloc(sizeof(*M) * (size_t)nx * nx);
 	double complex *X = malloc(sizeof(*X) * (size_t)nx * 2);
 	double complex *delay = malloc(sizeof(*delay) * (size_t)na);
@@ -245,29 +270,23 @@ free_veh:
 	return r;
 }
 
-/* Settling time: TD_SETTLE_TAU time constants of the slowest mode of the linearised model. */
+/* Settling time: TD_SETTLE_TAU time constants of the slowest mode of the linearised model;
+ * -ERANGE for a linearisation that does not decay. */
 static int settle_time_s(const struct wim_veh *v, double *ret_s)
 {
 	struct wim_veh_ss ss;
 	int r = wim_veh_state_space(v, &ss);
 	if (r)
 		return r;
-	double complex *lambda = malloc(sizeof(*lambda) * (size_t)ss.nx);
-	r = -ENOMEM;
-	if (!lambda)
-		goto free_ss;
-	if ((r = wim_la_eig(ss.nx, ss.A, lambda, NULL)))
-		goto free_lambda;
-	double rate = INFINITY;
-	for (int k = 0; k < ss.nx; k++)
-		rate = fmin(rate, -creal(lambda[k]));
-	double t = rate > 0 ? TD_SETTLE_TAU / rate : TD_SETTLE_MAX_S;
-	*ret_s = fmin(fmax(t, TD_SETTLE_MIN_S), TD_SETTLE_MAX_S);
-free_lambda:
-	free(lambda);
-free_ss:
+	double rate;
+	r = slowest_decay_rate(&ss, &rate);
 	wim_veh_ss_free(&ss);
-	return r;
+	if (r)
+		return r;
+	if (!(rate > 0))
+		return -ERANGE;
+	*ret_s = fmin(fmax(TD_SETTLE_TAU / rate, TD_SETTLE_MIN_S), TD_SETTLE_MAX_S);
+	return 0;
 }
 
 /* Height of a periodic profile of N points at x (linear interpolation, wrapping around):

@@ -49,7 +49,8 @@ struct wim_spectral_psd {
 
 /* Standard deviations of the dynamic forces (and optionally their PSDs). Allocates its work
  * arrays per call (O(nx²)) and LAPACK's per frequency; no state survives the call.
- * -EINVAL for inconsistent dimensions or parameters, -EDOM if jωI − A is singular. */
+ * -EINVAL for inconsistent dimensions or parameters, -EDOM if jωI − A is singular, -ERANGE
+ * if the model does not decay (an eigenvalue of A with Re λ >= 0: no stationary response). */
 int wim_spectral_run(const struct wim_spectral_input *in, struct wim_spectral_result *ret,
 		     const struct wim_spectral_psd *psd);
 
@@ -78,7 +79,8 @@ int wim_spectral_vehicle(const struct wim_veh_params *p, const double *payload_k
  * the wheel, axle and gross forces about their means, f_lo/f_hi the road band in Hz.
  * Allocates the vehicle and the road at the start, nothing while stepping. -EINVAL for bad
  * parameters or a vehicle that wim_veh_create refuses, -E2BIG for a road too long, -ERANGE
- * when a wheel force leaves 10 times its static load (a self-excited model, see spectral.c). */
+ * for a linearisation that does not decay or when a wheel force leaves 10 times its static
+ * load (a model that runs away, see spectral.c). */
 int wim_spectral_time_domain(const struct wim_veh_params *p, const double *payload_kg,
 			     const struct wim_road_params *road, double speed_m_s, double duration_s,
 			     uint64_t seed, struct wim_spectral_result *ret);
