@@ -1,7 +1,11 @@
 /* test_spectral.c: the spectral method (seed 000) against closed forms and against long
  * time-domain runs of the same linear models on synthesised roads: a pair of quarter cars
- * and a two-axle half car, whose axles see the road in or out of phase at particular speeds. */
+ * and a two-axle half car, whose axles see the road in or out of phase at particular speeds;
+ * then against wim_spectral_time_domain on the real vehicle models (truck3, semi5 with linear
+ * dampers, truck3_17dof; truck3 with its degressive dampers reported), and the bits of the
+ * synthesised road. */
 #include <setjmp.h>
+#include <stdbool.h>
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -14,6 +18,7 @@
 #include <stdlib.h>
 
 #include "wim/sim/spectral.h"
+#include "wim_build_config.h"
 
 #define MAX_X 16
 
@@ -545,6 +550,173 @@ static void delay_sign(void **state)
 	ss_release(&ss);
 }
 
+/* ---- the real vehicle models against the time-domain reference ---- */
+
+/* Seconds of time domain per case. The estimate scatters from seed to seed because the body
+ * modes (1-3 Hz, bandwidth ~0.5 Hz) hold only ~0.5·T bins of 1/T: at 100 s axle sigmas missed
+ * the spectral ones by up to 15 %, at 200 s by up to 6 %, at 400 s by at most 4.6 % over
+ * 10 seeds x 3 vehicles (the frequency grid, f_limit and the step were checked: 8x the grid
+ * or a 4x shorter step change the ratios by < 0.2 %). Under the sanitizers (-O0, ten times
+ * slower) the runs are shorter and the tolerance wider: that build is for memory and UB, the
+ * plain one asserts the 10 %. */
+#ifdef __SANITIZE_ADDRESS__
+#define TD_SECONDS 100.0
+#define TD_TOL 0.25
+#else
+#define TD_SECONDS 400.0
+#define TD_TOL 0.10
+#endif
+#define TD_SEED 7
+
+static void load_type(const char *name, bool linear_damper, struct wim_veh_params *p, double *payload)
+{
+	char path[512], msg[800];
+	struct wim_diag d = { 0 };
+	snprintf(path, sizeof(path), "%s/config/vehicles/%s.yaml", WIM_SOURCE_ROOT, name);
+	if (wim_veh_params_load(path, p, &d))
+		fail_msg("%s: %s", name, wim_diag_format(&d, msg, sizeof(msg)));
+	for (int b = 0; b < p->n_bodies; b++)
+		payload[b] = p->bodies[b].payload_max_kg; /* loaded */
+	if (linear_damper)
+		for (int i = 0; i < p->n_axles; i++)
+			p->axles[i].susp_pc_s_m = p->axles[i].susp_pr_s_m = 0;
+}
+
+/* Largest |spectral/time domain − 1| over the gross, axle and wheel sigmas; prints the case. */
+static double agreement(const char *what, const struct wim_spectral_result *s,
+			const struct wim_spectral_result *t)
+{
+	double worst = fabs(s->gross_sigma_n / t->gross_sigma_n - 1);
+	char axles[128] = "";
+	for (int i = 0; i < s->n_axles; i++) {
+		double q = s->axle_sigma_n[i] / t->axle_sigma_n[i];
+		size_t l = strlen(axles);
+		snprintf(axles + l, sizeof(axles) - l, " %.3f", q);
+		worst = fmax(worst, fabs(q - 1));
+	}
+	for (int w = 0; w < s->n_wheels; w++)
+		worst = fmax(worst, fabs(s->wheel_sigma_n[w] / t->wheel_sigma_n[w] - 1));
+	print_message("%-30s gross %7.3f / %7.3f kN = %.3f, axles%s, worst incl. wheels %.1f %%\n", what,
+		      s->gross_sigma_n * 1e-3, t->gross_sigma_n * 1e-3, s->gross_sigma_n / t->gross_sigma_n,
+		      axles, 100 * worst);
+	return worst;
+}
+
+static void real_models_linear(void **state)
+{
+	static const char *const types[] = { "truck3", "semi5", "truck3_17dof" };
+	static const double speeds_kmh[] = { 30, 60, 90 };
+	for (size_t c = 0; c < WIM_ARRAY_SIZE(types); c++) {
+		struct wim_veh_params p;
+		double payload[WIM_VEH_MAX_BODIES];
+		load_type(types[c], true, &p, payload); /* the 17-DOF model is linear anyway */
+		struct wim_road_params road_a, road_b;
+		road_class(&road_a, 'A');
+		road_class(&road_b, 'B');
+		for (size_t k = 0; k < WIM_ARRAY_SIZE(speeds_kmh); k++) {
+			double v = speeds_kmh[k] / 3.6;
+			struct wim_spectral_result s, t;
+			assert_int_equal(wim_spectral_vehicle(&p, payload, &road_a, v, 0, 0, &s, NULL), 0);
+			assert_int_equal(
+				wim_spectral_time_domain(&p, payload, &road_a, v, TD_SECONDS, TD_SEED, &t),
+				0);
+			assert_int_equal(t.n_axles, p.n_axles);
+			assert_int_equal(t.n_wheels, 2 * p.n_axles);
+			assert_true(fabs(t.f_hi_hz - road_a.n_max_cyc_m * v) < 1e-9 &&
+				    t.f_lo_hz == s.f_lo_hz);
+			char what[64];
+			snprintf(what, sizeof(what), "%s linear, A, %.0f km/h", types[c], speeds_kmh[k]);
+			assert_true(agreement(what, &s, &t) < TD_TOL);
+			if (k != 1 || p.model != WIM_VEH_PLANAR)
+				continue;
+			/* class B is class A times two in amplitude, in both methods: the same seed gives
+			 * the same phases, and nothing in these models clips (no lift-off); the nonlinear
+			 * test below relies on it */
+			struct wim_spectral_result sb, tb;
+			assert_int_equal(wim_spectral_vehicle(&p, payload, &road_b, v, 0, 0, &sb, NULL), 0);
+			assert_int_equal(
+				wim_spectral_time_domain(&p, payload, &road_b, v, TD_SECONDS, TD_SEED, &tb),
+				0);
+			assert_true(fabs(sb.gross_sigma_n / s.gross_sigma_n - 2) < 1e-9);
+			for (int w = 0; w < t.n_wheels; w++)
+				assert_true(fabs(tb.wheel_sigma_n[w] / t.wheel_sigma_n[w] - 2) < 1e-6);
+			assert_true(fabs(tb.gross_sigma_n / t.gross_sigma_n - 2) < 1e-6);
+		}
+	}
+}
+
+/* The shipped truck3 with its degressive dampers: the spectral method linearises them with
+ * their slope d0 at rest, but the incremental damping d0/(1 + p·|v|)² falls with the damper
+ * velocity, so the real model responds more, the more so the rougher the road. Reported, with
+ * the direction and a bound asserted against the linear-damper copy on the same road. */
+static void real_models_nonlinear(void **state)
+{
+	static const double speeds_kmh[] = { 30, 60, 90 };
+	struct wim_veh_params pn, pl;
+	double payload[WIM_VEH_MAX_BODIES];
+	load_type("truck3", false, &pn, payload);
+	load_type("truck3", true, &pl, payload);
+	struct wim_road_params road[2];
+	road_class(&road[0], 'A');
+	road_class(&road[1], 'B');
+	for (size_t k = 0; k < WIM_ARRAY_SIZE(speeds_kmh); k++) {
+		double v = speeds_kmh[k] / 3.6, excess[2];
+		/* the linear-damper copy on class B is twice that on A (real_models_linear) */
+		struct wim_spectral_result tl;
+		assert_int_equal(
+			wim_spectral_time_domain(&pl, payload, &road[0], v, TD_SECONDS, TD_SEED, &tl), 0);
+		for (int c = 0; c < 2; c++) {
+			struct wim_spectral_result s, tn;
+			assert_int_equal(wim_spectral_vehicle(&pn, payload, &road[c], v, 0, 0, &s, NULL), 0);
+			assert_int_equal(
+				wim_spectral_time_domain(&pn, payload, &road[c], v, TD_SECONDS, TD_SEED, &tn),
+				0);
+			char what[64];
+			snprintf(what, sizeof(what), "truck3 degressive, %c, %.0f km/h", c ? 'B' : 'A',
+				 speeds_kmh[k]);
+			agreement(what, &s, &tn);
+			excess[c] = tn.gross_sigma_n / ((c ? 2 : 1) * tl.gross_sigma_n);
+			print_message("%-30s degressive / linear damper on the same road: %.3f\n", "",
+				      excess[c]);
+			assert_true(excess[c] > 1.0 && excess[c] < 1.35);
+		}
+		assert_true(excess[1] > excess[0]);
+	}
+}
+
+/* Models without a stationary response are reported, not averaged, and bad arguments are
+ * refused with ret untouched. The tyre lag of eq. 3 acts as a negative damper k_T·T_D (5 kN·s/m
+ * on a semi5 trailer axle): with a fifth of its damping semi5's linearisation has an unstable
+ * 12 Hz hop, and the shipped semi5 on class B at 120 km/h drives its degressive dampers to
+ * velocities where their slope d0/(1 + p_R|v|)² falls below that, and its hop runs away after
+ * about a minute (if the vehicle model gets a passive tyre lag, that case will stop running
+ * away and has to go). */
+static void time_domain_errors(void **state)
+{
+	struct wim_veh_params p;
+	double payload[WIM_VEH_MAX_BODIES];
+	load_type("semi5", true, &p, payload);
+	for (int i = 0; i < p.n_axles; i++)
+		p.axles[i].susp_d0_ns_m *= 0.2;
+	struct wim_road_params road;
+	road_class(&road, 'A');
+	struct wim_spectral_result t = { .n_wheels = -3 };
+	assert_int_equal(wim_spectral_time_domain(&p, payload, &road, 20.0, 60.0, 1, &t), -ERANGE);
+	assert_int_equal(wim_spectral_vehicle(&p, payload, &road, 20.0, 0, 0, &t, NULL), -ERANGE);
+	load_type("semi5", false, &p, payload);
+	road_class(&road, 'B');
+	assert_int_equal(wim_spectral_time_domain(&p, payload, &road, 120 / 3.6, 600.0, 1, &t), -ERANGE);
+	assert_int_equal(t.n_wheels, -3);
+	road_class(&road, 'A');
+	load_type("truck3", false, &p, payload);
+	assert_int_equal(wim_spectral_time_domain(&p, payload, &road, 0.0, 60.0, 1, &t), -EINVAL);
+	assert_int_equal(wim_spectral_time_domain(&p, payload, &road, 20.0, 0.0, 1, &t), -EINVAL);
+	assert_int_equal(wim_spectral_time_domain(&p, payload, &road, 20.0, NAN, 1, &t), -EINVAL);
+	payload[0] = 1e9; /* beyond the payload range: wim_veh_create refuses */
+	assert_int_equal(wim_spectral_time_domain(&p, payload, &road, 20.0, 60.0, 1, &t), -EINVAL);
+	assert_int_equal(t.n_wheels, -3);
+}
+
 /* The profile bits of a fixed seed, against the value this build produced when written: the
  * synthesis must not depend on the CPU (road.c, top). meson runs this test a second time with
  * glibc's FMA variants of libm disabled, as on a CPU without FMA. */
@@ -578,6 +750,8 @@ int main(int argc, char **argv)
 		cmocka_unit_test(road_profile_bits),	   cmocka_unit_test(frf_closed_form),
 		cmocka_unit_test(quarter_car_time_domain), cmocka_unit_test(coherence_and_options),
 		cmocka_unit_test(wheelbase_filter),	   cmocka_unit_test(delay_sign),
+		cmocka_unit_test(real_models_linear),	   cmocka_unit_test(real_models_nonlinear),
+		cmocka_unit_test(time_domain_errors),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
