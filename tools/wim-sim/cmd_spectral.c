@@ -1,6 +1,7 @@
 /* cmd_spectral.c: wim-sim spectral: the spectral method of seed 000 for a vehicle on an
  * ISO 8608 road: standard deviation of every wheel and axle force, relative to the static
- * load. This is the dynamic-load floor that no weighing at a single location can beat. */
+ * load. This is the dynamic-load floor that no weighing at a single location can beat.
+ * --time-domain adds the reference of the real (nonlinear) model stepped over a road. */
 #include <getopt.h>
 #include <math.h>
 #include <stdlib.h>
@@ -12,11 +13,16 @@
 static const char usage_spec[] =
 	"usage: wim-sim spectral --vehicle NAME|FILE [--road-class C] [--speeds KMH,...] [--payload KG,...]\n"
 	"                        [--input-mode each|left|right] [--correlation R] [--psd FILE.csv]\n"
-	"  prints per axle the standard deviation of the dynamic load and its ratio to the static load\n";
+	"                        [--time-domain SECONDS [--seed N]]\n"
+	"  prints per axle the standard deviation of the dynamic load and its ratio to the static load;\n"
+	"  --time-domain also runs the real vehicle model over SECONDS of a synthesised road (after\n"
+	"  settling) and prints its sigma and the ratio spectral / time domain\n";
 
 int cmd_spectral(int argc, char **argv)
 {
 	const char *vehicle = NULL, *payload_arg = NULL, *psd_path = NULL;
+	double td_s = 0;
+	unsigned long long seed = 1;
 	char speeds_arg[256] = "30,60,90,120";
 	struct wim_road_params road;
 	wim_road_params_default(&road);
@@ -28,6 +34,8 @@ int cmd_spectral(int argc, char **argv)
 					      { "input-mode", required_argument, 0, 'i' },
 					      { "correlation", required_argument, 0, 'c' },
 					      { "psd", required_argument, 0, 'P' },
+					      { "time-domain", required_argument, 0, 't' },
+					      { "seed", required_argument, 0, 'S' },
 					      { "help", no_argument, 0, 'h' },
 					      { 0, 0, 0, 0 } };
 	optind = 1;
@@ -66,6 +74,16 @@ int cmd_spectral(int argc, char **argv)
 			break;
 		case 'P':
 			psd_path = optarg;
+			break;
+		case 't':
+			td_s = strtod(optarg, &end);
+			if (*end || !(td_s >= 1 && td_s <= 100000))
+				return usage_error(usage_spec, "--time-domain needs seconds in 1..100000");
+			break;
+		case 'S':
+			seed = strtoull(optarg, &end, 0);
+			if (*end || !*optarg)
+				return usage_error(usage_spec, "--seed needs an integer");
 			break;
 		case 'h':
 			fputs(usage_spec, stdout);
@@ -111,26 +129,15 @@ int cmd_spectral(int argc, char **argv)
 	struct wim_veh *v;
 	if (wim_veh_create(&p, payload, &v, &d))
 		return diag_error(&d);
-	struct wim_veh_ss ss;
-	int e = wim_veh_state_space(v, &ss);
-	if (e) {
-		fprintf(stderr, "wim-sim: state space: %s\n", wim_strerror(e));
-		wim_veh_free(v);
-		return 1;
-	}
 	int na = wim_veh_n_axles(v);
-	double pos[WIM_VEH_MAX_AXLES], sl[WIM_VEH_MAX_AXLES], sr[WIM_VEH_MAX_AXLES], track = 0, gross = 0;
+	double sl[WIM_VEH_MAX_AXLES], sr[WIM_VEH_MAX_AXLES], gross = 0;
 	wim_veh_static_wheel_loads(v, sl, sr);
-	for (int i = 0; i < na; i++) {
-		pos[i] = wim_veh_axle_pos_m(v, i);
-		track = fmax(track, p.axles[i].track_m);
+	wim_veh_free(v);
+	for (int i = 0; i < na; i++)
 		gross += sl[i] + sr[i];
-	}
 	FILE *psd_out = NULL;
 	if (psd_path && !(psd_out = fopen(psd_path, "w"))) {
 		perror(psd_path);
-		wim_veh_ss_free(&ss);
-		wim_veh_free(v);
 		return 1;
 	}
 	printf("# %s, road Gd(n0) = %.3g m^3 (waviness %.1f), %s tracks; sigma of the dynamic load\n", p.name,
@@ -138,16 +145,16 @@ int cmd_spectral(int argc, char **argv)
 	       road.input_mode == WIM_ROAD_EACH_OWN
 		       ? "own"
 		       : (road.input_mode == WIM_ROAD_LEFT_BOTH ? "left" : "right"));
-	printf("%9s %5s %10s %10s %9s\n", "speed_kmh", "axle", "static_kn", "sigma_kn", "sigma/st");
+	if (td_s > 0)
+		printf("# time domain: the %s model as in the file, %.0f s after settling, seed %llu\n",
+		       p.model == WIM_VEH_17DOF ? "17-DOF" : "planar (degressive dampers)", td_s, seed);
+	printf("%9s %5s %10s %10s %9s", "speed_kmh", "axle", "static_kn", "sigma_kn", "sigma/st");
+	if (td_s > 0)
+		printf(" %10s %9s", "td_sig_kn", "spec/td");
+	putchar('\n');
 	int ret = 0;
 	for (int k = 0; k < n_speeds; k++) {
-		struct wim_spectral_input in = { .ss = &ss,
-						 .n_axles = na,
-						 .axle_pos_m = pos,
-						 .track_m = track > 0 ? track : 1.0,
-						 .road = &road,
-						 .speed_m_s = speeds[k] / 3.6 };
-		struct wim_spectral_result res;
+		struct wim_spectral_result res, td;
 		int nf = WIM_SPECTRAL_DEFAULT_NFREQ;
 		double *fbuf = NULL, *abuf = NULL;
 		struct wim_spectral_psd psd = { 0 };
@@ -156,9 +163,9 @@ int cmd_spectral(int argc, char **argv)
 			abuf = calloc((size_t)nf * na, sizeof(double));
 			psd.f_hz = fbuf;
 			psd.axle_n2_hz = abuf;
-			in.n_freq = nf;
 		}
-		e = wim_spectral_run(&in, &res, psd_out ? &psd : NULL);
+		double v_m_s = speeds[k] / 3.6;
+		int e = wim_spectral_vehicle(&p, payload, &road, v_m_s, 0, nf, &res, psd_out ? &psd : NULL);
 		if (e) {
 			fprintf(stderr, "wim-sim: spectral method failed: %s\n", wim_strerror(e));
 			ret = 1;
@@ -166,13 +173,30 @@ int cmd_spectral(int argc, char **argv)
 			free(abuf);
 			break;
 		}
-		for (int i = 0; i < na; i++) {
-			double st = (sl[i] + sr[i]) * 1e-3;
-			printf("%9.1f %5d %10.2f %10.3f %9.4f\n", speeds[k], i + 1, st,
-			       res.axle_sigma_n[i] * 1e-3, res.axle_sigma_n[i] * 1e-3 / st);
+		int td_e =
+			td_s > 0 ? wim_spectral_time_domain(&p, payload, &road, v_m_s, td_s, seed, &td) : 0;
+		if (td_e && td_e != -ERANGE) {
+			fprintf(stderr, "wim-sim: time domain failed: %s\n", wim_strerror(td_e));
+			ret = 1;
+			free(fbuf);
+			free(abuf);
+			break;
 		}
-		printf("%9.1f %5s %10.2f %10.3f %9.4f\n", speeds[k], "gross", gross * 1e-3,
-		       res.gross_sigma_n * 1e-3, res.gross_sigma_n / gross);
+		for (int i = 0; i <= na; i++) {
+			bool g = i == na;
+			double st = (g ? gross : sl[i] + sr[i]) * 1e-3,
+			       sig = (g ? res.gross_sigma_n : res.axle_sigma_n[i]) * 1e-3;
+			char label[16];
+			snprintf(label, sizeof(label), g ? "gross" : "%d", i + 1);
+			printf("%9.1f %5s %10.2f %10.3f %9.4f", speeds[k], label, st, sig, sig / st);
+			if (td_s > 0 && td_e)
+				printf(" %10s %9s", "runaway", "-"); /* a self-excited hop, see spectral.h */
+			else if (td_s > 0) {
+				double t = (g ? td.gross_sigma_n : td.axle_sigma_n[i]) * 1e-3;
+				printf(" %10.3f %9.3f", t, sig / t);
+			}
+			putchar('\n');
+		}
 		if (psd_out) {
 			if (k == 0) {
 				fprintf(psd_out, "speed_kmh,f_hz");
@@ -192,7 +216,5 @@ int cmd_spectral(int argc, char **argv)
 	}
 	if (psd_out)
 		fclose(psd_out);
-	wim_veh_ss_free(&ss);
-	wim_veh_free(v);
 	return ret;
 }
