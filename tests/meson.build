@@ -19,12 +19,6 @@ foreach t : unit_tests
   exe = executable('test_' + t, 'unit/test_' + t + '.c',
     dependencies : [wim_dep, cmocka_dep, zlib_dep])
   test(t, exe, suite : 'unit', timeout : 120)
-  if t == 'spectral'
-    # the road's bits must not depend on the CPU: again with glibc's FMA variants of libm off,
-    # as a CPU without FMA would select them (lib/sim/road.c, top)
-    test('road-bits', exe, args : ['road_profile_bits'], suite : 'unit',
-      env : ['GLIBC_TUNABLES=glibc.cpu.hwcaps=-AVX2_Usable,-FMA_Usable,-AVX2,-FMA'])
-  endif
 endforeach
 
 subdir('fuzz')

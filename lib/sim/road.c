@@ -1,22 +1,10 @@
 /* road.c: ISO 8608 road profiles for the virtual test rig: FFT synthesis of a left/right pair
  * with a shared (coherent) and a private part per track, the input modes of seed 002, the
- * tyre envelopment filter and the YAML reader of the road parameters.
- *
- * Reproducibility: the same seed gives the same profile bits on every x86-64. glibc picks
- * FMA or non-FMA builds of exp, log, pow, sin, cos and sincos at run time by CPU (about 7 in
- * 10 000 results differ in the last bit between the two), so the synthesis uses only
- * + − × ÷ and sqrt, which IEEE 754 rounds alike everywhere: det_log/det_exp/det_sincos below,
- * phases drawn as points on the unit circle, and an FFT of its own. FFTW cannot give this:
- * even planned with FFTW_ESTIMATE | FFTW_NO_SIMD (no timing, no CPUID-dependent codelets;
- * 8 in 10 outputs of an SSE2 and an AVX-512 plan differ), its twiddle factors come from
- * glibc's sincos, and the same plan on the same input gives other bits once glibc's FMA
- * variants are disabled (GLIBC_TUNABLES=glibc.cpu.hwcaps=-FMA,-AVX2; the test 'road-bits'
- * runs so). The guarantee is for one binary on different CPUs: a build for a CPU with FMA
- * (-march=haswell) lets the compiler fuse a·b + c and is a different binary. */
+ * tyre envelopment filter and the YAML reader of the road parameters. */
 #include "wim/sim/road.h"
 
 #include <complex.h>
-#include <stdbool.h>
+#include <fftw3.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -35,43 +23,6 @@
 /* the envelope kernel is sampled on the profile grid; half-widths beyond this are clipped
  * (a tyre patch of 0.5 m at a 1 mm grid still fits) */
 #define ROAD_ENVELOPE_MAX_HALF 512
-
-/* ln 2 split so that k·LN2_HI is exact for |k| < 2^20 (fdlibm's constants) */
-#define LN2_HI 6.93147180369123816490e-01
-#define LN2_LO 1.90821492927058770002e-10
-
-/* Natural logarithm of a positive finite x from basic operations only (see the top of the
- * file): x = m·2^e with m in [1/√2, √2), log m = 2 atanh((m − 1)/(m + 1)) by its series.
- * A few ulp, far below what the PSD and the Bessel fit need. */
-static double det_log(double x)
-{
-	int e;
-	double m = frexp(x, &e); /* exact */
-	if (m < M_SQRT1_2) {
-		m *= 2.0;
-		e--;
-	}
-	double s = (m - 1.0) / (m + 1.0), s2 = s * s; /* |s| <= 0.172, s2 <= 0.0295 */
-	double p = 1.0 / 23.0; /* s2^11/23 < 1e-18: the series is done */
-	for (int k = 10; k >= 0; k--)
-		p = p * s2 + 1.0 / (2 * k + 1);
-	return e * LN2_HI + (e * LN2_LO + 2.0 * s * p);
-}
-
-/* e^y from basic operations only: y = k ln 2 + r, |r| <= ln2/2, Taylor to r^16/16!. */
-static double det_exp(double y)
-{
-	if (!(y < 709.0))
-		return isnan(y) ? y : HUGE_VAL;
-	if (y < -745.0)
-		return 0.0;
-	double k = floor(y * (1.0 / M_LN2) + 0.5); /* exact; any nearby k would do */
-	double r = (y - k * LN2_HI) - k * LN2_LO;
-	double p = 1.0;
-	for (int n = 16; n >= 1; n--)
-		p = 1.0 + p * r / n;
-	return ldexp(p, (int)k); /* exact */
-}
 
 int wim_iso8608_class_gd(char cls, double *ret_gd_n0_m3)
 {
@@ -153,8 +104,7 @@ double wim_road_psd(const struct wim_road_params *p, double n_cyc_m)
 	 * spectral method and the time-domain rig integrate the same input */
 	if (n_cyc_m < p->n_min_cyc_m || n_cyc_m > p->n_max_cyc_m || n_cyc_m <= 0)
 		return 0.0;
-	/* n^−w as e^(−w log n): libm's pow is not the same on every CPU (top of the file) */
-	return p->gd_n0_m3 * det_exp(-p->waviness * det_log(n_cyc_m / ROAD_N0_CYC_M));
+	return p->gd_n0_m3 * pow(n_cyc_m / ROAD_N0_CYC_M, -p->waviness);
 }
 
 /* Modified Bessel function I1 for |x| <= 3.75 (A&S 9.8.3), needed by K1 below 2. */
@@ -175,7 +125,7 @@ double wim_bessel_k1(double x)
 	if (x <= 2.0) {
 		/* A&S 9.8.7, |error| < 8e-9 in x·K1(x) */
 		double y = x * x / 4.0;
-		double xk1 = x * det_log(x / 2.0) * bessel_i1_small(x) + 1.0 +
+		double xk1 = x * log(x / 2.0) * bessel_i1_small(x) + 1.0 +
 			     y * (0.15443144 +
 				  y * (-0.67278579 +
 				       y * (-0.18156897 +
@@ -188,7 +138,7 @@ double wim_bessel_k1(double x)
 		   y * (0.23498619 +
 			y * (-0.03655620 +
 			     y * (0.01504268 + y * (-0.00780353 + y * (0.00325614 + y * -0.00068245)))));
-	return s * det_exp(-x) / sqrt(x);
+	return s * exp(-x) / sqrt(x);
 }
 
 double wim_road_coherence(const struct wim_road_params *p, double n_cyc_m, double track_m)
@@ -211,157 +161,22 @@ static int road_params_valid(const struct wim_road_params *p)
 		p->input_mode == WIM_ROAD_RIGHT_BOTH);
 }
 
-/* A uniformly distributed point on the unit circle, e^{jφ}: rejection from the square, so
- * that no sin/cos enters (top of the file). 4/π pairs of draws per point on average. */
-static double complex unit_phasor(struct wim_rng *r)
-{
-	for (;;) {
-		double a = 2.0 * wim_rng_uniform(r) - 1.0, b = 2.0 * wim_rng_uniform(r) - 1.0;
-		double s = a * a + b * b;
-		if (s <= 1.0 && s > 0.0) {
-			double q = sqrt(s);
-			return CMPLX(a / q, b / q);
-		}
-	}
-}
-
-/* cos and sin of |t| <= π/4 by their Taylor series (to t^21/21!, below 1e-22). */
-static void det_sincos(double t, double *ret_c, double *ret_s)
-{
-	double t2 = t * t, c = 1.0, s = 1.0;
-	for (int n = 20; n >= 2; n -= 2) {
-		c = 1.0 - c * t2 / (n * (n - 1));
-		s = 1.0 - s * t2 / ((n + 1) * n);
-	}
-	*ret_c = c;
-	*ret_s = s * t;
-}
-
-/* e^{j2πk/N} for 0 <= k < N/2 (N a power of 2), reduced to the first octant with integer
- * arithmetic so that every twiddle is as accurate as the series. */
-static void twiddle(long k, long N, double *ret)
-{
-	double c, s;
-	bool flip = 4 * k > N; /* θ > π/2: cos θ = −cos(π − θ), sin θ = sin(π − θ) */
-	if (flip)
-		k = N / 2 - k;
-	bool swap = 8 * k > N; /* θ > π/4: cos θ = sin(π/2 − θ) */
-	if (swap)
-		k = N / 4 - k;
-	det_sincos(2.0 * M_PI * (double)k / (double)N, &c, &s);
-	if (swap) {
-		double t = c;
-		c = s;
-		s = t;
-	}
-	ret[0] = flip ? -c : c;
-	ret[1] = s;
-}
-
-/* Work space of the real inverse FFT of N points: the twiddles e^{j2πk/N}, k < N/2, and a
- * complex buffer of N/2 points; interleaved re, im. */
-struct road_fft {
-	long N;
-	double *tw; /* N values */
-	double *z; /* N values */
-};
-
-static int road_fft_init(struct road_fft *f, long N)
-{
-	f->N = N;
-	f->tw = malloc(sizeof(double) * (size_t)N);
-	f->z = malloc(sizeof(double) * (size_t)N);
-	if (!f->tw || !f->z) {
-		free(f->tw);
-		free(f->z);
-		return -ENOMEM;
-	}
-	for (long k = 0; k < N / 2; k++)
-		twiddle(k, N, f->tw + 2 * k);
-	return 0;
-}
-
-static void road_fft_free(struct road_fft *f)
-{
-	free(f->tw);
-	free(f->z);
-}
-
-/* x[n] = Σ_{m<N} X[m] e^{+j2πmn/N} with X Hermitian, given Y = X[0..N/2] (what FFTW's c2r
- * computes, unnormalised): the N real outputs are packed as N/2 complex ones, z[n] = x[2n] +
- * j x[2n+1], whose spectrum is E + jO with E[k] = X[k] + X[k+N/2] and O[k] = (X[k] −
- * X[k+N/2]) e^{j2πk/N}; then an in-place radix-2 inverse FFT of N/2 points. */
-static void road_fft_c2r(struct road_fft *f, const double complex *Y, double *ret_x)
-{
-	const long N = f->N, M = N / 2;
-	double *z = f->z;
-	const double *tw = f->tw;
-	if (M == 1) {
-		ret_x[0] = creal(Y[0]) + creal(Y[1]);
-		ret_x[1] = creal(Y[0]) - creal(Y[1]);
-		return;
-	}
-	for (long k = 0; k < M; k++) {
-		/* X[k] = Y[k]; X[k + M] = conj(X[M − k]) = conj(Y[M − k]) */
-		double ar = creal(Y[k]), ai = cimag(Y[k]);
-		double br = creal(Y[M - k]), bi = -cimag(Y[M - k]);
-		if (k == 0) { /* X[M] = Y[M], real */
-			br = creal(Y[M]);
-			bi = 0;
-		}
-		double er = ar + br, ei = ai + bi, dr = ar - br, di = ai - bi;
-		double wr = tw[2 * k], wi = tw[2 * k + 1];
-		double orr = dr * wr - di * wi, oi = dr * wi + di * wr;
-		/* Z = E + jO */
-		z[2 * k] = er - oi;
-		z[2 * k + 1] = ei + orr;
-	}
-	/* bit-reversal permutation */
-	for (long i = 1, j = 0; i < M; i++) {
-		long bit = M >> 1;
-		for (; j & bit; bit >>= 1)
-			j ^= bit;
-		j |= bit;
-		if (i < j) {
-			double t0 = z[2 * i], t1 = z[2 * i + 1];
-			z[2 * i] = z[2 * j];
-			z[2 * i + 1] = z[2 * j + 1];
-			z[2 * j] = t0;
-			z[2 * j + 1] = t1;
-		}
-	}
-	for (long len = 2; len <= M; len <<= 1) {
-		long half = len / 2, stride = N / len; /* e^{j2πi/len} = tw[i·N/len] */
-		for (long b = 0; b < M; b += len)
-			for (long i = 0; i < half; i++) {
-				double wr = tw[2 * i * stride], wi = tw[2 * i * stride + 1];
-				double *p = z + 2 * (b + i), *q = z + 2 * (b + i + half);
-				double tr = q[0] * wr - q[1] * wi, ti = q[0] * wi + q[1] * wr;
-				q[0] = p[0] - tr;
-				q[1] = p[1] - ti;
-				p[0] += tr;
-				p[1] += ti;
-			}
-	}
-	memcpy(ret_x, z, sizeof(double) * (size_t)N);
-}
-
 /* One track: shared part (phases from the common stream) plus the track's private part,
  * inverse real FFT onto buf (N points). */
-static void synth_track(const struct wim_road_params *p, double track_m, uint64_t seed, int side,
-			struct road_fft *fft, double complex *y, double *buf)
+static void synth_track(const struct wim_road_params *p, double track_m, uint64_t seed, int side, int N,
+			fftw_complex *spec, double *buf, fftw_plan plan)
 {
 	struct wim_rng rc, rp;
 	wim_rng_seed(&rc, wim_rng_derive(seed, ROAD_RNG_PURPOSE, ROAD_STREAM_COMMON));
 	wim_rng_seed(&rp, wim_rng_derive(seed, ROAD_RNG_PURPOSE, ROAD_STREAM_PRIVATE + (uint64_t)side));
-	const long N = fft->N;
-	double dn = 1.0 / ((double)N * p->dx_m);
+	double dn = 1.0 / (N * p->dx_m);
+	double complex *y = (double complex *)spec;
 	y[0] = 0;
-	for (long m = 1; m <= N / 2; m++) {
+	for (int m = 1; m <= N / 2; m++) {
 		/* phases are drawn for every bin, in band or not, to keep the streams aligned */
-		double complex phc = unit_phasor(&rc);
-		double complex php = unit_phasor(&rp);
-		double n = (double)m * dn;
+		double phc = 2.0 * M_PI * wim_rng_uniform(&rc);
+		double php = 2.0 * M_PI * wim_rng_uniform(&rp);
+		double n = m * dn;
 		double g = m < N / 2 ? wim_road_psd(p, n) : 0.0; /* the Nyquist bin must stay real */
 		if (g <= 0) {
 			y[m] = 0;
@@ -371,9 +186,9 @@ static void synth_track(const struct wim_road_params *p, double track_m, uint64_
 		rho = rho < 0 ? 0 : rho > 1 ? 1 : rho;
 		/* z = Σ A cos(2π n x + φ), A = sqrt(2 G Δn); c2r sums Y e^{+j..} + conj, so Y = A/2 e^{jφ} */
 		double half_a = 0.5 * sqrt(2.0 * g * dn);
-		y[m] = half_a * (sqrt(rho) * phc + sqrt(1.0 - rho) * php);
+		y[m] = half_a * (sqrt(rho) * cexp(I * phc) + sqrt(1.0 - rho) * cexp(I * php));
 	}
-	road_fft_c2r(fft, y, buf);
+	fftw_execute_dft_c2r(plan, spec, buf);
 }
 
 int wim_road_generate(const struct wim_road_params *p, double track_m, double x0_m, double length_m,
@@ -393,23 +208,25 @@ int wim_road_generate(const struct wim_road_params *p, double track_m, double x0
 
 	int r = -ENOMEM;
 	struct wim_road_profile prof = { .n = n, .x0_m = x0_m, .dx_m = p->dx_m };
-	struct road_fft fft;
-	double *buf = malloc(sizeof(double) * (size_t)N);
-	double complex *spec = malloc(sizeof(double complex) * ((size_t)N / 2 + 1));
+	double *buf = fftw_alloc_real((size_t)N);
+	fftw_complex *spec = fftw_alloc_complex((size_t)N / 2 + 1);
 	if (!buf || !spec)
-		goto free_buffers;
+		goto free_fft;
 	prof.z[0] = malloc(sizeof(double) * (size_t)n);
 	prof.z[1] = malloc(sizeof(double) * (size_t)n);
 	if (!prof.z[0] || !prof.z[1])
 		goto free_profile;
-	if ((r = road_fft_init(&fft, (long)N)))
+	/* ESTIMATE chooses the plan from sizes alone and NO_SIMD keeps it to scalar codelets, so the
+	 * plan and its arithmetic are the same run after run on this kind of machine */
+	fftw_plan plan = fftw_plan_dft_c2r_1d(N, spec, buf, FFTW_ESTIMATE | FFTW_NO_SIMD);
+	if (!plan)
 		goto free_profile;
 
 	for (int side = 0; side < 2; side++) {
 		if ((p->input_mode == WIM_ROAD_LEFT_BOTH && side == 1) ||
 		    (p->input_mode == WIM_ROAD_RIGHT_BOTH && side == 0))
 			continue;
-		synth_track(p, track_m, seed, side, &fft, spec, buf);
+		synth_track(p, track_m, seed, side, N, spec, buf, plan);
 		memcpy(prof.z[side], buf, sizeof(double) * (size_t)n);
 	}
 	if (p->input_mode == WIM_ROAD_LEFT_BOTH)
@@ -429,18 +246,18 @@ int wim_road_generate(const struct wim_road_params *p, double track_m, double x0
 		for (int i = 0; i < n; i++)
 			prof.z[side][i] -= z0;
 	}
-	road_fft_free(&fft);
-	free(spec);
-	free(buf);
+	fftw_destroy_plan(plan);
+	fftw_free(spec);
+	fftw_free(buf);
 	*ret = prof;
 	return 0;
 
 free_profile:
 	free(prof.z[0]);
 	free(prof.z[1]);
-free_buffers:
-	free(spec);
-	free(buf);
+free_fft:
+	fftw_free(spec);
+	fftw_free(buf);
 	return r;
 }
 

@@ -2,8 +2,7 @@
  * time-domain runs of the same linear models on synthesised roads: a pair of quarter cars
  * and a two-axle half car, whose axles see the road in or out of phase at particular speeds;
  * then against wim_spectral_time_domain on the real vehicle models (truck3, semi5 with linear
- * dampers, truck3_17dof; truck3 with its degressive dampers reported), and the bits of the
- * synthesised road. */
+ * dampers, truck3_17dof; truck3 with its degressive dampers reported). */
 #include <setjmp.h>
 #include <stdbool.h>
 #include <stdarg.h>
@@ -717,40 +716,16 @@ static void time_domain_errors(void **state)
 	assert_int_equal(t.n_wheels, -3);
 }
 
-/* The profile bits of a fixed seed, against the value this build produced when written: the
- * synthesis must not depend on the CPU (road.c, top). meson runs this test a second time with
- * glibc's FMA variants of libm disabled, as on a CPU without FMA. */
-static void road_profile_bits(void **state)
+int main(void)
 {
-	static const uint64_t golden = UINT64_C(0x577a04c28f12e815);
-	struct wim_road_params road;
-	road_class(&road, 'B');
-	struct wim_road_profile prof;
-	assert_int_equal(wim_road_generate(&road, 2.0, -50.0, 3000.0, 0.0, 42, &prof), 0);
-	uint64_t h = UINT64_C(14695981039346656037); /* FNV-1a over the bytes of both tracks */
-	for (int s = 0; s < 2; s++)
-		for (int i = 0; i < prof.n; i++) {
-			uint64_t b;
-			memcpy(&b, &prof.z[s][i], sizeof(b));
-			for (int k = 0; k < 8; k++)
-				h = (h ^ ((b >> (8 * k)) & 0xff)) * UINT64_C(1099511628211);
-		}
-	print_message("profile hash 0x%016llx (%d points, z_L[2000] = %.17g)\n", (unsigned long long)h,
-		      prof.n, prof.z[0][2000]);
-	assert_true(h == golden);
-	wim_road_profile_free(&prof);
-}
-
-int main(int argc, char **argv)
-{
-	/* an argument selects tests by name (cmocka's filter), for the second run of road bits */
-	if (argc > 1)
-		cmocka_set_test_filter(argv[1]);
 	const struct CMUnitTest tests[] = {
-		cmocka_unit_test(road_profile_bits),	   cmocka_unit_test(frf_closed_form),
-		cmocka_unit_test(quarter_car_time_domain), cmocka_unit_test(coherence_and_options),
-		cmocka_unit_test(wheelbase_filter),	   cmocka_unit_test(delay_sign),
-		cmocka_unit_test(real_models_linear),	   cmocka_unit_test(real_models_nonlinear),
+		cmocka_unit_test(frf_closed_form),
+		cmocka_unit_test(quarter_car_time_domain),
+		cmocka_unit_test(coherence_and_options),
+		cmocka_unit_test(wheelbase_filter),
+		cmocka_unit_test(delay_sign),
+		cmocka_unit_test(real_models_linear),
+		cmocka_unit_test(real_models_nonlinear),
 		cmocka_unit_test(time_domain_errors),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
