@@ -33,7 +33,7 @@ axles:
     tyre: {k_n_m: 3500e3, lag_s: 0.0015, radius_m: 0.535, k1_n_m: 875e3, per_side: 2, track_m: 1.82,
            dual_spacing_m: 0.35}
   - body: 1                      # trailer tridem, dual tyres
-    x_m: -1.8
+    x_m: -1.59
     mass_kg: 750
     suspension: &trailer_susp {k_n_m: 750e3, d0_ns_m: 15e3, pc_s_m: 1.0, pr_s_m: 2.0}
     tyre: &trailer_tyre {k_n_m: 3500e3, lag_s: 0.0015, radius_m: 0.535, k1_n_m: 875e3, per_side: 2,
@@ -44,7 +44,7 @@ axles:
     suspension: *trailer_susp
     tyre: *trailer_tyre
   - body: 1
-    x_m: -4.0
+    x_m: -4.21
     mass_kg: 750
     suspension: *trailer_susp
     tyre: *trailer_tyre
