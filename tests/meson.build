@@ -33,3 +33,8 @@ if clang_format.found()
   test('clang-format', find_program('check-format'),
     args : [meson.project_source_root()], suite : 'style')
 endif
+
+# integration: the binaries as a user runs them
+test('wim-sim', find_program('integration/test_wim_sim.sh'),
+  args : [wim_sim.full_path(), meson.project_source_root()],
+  depends : [wim_sim], suite : 'integration', timeout : 180)
