@@ -334,8 +334,6 @@ const char *wim_method_str(enum wim_method m)
 	switch (m) {
 	case WIM_METHOD_AREA:
 		return "area";
-	case WIM_METHOD_MODAL:
-		return "modal";
 	case WIM_METHOD_SEED001:
 		return "seed001";
 	case WIM_METHOD_PEAK:
@@ -598,7 +596,7 @@ static void parse_lane(struct parse *ps, const struct wim_ynode *n, struct wim_c
 
 static void parse_processing(struct parse *ps, const struct wim_ynode *n, struct wim_processing_cfg *p)
 {
-	static const char *const methods[] = { "area", "modal", "seed001", "peak", NULL };
+	static const char *const methods[] = { "area", "seed001", "peak", NULL };
 	struct wim_yctx *y = ps->y;
 	if (!n)
 		return;
@@ -1147,9 +1145,6 @@ static int validate_lanes(const struct wim_config *c, const struct cfg_pos *pp, 
 					    l->lane, b->segment_y0_m, eb, c->lanes[k].lane, a->segment_y0_m,
 					    ea);
 		}
-		if (c->processing.method == WIM_METHOD_MODAL && l->n_modes < 1)
-			return fail(d, c, pp, P(modes[i]), "lane %d: method 'modal' needs the lane's modes",
-				    l->lane);
 		const struct wim_calibration_cfg *cal = &l->cal;
 		for (int k = 1; k < cal->n_points; k++)
 			if (!(cal->speed_kmh[k] > cal->speed_kmh[k - 1]))

@@ -15,7 +15,7 @@
 #include "wim_build_config.h"
 
 static const char usage[] =
-	"usage: wim-process CAPTURE --config FILE [-o RECORDS.jsonl] [--method area|modal|seed001|peak]\n"
+	"usage: wim-process CAPTURE --config FILE [-o RECORDS.jsonl] [--method area|seed001|peak]\n"
 	"                   [--axles FILE.jsonl] [--health] [--stats] [--quiet]\n"
 	"  writes one JSON line per vehicle (to standard output without -o)\n";
 
@@ -193,13 +193,13 @@ int main(int argc, char **argv)
 		return 1;
 	}
 	if (method) {
-		static const char *const names[] = { "area", "modal", "seed001", "peak" };
+		static const char *const names[] = { "area", "seed001", "peak" };
 		int m = -1;
-		for (int i = 0; i < 4; i++)
+		for (int i = 0; i < 3; i++)
 			if (!strcmp(method, names[i]))
 				m = i;
 		if (m < 0) {
-			fprintf(stderr, "wim-process: --method must be area, modal, seed001 or peak\n");
+			fprintf(stderr, "wim-process: --method must be area, seed001 or peak\n");
 			free(cfg);
 			return 2;
 		}

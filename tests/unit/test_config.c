@@ -276,8 +276,8 @@ static void more_cross_checks(void **state)
 	/* hysteresis the wrong way round */
 	expect_error(BASE "processing: {detect_on_kn: 1, detect_off_kn: 2}\n", 13, 46,
 		     "must not exceed detect_on_kn");
-	/* modal needs modes */
-	expect_error(BASE "processing: {method: modal}\n", 4, 5, "method 'modal' needs the lane's modes");
+	/* only the methods that exist */
+	expect_error(BASE "processing: {method: modal}\n", 13, 22, "must be one of: area, seed001, peak");
 	/* a rule's spacings must match its axle count */
 	expect_error(
 		BASE

@@ -82,9 +82,8 @@ struct wim_lane_cfg {
 
 enum wim_method {
 	WIM_METHOD_AREA = 0, /* momentum-consistent area method with ringing-corrected windows */
-	WIM_METHOD_MODAL = 1, /* modal least-squares fit with identified modes */
-	WIM_METHOD_SEED001 = 2, /* dominant eigenfrequency excited at contact, subtracted (seed 001) */
-	WIM_METHOD_PEAK = 3, /* raw peak x calibration factor (naive baseline) */
+	WIM_METHOD_SEED001 = 1, /* dominant eigenfrequency excited at contact, subtracted (seed 001) */
+	WIM_METHOD_PEAK = 2, /* raw peak x calibration factor (naive baseline) */
 };
 
 struct wim_processing_cfg {
