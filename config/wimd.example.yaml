@@ -54,8 +54,6 @@ lanes:
       - {name: L1_B3_F, stream: 1, index: 4, bar: 3, end: front}
       - {name: L1_B3_R, stream: 1, index: 5, bar: 3, end: rear}
       - {name: L1_GAP, stream: 1, index: 6, end: gap, scale: 1.0, offset: 0.0}   # mm
-    lamella_ei_nm2: 5.0e5      # lamella bending stiffness for the left/right split, 1e3..1e9 N·m², default 5e5
-    mount_lb_k_n_m: 6.0e7      # lamella/bar mount stiffness, 1e5..1e11 N/m, default 6e7
     neighbour_gap_m: 0.0       # lateral gap to the next segment, 0..5 m, default 0
   - lane: 2                    # the fast lane, next to lane 1
     joint: {segment_y0_m: 3.75}

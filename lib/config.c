@@ -229,8 +229,6 @@ static void lane_defaults(struct wim_lane_cfg *l, int lane)
 	l->cal.residual_rel = 0.10; /* unknown until calibrated: a C(15)-like guess */
 	l->cal.steer_target_kn = 0.0;
 	/* design values of the rig's default joint (config/joints/default.yaml) */
-	l->lamella_ei_nm2 = 5.0e5;
-	l->mount_lb_k_n_m = 6.0e7;
 	l->neighbour_gap_m = 0.0;
 }
 
@@ -586,8 +584,6 @@ static void parse_lane(struct parse *ps, const struct wim_ynode *n, struct wim_c
 		ch->lane = lane;
 		c->n_channels++;
 	}
-	l->lamella_ei_nm2 = wim_y_num(y, n, "lamella_ei_nm2", false, l->lamella_ei_nm2, 1e3, 1e9);
-	l->mount_lb_k_n_m = wim_y_num(y, n, "mount_lb_k_n_m", false, l->mount_lb_k_n_m, 1e5, 1e11);
 	l->neighbour_gap_m = wim_y_num(y, n, "neighbour_gap_m", false, l->neighbour_gap_m, 0, 5);
 	wim_y_check_unused(y, n);
 	if (!y->err)

@@ -13,7 +13,10 @@
  * where t̄ are the first-moment times of the front and rear bearing sums, x_j the lamella
  * positions (they move with the measured gap) and L_bar the bearing distance: both follow
  * from statics of the bars (lever rule), nothing from ground truth. The lateral load centroid
- * is Σ y_b ∫B_b / Σ ∫B_b over the bars (moment equilibrium).
+ * is Σ y_b ∫B_b / Σ ∫B_b over the bars (moment equilibrium). The wheel loads are reported as
+ * equal halves: how the load spreads over three bars depends on the track width as strongly as
+ * on the left/right split (a 0.1 m track error moves the middle bar's share by 4.5 %), so the
+ * split cannot be told apart from the track; a straddler's two halves come from two segments.
  * The seed 001 method (dominant mode excited at contact, subtracted) and the raw peak are
  * computed as well and selectable. */
 #include <math.h>

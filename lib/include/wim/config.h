@@ -71,10 +71,6 @@ struct wim_lane_cfg {
 	int n_modes;
 	struct wim_mode_cfg modes[WIM_CFG_MAX_MODES];
 	struct wim_calibration_cfg cal;
-	/* static model of a lamella on its bars, for the left/right wheel split: bending stiffness
-	 * and the lamella/bar mount stiffness (design values of the joint) */
-	double lamella_ei_nm2;
-	double mount_lb_k_n_m;
 	double neighbour_gap_m; /* lateral gap to the next segment (straddling detection) */
 };
 

@@ -24,7 +24,7 @@ lanes:
       bar_end_offset_m: 0.15   # bearing distance beyond the outer gap edges, [0, 1) m, default 0.15
       lamella_drop_mm: 2.0     # lamella tops below the pavement, ±50 mm, default 2
       direction: 1             # +1: traffic from the front (bridge) side to the rear, or -1; default 1
-    modes:                     # identified modes of the segment (wim-calibrate joint); needed by method modal
+    modes:                     # identified modes of the segment (wim-calibrate joint); used by the area and seed001 methods
       - {f_hz: 98.4, zeta: 0.012}    # f_hz 1..20000 Hz, zeta 0..0.99
       - {f_hz: 131.0, zeta: 0.021}
       - {f_hz: 212.5, zeta: 0.034}
@@ -54,8 +54,6 @@ lanes:
       - {name: L1_B3_F, stream: 1, index: 4, bar: 3, end: front}
       - {name: L1_B3_R, stream: 1, index: 5, bar: 3, end: rear}
       - {name: L1_GAP, stream: 1, index: 6, end: gap, scale: 1.0, offset: 0.0}   # mm
-    lamella_ei_nm2: 5.0e5      # lamella bending stiffness for the left/right split, 1e3..1e9 N·m², default 5e5
-    mount_lb_k_n_m: 6.0e7      # lamella/bar mount stiffness, 1e5..1e11 N/m, default 6e7
     neighbour_gap_m: 0.0       # lateral gap to the next segment, 0..5 m, default 0
   - lane: 2                    # the fast lane, next to lane 1
     joint: {segment_y0_m: 3.75}
@@ -71,7 +69,7 @@ lanes:
 
 # The correction stage. All keys optional; the values shown are the defaults.
 processing:
-  method: area                 # area | modal | seed001 | peak
+  method: area                 # area | seed001 | peak
   detect_on_kn: 2.0            # event starts above this on the lane sum, 0.01..1000 kN
   detect_off_kn: 1.0           # and ends below this, 0.005..1000 kN, not above detect_on_kn
   detect_sigma: 6              # ... or this many idle-noise standard deviations if higher, 0..100
