@@ -214,20 +214,26 @@ static void limits_defaults(struct wim_limits_cfg *l)
 	l->tolerance_rel = 0.10;
 }
 
+void wim_calibration_defaults(struct wim_calibration_cfg *cal)
+{
+	memset(cal, 0, sizeof(*cal));
+	copy_str(cal->id, sizeof(cal->id), "uncalibrated");
+	cal->factor = 1.0;
+	cal->speed_factor = 1.0;
+	cal->min_speed_kmh = 5.0;
+	cal->max_speed_kmh = 200.0;
+	cal->max_load_kn = 20.0 * T_KN; /* heaviest legal axle group and then some */
+	cal->residual_rel = 0.10; /* unknown until calibrated: a C(15)-like guess */
+	cal->steer_target_kn = 0.0;
+}
+
 static void lane_defaults(struct wim_lane_cfg *l, int lane)
 {
 	memset(l, 0, sizeof(*l));
 	l->lane = lane;
 	wim_joint_geometry_default(&l->geom);
 	l->n_modes = 0;
-	copy_str(l->cal.id, sizeof(l->cal.id), "uncalibrated");
-	l->cal.factor = 1.0;
-	l->cal.speed_factor = 1.0;
-	l->cal.min_speed_kmh = 5.0;
-	l->cal.max_speed_kmh = 200.0;
-	l->cal.max_load_kn = 20.0 * T_KN; /* heaviest legal axle group and then some */
-	l->cal.residual_rel = 0.10; /* unknown until calibrated: a C(15)-like guess */
-	l->cal.steer_target_kn = 0.0;
+	wim_calibration_defaults(&l->cal);
 	/* design values of the rig's default joint (config/joints/default.yaml) */
 	l->lamella_ei_nm2 = 5.0e5;
 	l->mount_lb_k_n_m = 6.0e7;
@@ -367,6 +373,7 @@ struct cfg_pos {
 	struct pos src[WIM_CFG_MAX_SOURCES], src_name[WIM_CFG_MAX_SOURCES],
 		src_reconnect[WIM_CFG_MAX_SOURCES];
 	struct pos mqtt, mqtt_tls, mqtt_reconnect, mqtt_cert;
+	struct pos site_file;
 };
 
 static struct pos at(const struct wim_ynode *n)
@@ -389,6 +396,7 @@ struct parse {
 	struct wim_yctx *y;
 	struct cfg_pos *pos;
 	char base_dir[WIM_CFG_PATH_LEN]; /* relative paths are relative to this ("" : cwd) */
+	bool site_optional; /* wim_config_load_base: the site file need not exist yet */
 };
 
 static bool ident_ok(const char *s, const char *extra)
@@ -530,6 +538,30 @@ static void parse_channel(struct parse *ps, const struct wim_ynode *n, struct wi
 	wim_y_check_unused(y, n);
 }
 
+/* modes: [{f_hz, zeta}, ...], the first the dominant one */
+static void parse_modes(struct wim_yctx *y, const struct wim_ynode *modes, struct wim_mode_cfg *ret,
+			int *ret_n)
+{
+	if (!modes || y->err)
+		return;
+	if (modes->n > WIM_CFG_MAX_MODES) {
+		wim_y_error(y, modes, "at most %d modes", WIM_CFG_MAX_MODES);
+		return;
+	}
+	*ret_n = 0;
+	for (size_t i = 0; i < modes->n && !y->err; i++) {
+		const struct wim_ynode *m = modes->items[i];
+		if (m->type != WIM_Y_MAP) {
+			wim_y_error(y, m, "a mode must be a mapping {f_hz, zeta}");
+			return;
+		}
+		ret[i].f_hz = wim_y_num(y, m, "f_hz", true, 0, 1, 20000);
+		ret[i].zeta = wim_y_num(y, m, "zeta", true, 0, 0, 0.99);
+		wim_y_check_unused(y, m);
+		(*ret_n)++;
+	}
+}
+
 static void parse_lane(struct parse *ps, const struct wim_ynode *n, struct wim_config *c)
 {
 	struct wim_yctx *y = ps->y;
@@ -557,23 +589,9 @@ static void parse_lane(struct parse *ps, const struct wim_ynode *n, struct wim_c
 	}
 	const struct wim_ynode *modes = wim_y_seq(y, n, "modes", false);
 	ps->pos->modes[li] = at(modes ? modes : n);
-	if (modes) {
-		if (modes->n > WIM_CFG_MAX_MODES) {
-			wim_y_error(y, modes, "at most %d modes", WIM_CFG_MAX_MODES);
-			return;
-		}
-		for (size_t i = 0; i < modes->n && !y->err; i++) {
-			const struct wim_ynode *m = modes->items[i];
-			if (m->type != WIM_Y_MAP) {
-				wim_y_error(y, m, "a mode must be a mapping {f_hz, zeta}");
-				return;
-			}
-			l->modes[i].f_hz = wim_y_num(y, m, "f_hz", true, 0, 1, 20000);
-			l->modes[i].zeta = wim_y_num(y, m, "zeta", true, 0, 0, 0.99);
-			wim_y_check_unused(y, m);
-			l->n_modes++;
-		}
-	}
+	parse_modes(y, modes, l->modes, &l->n_modes);
+	if (y->err)
+		return;
 	parse_calibration(ps, wim_y_map(y, n, "calibration", false), &l->cal, li);
 	const struct wim_ynode *chs = wim_y_seq(y, n, "channels", true);
 	ps->pos->lane_channels[li] = at(chs ? chs : n);
@@ -1067,6 +1085,8 @@ static void parse_root(struct parse *ps, const struct wim_ynode *root, struct wi
 		return;
 	}
 	ps->pos->root = at(root);
+	ps->pos->site_file = key_at(root, "site_file");
+	read_path(ps, root, "site_file", false, !ps->site_optional, c->site_file, sizeof(c->site_file));
 	parse_station(ps, wim_y_map(y, root, "station", true), &c->station);
 	const struct wim_ynode *lanes = wim_y_seq(y, root, "lanes", true);
 	if (lanes && !y->err && lanes->n == 0)
@@ -1527,11 +1547,334 @@ static void dir_of(const char *path, char *buf, size_t len)
 	buf[n] = '\0';
 }
 
-static int load_doc(const char *name, struct wim_ydoc *doc, struct wim_config *ret, struct wim_diag *diag)
+/* ------------------------------------------------------------------------------------------ */
+/* The site file: per lane what wim-calibrate identified (modes, calibration), and a history of
+ * what was done. Kept apart from the main configuration so that the tools can write it without
+ * touching a file that an operator edits by hand. */
+
+struct wim_site_lane *wim_site_lane(struct wim_site *s, int lane)
+{
+	for (int i = 0; i < s->n_lanes; i++)
+		if (s->lanes[i].lane == lane)
+			return &s->lanes[i];
+	return NULL;
+}
+
+struct wim_site_lane *wim_site_add_lane(struct wim_site *s, int lane)
+{
+	struct wim_site_lane *l = wim_site_lane(s, lane);
+	if (l)
+		return l;
+	if (s->n_lanes >= WIM_MAX_LANES)
+		return NULL;
+	l = &s->lanes[s->n_lanes++];
+	memset(l, 0, sizeof(*l));
+	l->lane = lane;
+	wim_calibration_defaults(&l->cal);
+	return l;
+}
+
+void wim_site_add_history(struct wim_site *s, const char *date, const char *tool, const char *summary)
+{
+	if (s->n_history >= WIM_SITE_MAX_HISTORY) {
+		memmove(s->history, s->history + 1, sizeof(s->history[0]) * (WIM_SITE_MAX_HISTORY - 1));
+		s->n_history = WIM_SITE_MAX_HISTORY - 1;
+	}
+	struct wim_site_history *h = &s->history[s->n_history++];
+	copy_str(h->date, sizeof(h->date), date);
+	copy_str(h->tool, sizeof(h->tool), tool);
+	copy_str(h->summary, sizeof(h->summary), summary);
+}
+
+static bool iso_date_ok(const char *d)
+{
+	int64_t t;
+	char day[40];
+	snprintf(day, sizeof(day), "%.10sT00:00:00Z", d);
+	return strlen(d) >= 10 && wim_time_parse_utc(day, &t) == 0;
+}
+
+static void parse_site_lane(struct parse *ps, const struct wim_ynode *n, struct wim_site *s)
+{
+	struct wim_yctx *y = ps->y;
+	int li = s->n_lanes;
+	if (n->type != WIM_Y_MAP) {
+		wim_y_error(y, n, "a site lane must be a mapping {lane, modes, calibration}");
+		return;
+	}
+	if (li >= WIM_MAX_LANES) {
+		wim_y_error(y, n, "at most %d lanes", WIM_MAX_LANES);
+		return;
+	}
+	struct wim_site_lane *sl = &s->lanes[li];
+	memset(sl, 0, sizeof(*sl));
+	sl->line = n->line;
+	sl->column = n->column;
+	sl->lane = (int)wim_y_int(y, n, "lane", true, 0, 1, WIM_MAX_LANES);
+	for (int k = 0; k < li && !y->err; k++)
+		if (s->lanes[k].lane == sl->lane)
+			wim_y_error(y, wim_ymap_lookup(n, "lane"), "lane %d is listed twice", sl->lane);
+	const struct wim_ynode *modes = wim_y_seq(y, n, "modes", false);
+	if (modes) {
+		sl->has_modes = true;
+		parse_modes(y, modes, sl->modes, &sl->n_modes);
+	}
+	wim_calibration_defaults(&sl->cal);
+	const struct wim_ynode *cal = wim_y_map(y, n, "calibration", false);
+	if (cal && !y->err) {
+		sl->has_calibration = true;
+		parse_calibration(ps, cal, &sl->cal, li);
+	}
+	wim_y_check_unused(y, n);
+	if (y->err)
+		return;
+	const struct wim_calibration_cfg *c = &sl->cal;
+	for (int k = 1; k < c->n_points; k++)
+		if (!(c->speed_kmh[k] > c->speed_kmh[k - 1])) {
+			struct pos p = ps->pos->cal_point[li][k];
+			wim_diag_set(
+				y->diag, -EINVAL, wim_ydoc_name(y->doc), p.line, p.column,
+				"lane %d: calibration points must have ascending speed_kmh (%g after %g)",
+				sl->lane, c->speed_kmh[k], c->speed_kmh[k - 1]);
+			y->err = -EINVAL;
+			return;
+		}
+	if (!(c->min_speed_kmh < c->max_speed_kmh)) {
+		struct pos p = ps->pos->cal_speed[li];
+		wim_diag_set(y->diag, -EINVAL, wim_ydoc_name(y->doc), p.line, p.column,
+			     "lane %d: min_speed_kmh %g must be below max_speed_kmh %g", sl->lane,
+			     c->min_speed_kmh, c->max_speed_kmh);
+		y->err = -EINVAL;
+		return;
+	}
+	s->n_lanes++;
+}
+
+static void parse_site_history(struct wim_yctx *y, const struct wim_ynode *h, struct wim_site *s)
+{
+	if (!h || y->err)
+		return;
+	if (h->n > WIM_SITE_MAX_HISTORY) {
+		wim_y_error(y, h, "at most %d history entries", WIM_SITE_MAX_HISTORY);
+		return;
+	}
+	for (size_t i = 0; i < h->n && !y->err; i++) {
+		const struct wim_ynode *e = h->items[i];
+		struct wim_site_history *he = &s->history[s->n_history];
+		if (e->type != WIM_Y_MAP) {
+			wim_y_error(y, e, "a history entry must be a mapping {date, tool, summary}");
+			return;
+		}
+		memset(he, 0, sizeof(*he));
+		if (wim_y_str(y, e, "date", true, he->date, sizeof(he->date)) && !iso_date_ok(he->date))
+			wim_y_error(y, wim_ymap_lookup(e, "date"),
+				    "'date' must be an ISO 8601 date, got '%s'", he->date);
+		wim_y_str(y, e, "tool", true, he->tool, sizeof(he->tool));
+		wim_y_str(y, e, "summary", false, he->summary, sizeof(he->summary));
+		wim_y_check_unused(y, e);
+		s->n_history++;
+	}
+}
+
+static int site_doc(const char *name, const struct wim_ydoc *doc, struct wim_site *ret, struct wim_diag *diag)
+{
+	int r = -ENOMEM;
+	struct wim_site *s = calloc(1, sizeof(*s));
+	struct cfg_pos *pos = calloc(1, sizeof(*pos));
+	if (!s || !pos) {
+		wim_diag_set(diag, r, name, 0, 0, "out of memory");
+		goto free_buffers;
+	}
+	copy_str(s->path, sizeof(s->path), name);
+	struct wim_yctx y;
+	wim_yctx_init(&y, doc, diag);
+	struct parse ps = { .y = &y, .pos = pos };
+	const struct wim_ynode *root = wim_ydoc_root(doc);
+	if (!root || root->type != WIM_Y_MAP) {
+		wim_y_error(&y, root, "a site file must be a mapping with 'lanes' and 'history'");
+	} else {
+		const struct wim_ynode *lanes = wim_y_seq(&y, root, "lanes", false);
+		for (size_t i = 0; lanes && i < lanes->n && !y.err; i++)
+			parse_site_lane(&ps, lanes->items[i], s);
+		parse_site_history(&y, wim_y_seq(&y, root, "history", false), s);
+		wim_y_check_unused(&y, root);
+	}
+	if ((r = y.err))
+		goto free_buffers;
+	*ret = *s;
+free_buffers:
+	free(pos);
+	free(s);
+	return r;
+}
+
+int wim_site_load(const char *path, struct wim_site *ret, struct wim_diag *diag)
+{
+	struct wim_ydoc *doc;
+	int r = wim_ydoc_load_file(path, &doc, diag);
+	if (r)
+		return r;
+	r = site_doc(path, doc, ret, diag);
+	wim_ydoc_free(doc);
+	return r;
+}
+
+int wim_site_load_string(const char *name, const char *text, size_t len, struct wim_site *ret,
+			 struct wim_diag *diag)
+{
+	struct wim_ydoc *doc;
+	int r = wim_ydoc_load_string(name, text, len, &doc, diag);
+	if (r)
+		return r;
+	r = site_doc(name, doc, ret, diag);
+	wim_ydoc_free(doc);
+	return r;
+}
+
+/* the site's parameters into the configuration, without the cross-checks */
+static int site_merge(struct wim_config *c, const struct wim_site *s, struct wim_diag *diag)
+{
+	for (int i = 0; i < s->n_lanes; i++) {
+		const struct wim_site_lane *sl = &s->lanes[i];
+		struct wim_lane_cfg *l = NULL;
+		for (int k = 0; k < c->n_lanes; k++)
+			if (c->lanes[k].lane == sl->lane)
+				l = &c->lanes[k];
+		if (!l)
+			return wim_diag_set(diag, -EINVAL, s->path[0] ? s->path : NULL, sl->line, sl->column,
+					    "lane %d is not configured in %s", sl->lane,
+					    c->path[0] ? c->path : "the configuration");
+		if (sl->has_modes) {
+			l->n_modes = sl->n_modes;
+			memcpy(l->modes, sl->modes, sizeof(l->modes));
+		}
+		if (sl->has_calibration)
+			l->cal = sl->cal;
+	}
+	return 0;
+}
+
+int wim_config_apply_site(struct wim_config *c, const struct wim_site *s, struct wim_diag *diag)
+{
+	int r = site_merge(c, s, diag);
+	return r ? r : wim_config_validate(c, diag);
+}
+
+/* a growing text buffer for the writer */
+struct text {
+	char *p;
+	size_t n, cap;
+	int err;
+};
+
+static void put(struct text *t, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+
+static void put(struct text *t, const char *fmt, ...)
+{
+	if (t->err)
+		return;
+	for (;;) {
+		va_list ap;
+		va_start(ap, fmt);
+		int w = vsnprintf(t->p + t->n, t->cap - t->n, fmt, ap);
+		va_end(ap);
+		if (w < 0) {
+			t->err = -EINVAL;
+			return;
+		}
+		if ((size_t)w < t->cap - t->n) {
+			t->n += (size_t)w;
+			return;
+		}
+		size_t nc = 2 * t->cap + (size_t)w + 1;
+		char *np = realloc(t->p, nc);
+		if (!np) {
+			t->err = -ENOMEM;
+			return;
+		}
+		t->p = np;
+		t->cap = nc;
+	}
+}
+
+/* a YAML double-quoted scalar */
+static void put_str(struct text *t, const char *s)
+{
+	put(t, "\"");
+	for (const unsigned char *c = (const unsigned char *)s; *c; c++) {
+		if (*c == '"' || *c == '\\')
+			put(t, "\\%c", *c);
+		else if (*c < 0x20)
+			put(t, "\\x%02x", *c);
+		else
+			put(t, "%c", *c);
+	}
+	put(t, "\"");
+}
+
+char *wim_site_to_yaml(const struct wim_site *s)
+{
+	struct text t = { .p = malloc(4096), .cap = 4096 };
+	if (!t.p)
+		return NULL;
+	t.p[0] = '\0';
+	put(&t, "# Site file: the joint's modes and the calibration identified at this site, per lane\n"
+		"# (written by wim-calibrate; docs/configuration.md, site_file). It overrides the lanes'\n"
+		"# own modes and calibration in the configuration that names it.\n");
+	put(&t, "lanes:%s\n", s->n_lanes ? "" : " []");
+	for (int i = 0; i < s->n_lanes; i++) {
+		const struct wim_site_lane *l = &s->lanes[i];
+		put(&t, "  - lane: %d\n", l->lane);
+		if (l->has_modes) {
+			put(&t, "    modes:%s\n", l->n_modes ? "" : " []");
+			for (int k = 0; k < l->n_modes; k++)
+				put(&t, "      - {f_hz: %.6g, zeta: %.4g}\n", l->modes[k].f_hz,
+				    l->modes[k].zeta);
+		}
+		if (l->has_calibration) {
+			const struct wim_calibration_cfg *c = &l->cal;
+			put(&t, "    calibration:\n      id: ");
+			put_str(&t, c->id);
+			put(&t, "\n      date: ");
+			put_str(&t, c->date);
+			put(&t, "\n      factor: %.6g\n", c->factor);
+			put(&t, "      points:%s\n", c->n_points ? "" : " []");
+			for (int k = 0; k < c->n_points; k++)
+				put(&t, "        - {speed_kmh: %.6g, factor: %.6g}\n", c->speed_kmh[k],
+				    c->factor_at[k]);
+			put(&t,
+			    "      speed_factor: %.6g\n      min_speed_kmh: %.6g\n      max_speed_kmh: %.6g\n"
+			    "      max_load_kn: %.6g\n      residual_rel: %.4g\n      steer_target_kn: "
+			    "%.6g\n",
+			    c->speed_factor, c->min_speed_kmh, c->max_speed_kmh, c->max_load_kn,
+			    c->residual_rel, c->steer_target_kn);
+		}
+	}
+	put(&t, "history:%s\n", s->n_history ? "" : " []");
+	for (int i = 0; i < s->n_history; i++) {
+		const struct wim_site_history *h = &s->history[i];
+		put(&t, "  - date: ");
+		put_str(&t, h->date);
+		put(&t, "\n    tool: ");
+		put_str(&t, h->tool);
+		put(&t, "\n    summary: ");
+		put_str(&t, h->summary);
+		put(&t, "\n");
+	}
+	if (t.err) {
+		free(t.p);
+		return NULL;
+	}
+	return t.p;
+}
+
+static int load_doc(const char *name, struct wim_ydoc *doc, bool with_site, struct wim_config *ret,
+		    struct wim_diag *diag)
 {
 	int r;
 	struct wim_config *c = malloc(sizeof(*c));
 	struct cfg_pos *pos = calloc(1, sizeof(*pos));
+	struct wim_site *site = NULL;
 	if (!c || !pos) {
 		r = wim_diag_set(diag, -ENOMEM, name, 0, 0, "out of memory");
 		goto free_buffers;
@@ -1540,15 +1883,25 @@ static int load_doc(const char *name, struct wim_ydoc *doc, struct wim_config *r
 	copy_str(c->path, sizeof(c->path), name);
 	struct wim_yctx y;
 	wim_yctx_init(&y, doc, diag);
-	struct parse ps = { .y = &y, .pos = pos };
+	struct parse ps = { .y = &y, .pos = pos, .site_optional = !with_site };
 	dir_of(name, ps.base_dir, sizeof(ps.base_dir));
 	parse_root(&ps, wim_ydoc_root(doc), c);
 	if ((r = y.err))
 		goto free_buffers;
+	if (with_site && c->site_file[0]) {
+		/* before the cross-checks, which may need the site's modes */
+		if (!(site = malloc(sizeof(*site)))) {
+			r = wim_diag_set(diag, -ENOMEM, name, 0, 0, "out of memory");
+			goto free_buffers;
+		}
+		if ((r = wim_site_load(c->site_file, site, diag)) || (r = site_merge(c, site, diag)))
+			goto free_buffers;
+	}
 	if ((r = validate(c, pos, diag)))
 		goto free_buffers;
 	*ret = *c;
 free_buffers:
+	free(site);
 	free(pos);
 	free(c);
 	return r;
@@ -1560,7 +1913,18 @@ int wim_config_load(const char *path, struct wim_config *ret, struct wim_diag *d
 	int r = wim_ydoc_load_file(path, &doc, diag);
 	if (r)
 		return r;
-	r = load_doc(path, doc, ret, diag);
+	r = load_doc(path, doc, true, ret, diag);
+	wim_ydoc_free(doc);
+	return r;
+}
+
+int wim_config_load_base(const char *path, struct wim_config *ret, struct wim_diag *diag)
+{
+	struct wim_ydoc *doc;
+	int r = wim_ydoc_load_file(path, &doc, diag);
+	if (r)
+		return r;
+	r = load_doc(path, doc, false, ret, diag);
 	wim_ydoc_free(doc);
 	return r;
 }
@@ -1572,7 +1936,7 @@ int wim_config_load_string(const char *name, const char *text, size_t len, struc
 	int r = wim_ydoc_load_string(name, text, len, &doc, diag);
 	if (r)
 		return r;
-	r = load_doc(name, doc, ret, diag);
+	r = load_doc(name, doc, true, ret, diag);
 	wim_ydoc_free(doc);
 	return r;
 }

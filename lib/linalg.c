@@ -142,6 +142,54 @@ out:
 	return r;
 }
 
+int wim_la_lstsq_multi(int m, int n, int nrhs, const double *A, const double *B, double *ret_X)
+{
+	if (m < n || nrhs < 1)
+		return -EINVAL;
+	double *a = malloc(sizeof(double) * (size_t)m * n), *x = malloc(sizeof(double) * (size_t)m * nrhs);
+	int r = -ENOMEM;
+	if (!a || !x)
+		goto out;
+	memcpy(a, A, sizeof(double) * (size_t)m * n);
+	memcpy(x, B, sizeof(double) * (size_t)m * nrhs);
+	r = LAPACKE_dgels(LAPACK_ROW_MAJOR, 'N', m, n, nrhs, a, n, x, nrhs) == 0 ? 0 : -EDOM;
+	if (!r)
+		memcpy(ret_X, x, sizeof(double) * (size_t)n * nrhs);
+out:
+	free(a);
+	free(x);
+	return r;
+}
+
+int wim_la_svd_left(int m, int n, const double *A, double *ret_s, double *ret_u)
+{
+	int k = m < n ? m : n;
+	if (k < 1)
+		return -EINVAL;
+	double *a = malloc(sizeof(double) * (size_t)m * n), *u = malloc(sizeof(double) * (size_t)m * k);
+	double *s = malloc(sizeof(double) * (size_t)k), *superb = malloc(sizeof(double) * (size_t)k);
+	int r = -ENOMEM;
+	if (!a || !u || !s || !superb)
+		goto out;
+	memcpy(a, A, sizeof(double) * (size_t)m * n);
+	lapack_int info = LAPACKE_dgesvd(LAPACK_ROW_MAJOR, ret_u ? 'S' : 'N', 'N', m, n, a, n, s, u, k, NULL,
+					 1, superb);
+	if (info != 0) {
+		r = -EDOM;
+		goto out;
+	}
+	memcpy(ret_s, s, sizeof(double) * (size_t)k);
+	if (ret_u)
+		memcpy(ret_u, u, sizeof(double) * (size_t)m * k);
+	r = 0;
+out:
+	free(a);
+	free(u);
+	free(s);
+	free(superb);
+	return r;
+}
+
 void wim_la_mul(int m, int k, int n, const double *A, const double *B, double *ret_C)
 {
 	for (int i = 0; i < m; i++)

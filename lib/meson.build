@@ -3,6 +3,7 @@
 wim_inc = include_directories('include')
 wim_lib_sources = files(
   'assembly.c',
+  'calibrate.c',
   'capture.c',
   'classify.c',
   'common.c',

@@ -232,6 +232,9 @@ struct wim_daemon_cfg {
 
 struct wim_config {
 	char path[WIM_CFG_PATH_LEN];
+	/* the site file (identified modes and calibration per lane, written by wim-calibrate),
+	 * resolved against the configuration's directory; "" when there is none */
+	char site_file[WIM_CFG_PATH_LEN];
 	struct wim_station_cfg station;
 	int n_lanes;
 	struct wim_lane_cfg lanes[WIM_MAX_LANES];
@@ -257,6 +260,54 @@ int wim_config_load_string(const char *name, const char *text, size_t len, struc
 			   struct wim_diag *diag);
 /* Cross-checks after parsing (channels complete per lane, no duplicates, ranges). */
 int wim_config_validate(const struct wim_config *c, struct wim_diag *diag);
+
+/* ---- site file: what wim-calibrate identified at the site, per lane ---- */
+
+#define WIM_SITE_MAX_HISTORY 128
+
+struct wim_site_history {
+	char date[32]; /* ISO 8601 */
+	char tool[64];
+	char summary[256];
+};
+
+struct wim_site_lane {
+	int lane;
+	int line, column; /* of the lane's entry in the site file (0 if not from a file) */
+	bool has_modes; /* modes given: they replace the lane's */
+	int n_modes;
+	struct wim_mode_cfg modes[WIM_CFG_MAX_MODES];
+	bool has_calibration; /* calibration given: it replaces the lane's (absent keys: defaults) */
+	struct wim_calibration_cfg cal;
+};
+
+struct wim_site {
+	char path[WIM_CFG_PATH_LEN];
+	int n_lanes;
+	struct wim_site_lane lanes[WIM_MAX_LANES];
+	int n_history; /* oldest first */
+	struct wim_site_history history[WIM_SITE_MAX_HISTORY];
+};
+
+/* The main configuration alone: site_file is resolved but neither read nor required to exist
+ * (wim-calibrate, which writes it). wim_config_load() is this plus the site file applied. */
+int wim_config_load_base(const char *path, struct wim_config *ret, struct wim_diag *diag);
+/* Read a site file; errors at file:line:column. */
+int wim_site_load(const char *path, struct wim_site *ret, struct wim_diag *diag);
+int wim_site_load_string(const char *name, const char *text, size_t len, struct wim_site *ret,
+			 struct wim_diag *diag);
+/* A lane of the site (NULL if absent); add one (its defaults; NULL when full). */
+struct wim_site_lane *wim_site_lane(struct wim_site *s, int lane);
+struct wim_site_lane *wim_site_add_lane(struct wim_site *s, int lane);
+/* Append a history entry; the oldest is dropped when the history is full. */
+void wim_site_add_history(struct wim_site *s, const char *date, const char *tool, const char *summary);
+/* Override the lanes' modes and calibrations with the site's; a site lane that is not
+ * configured is an error at its position in the site file. Validates the result. */
+int wim_config_apply_site(struct wim_config *c, const struct wim_site *s, struct wim_diag *diag);
+/* The site as YAML that wim_site_load reads back (malloc'd, NUL-terminated). */
+char *wim_site_to_yaml(const struct wim_site *s);
+/* The calibration a lane has without one (the defaults of lanes[].calibration). */
+void wim_calibration_defaults(struct wim_calibration_cfg *cal);
 
 const struct wim_lane_cfg *wim_config_lane(const struct wim_config *c, int lane);
 const char *wim_method_str(enum wim_method m);

@@ -24,6 +24,13 @@ int wim_la_zinv(int n, const double complex *A, double complex *ret_inv);
 /* Least squares min |A x - b| for A m x n (m >= n), full rank; b has m values, x gets n. */
 int wim_la_lstsq(int m, int n, const double *A, const double *b, double *ret_x);
 
+/* Least squares for several right-hand sides: B is m x nrhs, ret_X gets n x nrhs. */
+int wim_la_lstsq_multi(int m, int n, int nrhs, const double *A, const double *B, double *ret_X);
+
+/* Thin SVD A = U S V^T of A (m x n): singular values descending into ret_s (min(m, n)) and, if
+ * ret_u is not NULL, the left singular vectors in the columns of ret_u (m x min(m, n)). */
+int wim_la_svd_left(int m, int n, const double *A, double *ret_s, double *ret_u);
+
 /* C = A (m x k) * B (k x n). */
 void wim_la_mul(int m, int k, int n, const double *A, const double *B, double *ret_C);
 

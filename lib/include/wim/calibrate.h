@@ -1,0 +1,139 @@
+/* wim/calibrate.h: the numeric parts of setting up a site (tools/wim-calibrate.c): modal
+ * identification of a lane segment from its free decays (multi-channel ESPRIT, clustering
+ * of the estimates across decays), calibration from reference trucks (matching records to
+ * the trucks' known axle loads, a factor over speed where the data support it, residuals)
+ * and the small statistics they need. Pure: no I/O except reading a loads file. */
+#ifndef WIM_CALIBRATE_H
+#define WIM_CALIBRATE_H
+
+#include <stdbool.h>
+
+#include "wim/common.h"
+#include "wim/config.h"
+#include "wim/record.h"
+
+/* ---- modal identification ---- */
+
+#define WIM_ESPRIT_MAX_CH 8
+
+/* One damped oscillatory pole of a decay, with the energy of its part of each channel
+ * (sum over the samples of the fitted component squared, signal units² · samples). */
+struct wim_pole {
+	double f_hz; /* damped frequency */
+	double zeta;
+	double energy[WIM_ESPRIT_MAX_CH];
+};
+
+/* ESPRIT on the free decay x (n_ch channels of n samples each, channel-major: x[c * n + i]),
+ * sampled every dt_s. order: number of complex exponentials in the model (an oscillatory mode
+ * takes two, a constant or a drift one); rows: rows of each channel's Hankel matrix (0: a
+ * default from n and order). The channels share the poles (one block Hankel matrix), each has
+ * its own amplitudes. Oscillatory poles (one of each conjugate pair) go to ret, ascending in
+ * frequency; real poles (offsets) are fitted but not returned. -EINVAL if n or rows are too
+ * small for the order. */
+int wim_esprit(const double *x, int n_ch, int n, double dt_s, int order, int rows, struct wim_pole *ret,
+	       int max, int *ret_n);
+
+/* A pole of one decay, for clustering: strength is its share of that decay's energy. */
+struct wim_mode_estimate {
+	double f_hz, zeta, strength;
+	int decay;
+};
+
+struct wim_mode_cluster {
+	double f_hz, zeta; /* medians over the decays */
+	double f_sd_hz, zeta_sd; /* spread across the decays */
+	double f_min_hz, f_max_hz;
+	int n_decays; /* decays in which it was found */
+	double strength; /* mean share of the decays' energy (0 where it was not found) */
+};
+
+/* Group estimates of the same mode found in different decays: the strongest remaining estimate
+ * seeds a cluster, which takes from every decay the estimate closest to it within rel_tol of
+ * its frequency (and none twice). Clusters found in fewer than min_decays decays are dropped.
+ * ret is sorted by strength, strongest first. */
+int wim_mode_cluster(const struct wim_mode_estimate *e, int n, int n_decays, double rel_tol, int min_decays,
+		     struct wim_mode_cluster *ret, int max, int *ret_n);
+
+/* ---- reference trucks ---- */
+
+#define WIM_CAL_MAX_TRUCKS 16
+
+/* A reference truck as weighed on a static scale (wim-sim reference --loads writes these). */
+struct wim_ref_truck {
+	char name[32];
+	int n_axles;
+	double spacing_m[WIM_RECORD_MAX_AXLES]; /* spacing_m[i]: axle i to i+1 */
+	double axle_kn[WIM_RECORD_MAX_AXLES];
+	double gross_kn;
+};
+
+/* Read a loads file: trucks: [{name, axles, spacings_m, axle_loads_kn, gross_kn}]; errors at
+ * file:line:column (gross_kn must agree with the axle loads within 0.5 %). */
+int wim_ref_trucks_load(const char *path, struct wim_ref_truck *ret, int max, int *ret_n,
+			struct wim_diag *diag);
+
+/* The reference truck a record is: same axle count, every spacing within tol_rel of the truck's
+ * (the closest if several); -1 if none. */
+int wim_ref_truck_match(const struct wim_ref_truck *t, int n, const struct wim_vehicle_record *r,
+			double tol_rel);
+
+/* ---- calibration factor over speed ---- */
+
+/* One reference pass: its speed and the ratio static / measured of its gross weight. */
+struct wim_cal_obs {
+	double speed_kmh;
+	double ratio;
+};
+
+struct wim_cal_fit_opts {
+	int min_bin_passes; /* a speed bin needs this many passes (else it is merged), >= 2 */
+	double bin_rel; /* passes within this fraction ... */
+	double bin_min_kmh; /* ... or this many km/h of a bin's slowest pass share the bin */
+	double alpha; /* significance of the speed dependence (one-way ANOVA F-test) */
+	double min_effect; /* and the bins' factors must differ from the mean by at least this */
+};
+
+void wim_cal_fit_opts_default(struct wim_cal_fit_opts *o);
+
+struct wim_cal_fit {
+	double factor; /* mean ratio over all passes */
+	double factor_sd; /* standard deviation of the pass ratios */
+	int n_obs;
+	int n_bins;
+	double bin_speed_kmh[WIM_CFG_MAX_CAL_POINTS]; /* mean speed of the bin's passes */
+	double bin_factor[WIM_CFG_MAX_CAL_POINTS];
+	double bin_sd[WIM_CFG_MAX_CAL_POINTS];
+	int bin_n[WIM_CFG_MAX_CAL_POINTS];
+	double f_stat, p_value; /* ANOVA over the bins (p = 1 with one bin) */
+	bool piecewise; /* the factor depends on speed: one point per bin */
+	double min_speed_kmh, max_speed_kmh;
+};
+
+/* Fit factor(speed): bins of similar speed, one factor per bin where an F-test finds the bins
+ * differ beyond the scatter of the passes (p < alpha) and by at least min_effect, else one
+ * factor. -EINVAL with fewer than 2 observations. */
+int wim_cal_fit_factor(const struct wim_cal_obs *o, int n, const struct wim_cal_fit_opts *opts,
+		       struct wim_cal_fit *ret);
+
+/* The fit as a lane calibration (factor or points, speed range); other fields untouched. */
+void wim_cal_fit_apply(const struct wim_cal_fit *f, struct wim_calibration_cfg *cal);
+
+/* The factor a calibration applies at a speed (the correction stage's rule: piecewise linear
+ * between the points, constant beyond them; the single factor without points). */
+double wim_calibration_factor(const struct wim_calibration_cfg *c, double speed_kmh);
+
+/* ---- statistics ---- */
+
+/* Regularised incomplete beta function I_x(a, b). */
+double wim_betainc(double a, double b, double x);
+/* Upper tail P(F > f) of the F distribution with d1, d2 degrees of freedom. */
+double wim_f_sf(double f, double d1, double d2);
+/* Two-sided P(|T| > t) of Student's t with dof degrees of freedom. */
+double wim_t_sf2(double t, double dof);
+/* Median of v (sorts v in place); 0 for n = 0. */
+double wim_median_inplace(double *v, int n);
+/* Mean and sample standard deviation (sd 0 for n < 2). */
+void wim_mean_sd(const double *v, int n, double *ret_mean, double *ret_sd);
+
+#endif
