@@ -17,10 +17,13 @@
 static const char usage_run[] =
 	"usage: wim-sim traffic|reference|hits [SCENARIO] -o CAPTURE [-t TRUTH] [--seed N] [--duration S] "
 	"[--stats]\n"
+	"       wim-sim reference [SCENARIO] -o CAPTURE [-t TRUTH] --loads LOADS.yaml\n"
 	"       wim-sim stream [SCENARIO] --to ADDR:PORT [--rate X] [-t TRUTH] [--seed N] [--duration S]\n"
 	"  SCENARIO  scenario file (default: the shipped scenarios/<command>.yaml; stream: traffic)\n"
 	"  -o FILE   capture to write ('-' for standard output)\n"
 	"  -t FILE   ground truth, JSON lines (default: CAPTURE with .truth.jsonl)\n"
+	"  --loads F reference: the static axle loads of the reference trucks (YAML), as a static\n"
+	"            scale would weigh them\n"
 	"  --to      numeric IPv4/IPv6 address and port to send frames to (one frame per datagram)\n"
 	"  --rate X  stream pacing: 1 = real time (default), 10 = ten times faster, 0 = as fast as "
 	"possible\n";
@@ -140,6 +143,72 @@ static int parse_addr(const char *s, struct sockaddr_storage *ss, socklen_t *len
 	return -EINVAL;
 }
 
+/* The reference trucks' static axle loads, as a site engineer gets them from a static scale:
+ * each type the runs use, at its fixed payload, in static equilibrium on a flat road. */
+static int write_loads(const struct wim_scenario *s, const char *path)
+{
+	bool used[WIM_SCEN_MAX_TYPES] = { false };
+	for (int i = 0; i < s->n_runs; i++)
+		used[s->runs[i].type] = true;
+	FILE *f = fopen(path, "w");
+	if (!f) {
+		fprintf(stderr, "wim-sim: %s: %s\n", path, strerror(errno));
+		return 1;
+	}
+	fprintf(f,
+		"# static axle loads of the reference trucks of %s (wim-sim reference --loads)\n"
+		"trucks:\n",
+		s->path);
+	int ret = 0;
+	for (int t = 0; t < s->n_types && !ret; t++) {
+		if (!used[t])
+			continue;
+		const struct wim_veh_params *vp = &s->types[t];
+		double payload[WIM_VEH_MAX_BODIES] = { 0 };
+		for (int b = 0; b < vp->n_bodies; b++) {
+			if (vp->bodies[b].payload_min_kg != vp->bodies[b].payload_max_kg) {
+				fprintf(stderr,
+					"wim-sim: %s: type '%s' has no fixed payload (body '%s': %g..%g kg), "
+					"so "
+					"its static loads are not known\n",
+					s->path, vp->name, vp->bodies[b].name, vp->bodies[b].payload_min_kg,
+					vp->bodies[b].payload_max_kg);
+				ret = 1;
+				break;
+			}
+			payload[b] = vp->bodies[b].payload_min_kg;
+		}
+		if (ret)
+			break;
+		struct wim_veh *v = NULL;
+		struct wim_diag d = { 0 };
+		if (wim_veh_create(vp, payload, &v, &d)) {
+			ret = diag_error(&d);
+			break;
+		}
+		int n = wim_veh_n_axles(v);
+		double left[WIM_VEH_MAX_AXLES], right[WIM_VEH_MAX_AXLES], gross = 0;
+		wim_veh_static_wheel_loads(v, left, right);
+		fprintf(f, "  - name: %s\n    axles: %d\n    spacings_m: [", vp->name, n);
+		for (int i = 1; i < n; i++)
+			fprintf(f, "%s%.4f", i > 1 ? ", " : "",
+				wim_veh_axle_pos_m(v, i) - wim_veh_axle_pos_m(v, i - 1));
+		fprintf(f, "]\n    axle_loads_kn: [");
+		for (int i = 0; i < n; i++) {
+			double kn = 1e-3 * (left[i] + right[i]);
+			gross += kn;
+			fprintf(f, "%s%.4f", i ? ", " : "", kn);
+		}
+		fprintf(f, "]\n    gross_kn: %.4f\n", gross);
+		wim_veh_free(v);
+	}
+	if (fclose(f) != 0 && !ret) {
+		fprintf(stderr, "wim-sim: %s: %s\n", path, strerror(errno));
+		ret = 1;
+	}
+	return ret;
+}
+
 int cmd_run(int argc, char **argv)
 {
 	const char *cmd = argv[0];
@@ -147,20 +216,16 @@ int cmd_run(int argc, char **argv)
 	enum wim_scenario_kind want = !strcmp(cmd, "reference") ? WIM_SCEN_REFERENCE
 				      : !strcmp(cmd, "hits")	? WIM_SCEN_HITS
 								: WIM_SCEN_TRAFFIC;
-	const char *output = NULL, *truth_path = NULL, *to = NULL;
+	const char *output = NULL, *truth_path = NULL, *to = NULL, *loads = NULL;
 	long seed = -1;
 	double duration = -1, rate = 1.0;
 	int stats = 0;
 	static const struct option opts[] = {
-		{ "output", required_argument, 0, 'o' },
-		{ "truth", required_argument, 0, 't' },
-		{ "seed", required_argument, 0, 's' },
-		{ "duration", required_argument, 0, 'd' },
-		{ "to", required_argument, 0, 'T' },
-		{ "rate", required_argument, 0, 'r' },
-		{ "stats", no_argument, 0, 'S' },
-		{ "help", no_argument, 0, 'h' },
-		{ 0, 0, 0, 0 },
+		{ "output", required_argument, 0, 'o' }, { "truth", required_argument, 0, 't' },
+		{ "seed", required_argument, 0, 's' },	 { "duration", required_argument, 0, 'd' },
+		{ "to", required_argument, 0, 'T' },	 { "rate", required_argument, 0, 'r' },
+		{ "stats", no_argument, 0, 'S' },	 { "loads", required_argument, 0, 'L' },
+		{ "help", no_argument, 0, 'h' },	 { 0, 0, 0, 0 },
 	};
 	optind = 1;
 	int c;
@@ -195,6 +260,9 @@ int cmd_run(int argc, char **argv)
 		case 'S':
 			stats = 1;
 			break;
+		case 'L':
+			loads = optarg;
+			break;
 		case 'h':
 			fputs(usage_run, stdout);
 			return 0;
@@ -208,6 +276,8 @@ int cmd_run(int argc, char **argv)
 		return usage_error(usage_run, "%s needs -o CAPTURE", cmd);
 	if (streaming && !to)
 		return usage_error(usage_run, "stream needs --to ADDR:PORT");
+	if (loads && want != WIM_SCEN_REFERENCE)
+		return usage_error(usage_run, "--loads is for reference scenarios only");
 	char pathbuf[1024];
 	const char *path = argc > optind ? argv[optind] : NULL;
 	if (!path) {
@@ -240,6 +310,8 @@ int cmd_run(int argc, char **argv)
 		ret = EXIT_USAGE;
 		goto out;
 	}
+	if (loads && write_loads(s, loads))
+		goto out;
 	if (seed >= 0)
 		s->seed = (uint64_t)seed;
 	if (duration > 0)
