@@ -198,7 +198,12 @@ static void close_event(struct wim_pipeline *p, struct pl_lane *l, int partial)
 	if (k1 - k0 < 4)
 		return;
 	pl_snippet_store(p, l, k0, k1, id);
+	uint64_t axles0 = p->axles;
 	pl_event_analyse(p, l, k0, k1, flags, id);
+	if (p->sink.event)
+		for (int i = 0; i < p->n_snips; i++)
+			if (p->snips[i].event_id == id && p->snips[i].lane_index == l->index)
+				p->sink.event(p->sink.ctx, l->lane, (int)(p->axles - axles0), &p->snips[i].s);
 	pl_snippet_release(p, id, l->index); /* the analysis holds its own references */
 }
 

@@ -21,6 +21,9 @@ struct wim_pipeline_sink {
 			int n_snippets);
 	/* an axle as soon as it is measured (may be NULL) */
 	void (*axle)(void *ctx, const struct wim_axle_event *e);
+	/* every closed event of a lane with its raw snippet, also those without axles (impulses,
+	 * ghosts), after its axles were measured (may be NULL): modal identification */
+	void (*event)(void *ctx, int lane, int n_axles, const struct wim_snippet *snippet);
 };
 
 enum wim_channel_status {
