@@ -204,6 +204,7 @@ int wim_mode_cluster(const struct wim_mode_estimate *e, int n, int n_decays, dou
 			sz += e[i].zeta;
 			sz2 += e[i].zeta * e[i].zeta;
 			cl.strength += e[i].strength;
+			cl.aux += e[i].aux;
 			cl.f_min_hz = fmin(cl.f_min_hz, e[i].f_hz);
 			cl.f_max_hz = fmax(cl.f_max_hz, e[i].f_hz);
 			k++;
@@ -215,6 +216,7 @@ int wim_mode_cluster(const struct wim_mode_estimate *e, int n, int n_decays, dou
 				used[i] = true;
 		cl.n_decays = k;
 		cl.strength /= n_decays;
+		cl.aux /= n_decays;
 		cl.f_hz = wim_median_inplace(fs, k);
 		cl.zeta = wim_median_inplace(zs, k);
 		cl.f_sd_hz = k > 1 ? sqrt(fmax(0, (sf2 - sf * sf / k) / (k - 1))) : 0;

@@ -23,6 +23,12 @@ endforeach
 
 subdir('fuzz')
 
+# integration: the binaries as a user runs them
+test('calibrate', find_program('integration/test_calibrate.sh'),
+  args : [wim_sim.full_path(), wim_calibrate.full_path(), wim_process.full_path(),
+    meson.project_source_root()],
+  depends : [wim_sim, wim_calibrate, wim_process], suite : 'integration', timeout : 300)
+
 # Benchmarks: built, never run by meson test (they time, they do not check).
 bench_joint = executable('bench_joint', 'bench/bench_joint.c', dependencies : [wim_dep])
 

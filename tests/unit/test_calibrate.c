@@ -113,13 +113,13 @@ static void cluster_across_decays(void **state)
 	struct wim_rng r;
 	wim_rng_seed(&r, 3);
 	for (int d = 0; d < 10; d++) {
-		e[n++] =
-			(struct wim_mode_estimate){ 109.0 * (1 + 0.002 * wim_rng_normal(&r)), 0.017, 0.6, d };
+		e[n++] = (struct wim_mode_estimate){ 109.0 * (1 + 0.002 * wim_rng_normal(&r)), 0.017, 0.6,
+						     0.2, d };
 		if (d % 2 == 0) /* a weaker mode seen in half of them */
 			e[n++] = (struct wim_mode_estimate){ 131.0 * (1 + 0.003 * wim_rng_normal(&r)), 0.025,
-							     0.2, d };
+							     0.2, 0.7, d };
 		/* noise poles scattered over the band */
-		e[n++] = (struct wim_mode_estimate){ 200 + 70.0 * d, 0.2, 0.1, d };
+		e[n++] = (struct wim_mode_estimate){ 200 + 70.0 * d, 0.2, 0.1, 0.1, d };
 	}
 	struct wim_mode_cluster c[8];
 	int nc = 0;
@@ -128,10 +128,12 @@ static void cluster_across_decays(void **state)
 	assert_float_equal(c[0].f_hz, 109.0, 0.5);
 	assert_int_equal(c[0].n_decays, 10);
 	assert_float_equal(c[0].strength, 0.6, 1e-9);
+	assert_float_equal(c[0].aux, 0.2, 1e-9);
 	assert_true(c[0].f_sd_hz > 0 && c[0].f_sd_hz < 0.5);
 	assert_float_equal(c[1].f_hz, 131.0, 0.8);
 	assert_int_equal(c[1].n_decays, 5);
 	assert_float_equal(c[1].strength, 0.1, 1e-9);
+	assert_float_equal(c[1].aux, 0.35, 1e-9);
 }
 
 static void factor_fit_recovers_speed_dependence(void **state)

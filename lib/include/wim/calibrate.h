@@ -19,7 +19,7 @@
 /* One damped oscillatory pole of a decay, with the energy of its part of each channel
  * (sum over the samples of the fitted component squared, signal units² · samples). */
 struct wim_pole {
-	double f_hz; /* damped frequency */
+	double f_hz; /* natural frequency |s| / 2π (as the configuration's modes: undamped) */
 	double zeta;
 	double energy[WIM_ESPRIT_MAX_CH];
 };
@@ -34,9 +34,10 @@ struct wim_pole {
 int wim_esprit(const double *x, int n_ch, int n, double dt_s, int order, int rows, struct wim_pole *ret,
 	       int max, int *ret_n);
 
-/* A pole of one decay, for clustering: strength is its share of that decay's energy. */
+/* A pole of one decay, for clustering: strength is its share of that decay's energy (what the
+ * clusters are ranked by), aux a second share averaged alike (e.g. in another signal). */
 struct wim_mode_estimate {
-	double f_hz, zeta, strength;
+	double f_hz, zeta, strength, aux;
 	int decay;
 };
 
@@ -46,6 +47,7 @@ struct wim_mode_cluster {
 	double f_min_hz, f_max_hz;
 	int n_decays; /* decays in which it was found */
 	double strength; /* mean share of the decays' energy (0 where it was not found) */
+	double aux; /* mean of the estimates' aux, alike */
 };
 
 /* Group estimates of the same mode found in different decays: the strongest remaining estimate

@@ -1,0 +1,1311 @@
+/* wim-calibrate: site set-up from the site's own data, written into the site file that the
+ * configuration names (site_file) so that wimd and wim-process use it unchanged:
+ *   reference  calibration factor(speed), speed factor and residuals from reference trucks of
+ *              known static axle loads (seed 001 procedure), through the same pipeline as wimd;
+ *   joint      each lane segment's damped modes from the free decays after vehicles;
+ *   steer      steer-axle drift of loaded five-axle semi-trailers over records (a report).
+ * The numeric parts are in lib/calibrate.c; nothing here reads ground truth except the
+ * reference trucks' speeds (--speeds: their GPS speeds; in the rig, the truth file's speed and
+ * time fields stand for them). */
+#include <errno.h>
+#include <getopt.h>
+#include <jansson.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "wim/calibrate.h"
+#include "wim/capture.h"
+#include "wim/pipeline.h"
+#include "wim_build_config.h"
+
+#define EXIT_USAGE 2
+#define MAX_CAPTURES 64
+#define SPACING_TOL_REL 0.10 /* a record is a reference truck if every spacing is this close */
+#define FACTOR_MIN 0.5 /* plausible calibration and speed factors */
+#define FACTOR_MAX 2.0
+#define SPEED_MATCH_S 0.5 /* a reference speed belongs to the record whose first axle is this close */
+
+static const char usage_text[] =
+	"usage: wim-calibrate reference CAPTURE... --config CFG --loads LOADS.yaml [--speeds TRUTH.jsonl]\n"
+	"                     [-o SITE.yaml] [--method NAME] [--lane N]...\n"
+	"                     [--min-passes N] [--id ID]\n"
+	"       wim-calibrate joint CAPTURE... --config CFG [-o SITE.yaml] [--max-modes N] [--lane N]...\n"
+	"                     [--no-impulses] [--verbose]\n"
+	"       wim-calibrate steer RECORDS.jsonl [--target-kn KN] [--window N] [--every N]\n"
+	"  reference  calibration from reference trucks of known static axle loads\n"
+	"  joint      the lane segments' damped modes from free decays after vehicles\n"
+	"  steer      steer-axle drift of loaded 5-axle semi-trailers (reported, never applied)\n"
+	"  -o FILE    site file to write or update (default: the configuration's site_file)\n"
+	"  --lane N   only these lanes (default: every configured lane, each must have data)\n"
+	"  --method   the correction method to calibrate (default: the configuration's)\n"
+	"  --speeds   the reference trucks' own speeds (GPS; JSON lines with t_ns and speed_kmh)\n"
+	"  --no-impulses  joint: decays after vehicles only, not after events without axles\n"
+	"  --verbose  joint: every decay's poles on standard error\n";
+
+static int usage_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+
+static int usage_error(const char *fmt, ...)
+{
+	va_list ap;
+	va_start(ap, fmt);
+	fputs("wim-calibrate: ", stderr);
+	vfprintf(stderr, fmt, ap);
+	fputc('\n', stderr);
+	va_end(ap);
+	fputs(usage_text, stderr);
+	return EXIT_USAGE;
+}
+
+static int fail(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+
+static int fail(const char *fmt, ...)
+{
+	va_list ap;
+	va_start(ap, fmt);
+	fputs("wim-calibrate: ", stderr);
+	vfprintf(stderr, fmt, ap);
+	fputc('\n', stderr);
+	va_end(ap);
+	return 1;
+}
+
+static int diag_fail(const struct wim_diag *d)
+{
+	char buf[1024];
+	return fail("%s", wim_diag_format(d, buf, sizeof(buf)));
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* options shared by the subcommands */
+
+struct opts {
+	const char *config, *output, *loads, *speeds, *method, *id;
+	const char *captures[MAX_CAPTURES];
+	int n_captures;
+	int lanes[WIM_MAX_LANES], n_lanes;
+	int min_passes, max_modes, window, every;
+	bool no_impulses, verbose;
+	double target_kn;
+};
+
+static int parse_int(const char *s, int lo, int hi, int *ret)
+{
+	char *end;
+	long v = strtol(s, &end, 10);
+	if (!*s || *end || v < lo || v > hi)
+		return -1;
+	*ret = (int)v;
+	return 0;
+}
+
+static int parse_opts(int argc, char **argv, struct opts *o)
+{
+	static const struct option lo[] = {
+		{ "config", required_argument, 0, 'c' },
+		{ "output", required_argument, 0, 'o' },
+		{ "loads", required_argument, 0, 'L' },
+		{ "speeds", required_argument, 0, 'S' },
+		{ "method", required_argument, 0, 'm' },
+		{ "id", required_argument, 0, 'I' },
+		{ "lane", required_argument, 0, 'l' },
+		{ "min-passes", required_argument, 0, 'p' },
+		{ "max-modes", required_argument, 0, 'M' },
+		{ "target-kn", required_argument, 0, 't' },
+		{ "window", required_argument, 0, 'w' },
+		{ "every", required_argument, 0, 'e' },
+		{ "no-impulses", no_argument, 0, 'N' },
+		{ "verbose", no_argument, 0, 'v' },
+		{ "help", no_argument, 0, 'h' },
+		{ 0, 0, 0, 0 },
+	};
+	memset(o, 0, sizeof(*o));
+	o->min_passes = 6;
+	o->max_modes = 6;
+	o->window = 50;
+	o->every = 10;
+	o->target_kn = 63.8;
+	optind = 1;
+	int c;
+	char *end;
+	while ((c = getopt_long(argc, argv, "c:o:h", lo, NULL)) != -1) {
+		switch (c) {
+		case 'c':
+			o->config = optarg;
+			break;
+		case 'o':
+			o->output = optarg;
+			break;
+		case 'L':
+			o->loads = optarg;
+			break;
+		case 'S':
+			o->speeds = optarg;
+			break;
+		case 'm':
+			o->method = optarg;
+			break;
+		case 'I':
+			o->id = optarg;
+			break;
+		case 'l':
+			if (o->n_lanes == WIM_MAX_LANES ||
+			    parse_int(optarg, 1, WIM_MAX_LANES, &o->lanes[o->n_lanes]))
+				return usage_error("--lane needs a lane number 1..%d", WIM_MAX_LANES);
+			o->n_lanes++;
+			break;
+		case 'p':
+			if (parse_int(optarg, 2, 100000, &o->min_passes))
+				return usage_error("--min-passes needs a number of at least 2");
+			break;
+		case 'M':
+			if (parse_int(optarg, 1, WIM_CFG_MAX_MODES, &o->max_modes))
+				return usage_error("--max-modes needs a number 1..%d", WIM_CFG_MAX_MODES);
+			break;
+		case 'w':
+			if (parse_int(optarg, 3, 100000, &o->window))
+				return usage_error("--window needs a number of at least 3");
+			break;
+		case 'e':
+			if (parse_int(optarg, 1, 1000000, &o->every))
+				return usage_error("--every needs a positive number");
+			break;
+		case 't':
+			o->target_kn = strtod(optarg, &end);
+			if (*end || !(o->target_kn > 0 && o->target_kn < 500))
+				return usage_error("--target-kn needs a load in kN");
+			break;
+		case 'N':
+			o->no_impulses = true;
+			break;
+		case 'v':
+			o->verbose = true;
+			break;
+		case 'h':
+			fputs(usage_text, stdout);
+			exit(0);
+		default:
+			return usage_error("bad option");
+		}
+	}
+	for (int i = optind; i < argc; i++) {
+		if (o->n_captures == MAX_CAPTURES)
+			return usage_error("at most %d input files", MAX_CAPTURES);
+		o->captures[o->n_captures++] = argv[i];
+	}
+	return 0;
+}
+
+static bool lane_selected(const struct opts *o, int lane)
+{
+	if (o->n_lanes == 0)
+		return true;
+	for (int i = 0; i < o->n_lanes; i++)
+		if (o->lanes[i] == lane)
+			return true;
+	return false;
+}
+
+static const char *base_name(const char *p)
+{
+	const char *s = strrchr(p, '/');
+	return s ? s + 1 : p;
+}
+
+static void now_utc(char *buf, size_t len)
+{
+	time_t t = time(NULL);
+	struct tm tm;
+	gmtime_r(&t, &tm);
+	strftime(buf, len, "%Y-%m-%dT%H:%M:%SZ", &tm);
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* configuration and site file */
+
+struct setup {
+	struct wim_config *cfg; /* with the site applied: what wimd would run */
+	struct wim_site *site; /* as read (or empty): what gets updated and written */
+	char site_path[WIM_CFG_PATH_LEN];
+};
+
+static void setup_free(struct setup *s)
+{
+	free(s->cfg);
+	free(s->site);
+}
+
+static int setup_load(const struct opts *o, struct setup *s)
+{
+	struct wim_diag d = { 0 };
+	memset(s, 0, sizeof(*s));
+	s->cfg = malloc(sizeof(*s->cfg));
+	s->site = calloc(1, sizeof(*s->site));
+	if (!s->cfg || !s->site)
+		return fail("out of memory");
+	if (wim_config_load_base(o->config, s->cfg, &d))
+		return diag_fail(&d);
+	const char *path = o->output ? o->output : s->cfg->site_file;
+	if (!path[0])
+		return usage_error("no site file to write: give -o SITE.yaml or set site_file in %s",
+				   o->config);
+	snprintf(s->site_path, sizeof(s->site_path), "%s", path);
+	if (o->output && s->cfg->site_file[0] && strcmp(s->cfg->site_file, o->output))
+		fprintf(stderr,
+			"wim-calibrate: warning: %s names site file %s, not %s: wimd will not read this "
+			"one\n",
+			o->config, s->cfg->site_file, o->output);
+	else if (o->output && !s->cfg->site_file[0])
+		fprintf(stderr, "wim-calibrate: note: add 'site_file: %s' to %s so that wimd reads it\n",
+			o->output, o->config);
+	if (access(s->site_path, F_OK) == 0) {
+		if (wim_site_load(s->site_path, s->site, &d))
+			return diag_fail(&d);
+		if (wim_config_apply_site(s->cfg, s->site, &d))
+			return diag_fail(&d);
+	}
+	snprintf(s->site->path, sizeof(s->site->path), "%s", s->site_path);
+	for (int i = 0; i < o->n_lanes; i++)
+		if (!wim_config_lane(s->cfg, o->lanes[i]))
+			return fail("--lane %d: lane %d is not configured in %s", o->lanes[i], o->lanes[i],
+				    o->config);
+	return 0;
+}
+
+/* written next to the target and renamed, so that a reader never sees half a file */
+static int site_write(const struct wim_site *site, const char *path)
+{
+	char *y = wim_site_to_yaml(site);
+	if (!y)
+		return fail("out of memory");
+	char tmp[WIM_CFG_PATH_LEN + 16];
+	snprintf(tmp, sizeof(tmp), "%s.tmp", path);
+	FILE *f = fopen(tmp, "w");
+	int ret = 0;
+	if (!f) {
+		ret = fail("%s: %s", tmp, strerror(errno));
+	} else {
+		bool ok = fputs(y, f) >= 0;
+		ok &= fclose(f) == 0;
+		if (!ok || rename(tmp, path) != 0) {
+			ret = fail("%s: %s", path, strerror(errno));
+			unlink(tmp);
+		}
+	}
+	free(y);
+	return ret;
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* running captures through the pipeline */
+
+struct records {
+	struct wim_vehicle_record *r;
+	int n, cap;
+};
+
+static int records_add(struct records *rs, const struct wim_vehicle_record *r)
+{
+	if (rs->n == rs->cap) {
+		int nc = rs->cap ? 2 * rs->cap : 256;
+		struct wim_vehicle_record *nr = realloc(rs->r, sizeof(*nr) * (size_t)nc);
+		if (!nr)
+			return -ENOMEM;
+		rs->r = nr;
+		rs->cap = nc;
+	}
+	rs->r[rs->n++] = *r;
+	return 0;
+}
+
+static int run_capture(const struct wim_config *cfg, const char *path, const struct wim_pipeline_sink *sink)
+{
+	struct wim_diag d = { 0 };
+	char buf[1024];
+	FILE *in = fopen(path, "rb");
+	if (!in)
+		return fail("%s: %s", path, strerror(errno));
+	struct wim_capture_reader r;
+	struct wim_pipeline *p = NULL;
+	int ret = 1;
+	if (wim_capture_reader_open(&r, in, &d)) {
+		fail("%s: %s", path, wim_diag_format(&d, buf, sizeof(buf)));
+		goto close_file;
+	}
+	if (wim_pipeline_create(cfg, sink, &p, &d)) {
+		diag_fail(&d);
+		goto close_reader;
+	}
+	struct wim_frame_view v;
+	int e;
+	while ((e = wim_capture_read(&r, &v)) == 1)
+		if ((e = wim_pipeline_push(p, &v)) < 0)
+			break;
+	if (e < 0) {
+		fail("%s: %s", path, wim_strerror(e));
+		goto free_pipeline;
+	}
+	if ((e = wim_pipeline_flush(p)) < 0) {
+		fail("%s: %s", path, wim_strerror(e));
+		goto free_pipeline;
+	}
+	ret = 0;
+free_pipeline:
+	wim_pipeline_free(p);
+close_reader:
+	wim_capture_reader_close(&r);
+close_file:
+	fclose(in);
+	return ret;
+}
+
+static void collect_vehicle(void *ctx, const struct wim_vehicle_record *r, const struct wim_snippet *sn,
+			    int n)
+{
+	struct records *rs = ctx;
+	if (records_add(rs, r))
+		rs->n = -1; /* reported after the run */
+	(void)sn;
+	(void)n;
+}
+
+static int run_all(const struct wim_config *cfg, const struct opts *o, struct records *rs)
+{
+	rs->n = 0;
+	struct wim_pipeline_sink sink = { .ctx = rs, .vehicle = collect_vehicle };
+	for (int i = 0; i < o->n_captures; i++) {
+		if (run_capture(cfg, o->captures[i], &sink))
+			return 1;
+		if (rs->n < 0)
+			return fail("out of memory");
+	}
+	return 0;
+}
+
+static int method_from_name(const char *m, enum wim_method *ret)
+{
+	char names[128] = "";
+	/* the correction stage's own list of names, so that the two never disagree */
+	for (int i = 0; i < 16 && strcmp(wim_method_str((enum wim_method)i), "?"); i++) {
+		const char *name = wim_method_str((enum wim_method)i);
+		if (!strcmp(m, name)) {
+			*ret = (enum wim_method)i;
+			return 0;
+		}
+		size_t len = strlen(names);
+		snprintf(names + len, sizeof(names) - len, "%s%s", i ? ", " : "", name);
+	}
+	return usage_error("--method must be one of %s", names);
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* reference: calibration from reference trucks */
+
+/* reference speeds (GPS): only the time and speed of each passage */
+struct ref_speed {
+	int64_t t_ns;
+	double speed_kmh;
+};
+
+static int load_speeds(const char *path, struct ref_speed **ret, int *ret_n)
+{
+	FILE *f = fopen(path, "r");
+	if (!f)
+		return fail("%s: %s", path, strerror(errno));
+	struct ref_speed *v = NULL;
+	int n = 0, cap = 0, line = 0, ret_code = 0;
+	char *buf = NULL;
+	size_t len = 0;
+	ssize_t got;
+	while ((got = getline(&buf, &len, f)) > 0) {
+		line++;
+		if (got <= 1)
+			continue;
+		json_error_t je;
+		json_t *o = json_loadb(buf, (size_t)got, 0, &je);
+		json_t *t = o ? json_object_get(o, "t_ns") : NULL,
+		       *s = o ? json_object_get(o, "speed_kmh") : NULL;
+		if (!o || !json_is_integer(t) || !json_is_number(s)) {
+			ret_code = fail("%s:%d: a line needs 't_ns' and 'speed_kmh'%s%s", path, line,
+					o ? "" : ": ", o ? "" : je.text);
+			json_decref(o);
+			break;
+		}
+		if (n == cap) {
+			cap = cap ? 2 * cap : 256;
+			struct ref_speed *nv = realloc(v, sizeof(*nv) * (size_t)cap);
+			if (!nv) {
+				json_decref(o);
+				ret_code = fail("out of memory");
+				break;
+			}
+			v = nv;
+		}
+		v[n++] = (struct ref_speed){ (int64_t)json_integer_value(t), json_number_value(s) };
+		json_decref(o);
+	}
+	free(buf);
+	fclose(f);
+	if (ret_code) {
+		free(v);
+		return ret_code;
+	}
+	*ret = v;
+	*ret_n = n;
+	return 0;
+}
+
+static const struct ref_speed *nearest_speed(const struct ref_speed *v, int n, int64_t t_ns)
+{
+	const struct ref_speed *best = NULL;
+	for (int i = 0; i < n; i++)
+		if (llabs(v[i].t_ns - t_ns) < (int64_t)(SPEED_MATCH_S * 1e9) &&
+		    (!best || llabs(v[i].t_ns - t_ns) < llabs(best->t_ns - t_ns)))
+			best = &v[i];
+	return best;
+}
+
+/* one matched reference pass */
+struct pass {
+	const struct wim_vehicle_record *r;
+	int truck;
+};
+
+struct lane_cal {
+	int lane;
+	int n_passes, n_unmatched, n_invalid;
+	struct pass *passes;
+	double speed_factor;
+	int n_speed_refs;
+	struct wim_cal_fit fit;
+	struct wim_calibration_cfg cal;
+	double before_mean, before_sd, after_mean, after_sd; /* relative axle errors */
+	double gross_before_mean, gross_before_sd, gross_after_mean, gross_after_sd;
+};
+
+static int match_passes(const struct records *rs, const struct wim_ref_truck *t, int nt, struct lane_cal *lc,
+			int n_lanes)
+{
+	for (int k = 0; k < n_lanes; k++) {
+		free(lc[k].passes);
+		lc[k].passes = calloc((size_t)rs->n + 1, sizeof(struct pass));
+		lc[k].n_passes = lc[k].n_unmatched = lc[k].n_invalid = 0;
+		if (!lc[k].passes)
+			return fail("out of memory");
+	}
+	for (int i = 0; i < rs->n; i++) {
+		const struct wim_vehicle_record *r = &rs->r[i];
+		struct lane_cal *l = NULL;
+		for (int k = 0; k < n_lanes; k++)
+			if (lc[k].lane == r->lane)
+				l = &lc[k];
+		if (!l)
+			continue;
+		/* invalid or straddling passes are no reference */
+		if (!r->valid || (r->flags & WIM_FLAG_STRADDLING)) {
+			l->n_invalid++;
+			continue;
+		}
+		int m = wim_ref_truck_match(t, nt, r, SPACING_TOL_REL);
+		if (m < 0) {
+			l->n_unmatched++;
+			continue;
+		}
+		l->passes[l->n_passes++] = (struct pass){ r, m };
+	}
+	return 0;
+}
+
+static double axle_factor(const struct wim_calibration_cfg *cal, const struct wim_axle_record *a)
+{
+	/* the correction stage applies the factor at each axle's own speed */
+	return wim_calibration_factor(cal, a->speed_kmh);
+}
+
+static void residual_stats(struct lane_cal *l, const struct wim_ref_truck *t)
+{
+	int na = 0, ng = l->n_passes;
+	for (int i = 0; i < l->n_passes; i++)
+		na += l->passes[i].r->n_axles;
+	double *b = malloc(sizeof(double) * (size_t)(na + 1)), *a = malloc(sizeof(double) * (size_t)(na + 1));
+	double *gb = malloc(sizeof(double) * (size_t)(ng + 1)),
+	       *ga = malloc(sizeof(double) * (size_t)(ng + 1));
+	if (!a || !b || !ga || !gb)
+		goto free_work;
+	int k = 0;
+	for (int i = 0; i < l->n_passes; i++) {
+		const struct wim_vehicle_record *r = l->passes[i].r;
+		const struct wim_ref_truck *tr = &t[l->passes[i].truck];
+		double gross_after = 0;
+		for (int x = 0; x < r->n_axles; x++) {
+			double m = r->axles[x].load_kn, s = tr->axle_kn[x],
+			       f = axle_factor(&l->cal, &r->axles[x]);
+			b[k] = m / s - 1;
+			a[k] = f * m / s - 1;
+			gross_after += f * m;
+			k++;
+		}
+		gb[i] = r->gvw_kn / tr->gross_kn - 1;
+		ga[i] = gross_after / tr->gross_kn - 1;
+	}
+	wim_mean_sd(b, na, &l->before_mean, &l->before_sd);
+	wim_mean_sd(a, na, &l->after_mean, &l->after_sd);
+	wim_mean_sd(gb, ng, &l->gross_before_mean, &l->gross_before_sd);
+	wim_mean_sd(ga, ng, &l->gross_after_mean, &l->gross_after_sd);
+free_work:
+	free(a);
+	free(b);
+	free(ga);
+	free(gb);
+}
+
+/* the table of residual errors per truck, speed bin and axle, before and after calibration */
+static void print_table(const struct lane_cal *l, const struct wim_ref_truck *t, int nt)
+{
+	printf("\nlane %d: %d reference passes (%d records matched no reference truck, %d invalid or "
+	       "straddling)\n",
+	       l->lane, l->n_passes, l->n_unmatched, l->n_invalid);
+	printf("  %-12s %7s %4s %5s %9s  %8s %7s  %8s %7s\n", "truck", "km/h", "n", "axle", "static_kn",
+	       "before_%", "sd_%", "after_%", "sd_%");
+	const struct wim_cal_fit *f = &l->fit;
+	for (int tr = 0; tr < nt; tr++)
+		for (int bin = 0; bin < f->n_bins; bin++) {
+			/* the passes of this truck nearest to this bin's speed */
+			int idx[4096], n = 0;
+			double vs = 0;
+			for (int i = 0; i < l->n_passes && n < 4096; i++) {
+				if (l->passes[i].truck != tr)
+					continue;
+				double v = l->passes[i].r->speed_kmh;
+				int nb = 0;
+				for (int k = 1; k < f->n_bins; k++)
+					if (fabs(f->bin_speed_kmh[k] - v) < fabs(f->bin_speed_kmh[nb] - v))
+						nb = k;
+				if (nb != bin)
+					continue;
+				idx[n++] = i;
+				vs += v;
+			}
+			if (n == 0)
+				continue;
+			for (int x = 0; x <= t[tr].n_axles; x++) {
+				bool gross = x == t[tr].n_axles;
+				double eb[4096], ea[4096];
+				for (int j = 0; j < n; j++) {
+					const struct wim_vehicle_record *r = l->passes[idx[j]].r;
+					double m = 0, ma = 0, s = gross ? t[tr].gross_kn : t[tr].axle_kn[x];
+					for (int y = 0; y < r->n_axles; y++)
+						if (gross || y == x) {
+							m += r->axles[y].load_kn;
+							ma += axle_factor(&l->cal, &r->axles[y]) *
+							      r->axles[y].load_kn;
+						}
+					eb[j] = 100 * (m / s - 1);
+					ea[j] = 100 * (ma / s - 1);
+				}
+				double mb, sb, ma_, sa;
+				wim_mean_sd(eb, n, &mb, &sb);
+				wim_mean_sd(ea, n, &ma_, &sa);
+				char axle[16];
+				snprintf(axle, sizeof(axle), "%d", x + 1);
+				printf("  %-12s %7.1f %4d %5s %9.2f  %+8.2f %7.2f  %+8.2f %7.2f\n",
+				       x == 0 ? t[tr].name : "", vs / n, n, gross ? "gross" : axle,
+				       gross ? t[tr].gross_kn : t[tr].axle_kn[x], mb, sb, ma_, sa);
+			}
+		}
+	printf("  all axles: before %+.2f %% (sd %.2f %%), after %+.2f %% (sd %.2f %%)\n",
+	       100 * l->before_mean, 100 * l->before_sd, 100 * l->after_mean, 100 * l->after_sd);
+	printf("  gross:     before %+.2f %% (sd %.2f %%), after %+.2f %% (sd %.2f %%)\n",
+	       100 * l->gross_before_mean, 100 * l->gross_before_sd, 100 * l->gross_after_mean,
+	       100 * l->gross_after_sd);
+	printf("  speed bins:");
+	for (int k = 0; k < f->n_bins; k++)
+		printf(" %.1f km/h %.4f (n %d, sd %.4f)%s", f->bin_speed_kmh[k], f->bin_factor[k],
+		       f->bin_n[k], f->bin_sd[k], k + 1 < f->n_bins ? ";" : "");
+	printf("\n  factor: %s", f->piecewise ? "piecewise over speed" : "one factor");
+	if (f->n_bins >= 2)
+		printf(" (ANOVA F = %.2f, p = %.3g; a speed dependence needs p < 0.01 and a bin 0.5 %% off)",
+		       f->f_stat, f->p_value);
+	printf(", mean %.4f; speed factor %.4f%s\n", f->factor, l->speed_factor,
+	       l->n_speed_refs ? "" : " (no reference speeds)");
+	printf("  calibrated %.1f..%.1f km/h, axle loads up to %.1f kN, residual_rel %.4f\n",
+	       l->cal.min_speed_kmh, l->cal.max_speed_kmh, l->cal.max_load_kn, l->cal.residual_rel);
+}
+
+static int cmd_reference(const struct opts *o)
+{
+	if (!o->config)
+		return usage_error("reference: --config CFG is required");
+	if (!o->loads)
+		return usage_error("reference: --loads LOADS.yaml is required");
+	if (o->n_captures < 1)
+		return usage_error("reference: at least one capture");
+	enum wim_method method = WIM_METHOD_AREA;
+	if (o->method && method_from_name(o->method, &method))
+		return EXIT_USAGE;
+	struct setup su;
+	struct records rs = { 0 };
+	struct ref_speed *speeds = NULL;
+	int n_speeds = 0, ret = 1;
+	struct lane_cal lc[WIM_MAX_LANES];
+	int n_lc = 0;
+	memset(lc, 0, sizeof(lc));
+	struct wim_config *run = malloc(sizeof(*run));
+	if (!run) {
+		fail("out of memory");
+		return 1;
+	}
+	if ((ret = setup_load(o, &su)))
+		goto free_all;
+	ret = 1;
+	struct wim_ref_truck trucks[WIM_CAL_MAX_TRUCKS];
+	int nt = 0;
+	struct wim_diag d = { 0 };
+	if (wim_ref_trucks_load(o->loads, trucks, WIM_CAL_MAX_TRUCKS, &nt, &d)) {
+		diag_fail(&d);
+		goto free_all;
+	}
+	if (o->speeds && load_speeds(o->speeds, &speeds, &n_speeds))
+		goto free_all;
+	/* the run: what wimd runs, with the calibration neutral and the range open */
+	*run = *su.cfg;
+	if (o->method)
+		run->processing.method = method;
+	for (int i = 0; i < run->n_lanes; i++) {
+		struct wim_calibration_cfg *c = &run->lanes[i].cal;
+		double steer = c->steer_target_kn;
+		wim_calibration_defaults(c);
+		snprintf(c->id, sizeof(c->id), "calibrating");
+		c->min_speed_kmh = 0;
+		c->max_speed_kmh = 300;
+		c->max_load_kn = 5000;
+		c->steer_target_kn = steer;
+		if (lane_selected(o, run->lanes[i].lane)) {
+			lc[n_lc].lane = run->lanes[i].lane;
+			lc[n_lc].speed_factor = 1.0;
+			n_lc++;
+		}
+	}
+	if (run_all(run, o, &rs) || match_passes(&rs, trucks, nt, lc, n_lc))
+		goto free_all;
+	/* speed factor from the reference speeds, then the loads again with it: the area method's
+	 * load is proportional to the speed, so the load factor must be found after it */
+	if (speeds) {
+		for (int k = 0; k < n_lc; k++) {
+			double sum = 0;
+			int n = 0;
+			for (int i = 0; i < lc[k].n_passes; i++) {
+				const struct wim_vehicle_record *r = lc[k].passes[i].r;
+				const struct ref_speed *s = nearest_speed(speeds, n_speeds, r->t_ns);
+				if (s && r->speed_kmh > 0) {
+					sum += s->speed_kmh / r->speed_kmh;
+					n++;
+				}
+			}
+			lc[k].n_speed_refs = n;
+			if (n < o->min_passes) {
+				fail("lane %d: only %d reference passes have a reference speed in %s (at "
+				     "least %d "
+				     "needed)",
+				     lc[k].lane, n, o->speeds, o->min_passes);
+				goto free_all;
+			}
+			lc[k].speed_factor = sum / n;
+			if (!(lc[k].speed_factor >= FACTOR_MIN && lc[k].speed_factor <= FACTOR_MAX)) {
+				fail("lane %d: implausible speed factor %.4f (outside %.1f..%.1f): are %s "
+				     "the speeds "
+				     "of these captures?",
+				     lc[k].lane, lc[k].speed_factor, FACTOR_MIN, FACTOR_MAX, o->speeds);
+				goto free_all;
+			}
+			for (int i = 0; i < run->n_lanes; i++)
+				if (run->lanes[i].lane == lc[k].lane)
+					run->lanes[i].cal.speed_factor = lc[k].speed_factor;
+		}
+		if (run_all(run, o, &rs) || match_passes(&rs, trucks, nt, lc, n_lc))
+			goto free_all;
+	}
+	/* per lane: the factor over speed from the gross-weight ratios, refusing what cannot be */
+	char date[32] = "";
+	char tbuf[40];
+	for (int k = 0; k < n_lc; k++) {
+		struct lane_cal *l = &lc[k];
+		if (l->n_passes == 0) {
+			fail("lane %d: no record matches a reference truck of %s (%d records, %d invalid): "
+			     "no "
+			     "data for this lane%s",
+			     l->lane, o->loads, l->n_unmatched + l->n_invalid, l->n_invalid,
+			     o->n_lanes ? "" : " (--lane selects the lanes to calibrate)");
+			goto free_all;
+		}
+		if (l->n_passes < o->min_passes) {
+			fail("lane %d: only %d reference passes matched (at least %d needed, --min-passes)",
+			     l->lane, l->n_passes, o->min_passes);
+			goto free_all;
+		}
+		struct wim_cal_obs *ob = malloc(sizeof(*ob) * (size_t)l->n_passes);
+		if (!ob) {
+			fail("out of memory");
+			goto free_all;
+		}
+		for (int i = 0; i < l->n_passes; i++)
+			ob[i] = (struct wim_cal_obs){ l->passes[i].r->speed_kmh,
+						      trucks[l->passes[i].truck].gross_kn /
+							      l->passes[i].r->gvw_kn };
+		int e = wim_cal_fit_factor(ob, l->n_passes, NULL, &l->fit);
+		free(ob);
+		if (e) {
+			fail("lane %d: the factor fit failed: %s", l->lane, wim_strerror(e));
+			goto free_all;
+		}
+		const struct wim_cal_fit *f = &l->fit;
+		bool bad = !(f->factor >= FACTOR_MIN && f->factor <= FACTOR_MAX);
+		for (int b = 0; f->piecewise && b < f->n_bins; b++)
+			bad |= !(f->bin_factor[b] >= FACTOR_MIN && f->bin_factor[b] <= FACTOR_MAX);
+		if (bad) {
+			fail("lane %d: implausible calibration factor %.4f (outside %.1f..%.1f): wrong loads "
+			     "file, "
+			     "wrong channel scaling or a broken joint?",
+			     l->lane, f->factor, FACTOR_MIN, FACTOR_MAX);
+			goto free_all;
+		}
+		if (!date[0])
+			snprintf(date, sizeof(date), "%.10s",
+				 wim_time_format_utc(l->passes[0].r->t_ns, tbuf, sizeof(tbuf)));
+		const struct wim_site_lane *old = wim_site_lane(su.site, l->lane);
+		const struct wim_lane_cfg *lcfg = wim_config_lane(su.cfg, l->lane);
+		wim_calibration_defaults(&l->cal);
+		wim_cal_fit_apply(f, &l->cal);
+		l->cal.speed_factor = l->speed_factor;
+		l->cal.steer_target_kn =
+			old && old->has_calibration ? old->cal.steer_target_kn : lcfg->cal.steer_target_kn;
+		double max_kn = 0;
+		for (int i = 0; i < l->n_passes; i++) {
+			const struct wim_ref_truck *tr = &trucks[l->passes[i].truck];
+			for (int x = 0; x < tr->n_axles; x++)
+				max_kn = fmax(max_kn, tr->axle_kn[x]);
+		}
+		l->cal.max_load_kn = max_kn;
+		residual_stats(l, trucks);
+		l->cal.residual_rel = l->after_sd;
+		snprintf(l->cal.date, sizeof(l->cal.date), "%s", date);
+		if (o->id)
+			snprintf(l->cal.id, sizeof(l->cal.id), "%s", o->id);
+		else
+			snprintf(l->cal.id, sizeof(l->cal.id), "%.32s-L%d-%.10s-ref", su.cfg->station.id,
+				 l->lane, date);
+	}
+	printf("wim-calibrate reference: %d capture%s, method %s, %d reference truck%s from %s\n",
+	       o->n_captures, o->n_captures == 1 ? "" : "s", wim_method_str(run->processing.method), nt,
+	       nt == 1 ? "" : "s", o->loads);
+	for (int k = 0; k < n_lc; k++)
+		print_table(&lc[k], trucks, nt);
+	if (run->processing.method != su.cfg->processing.method)
+		fprintf(stderr,
+			"wim-calibrate: warning: calibrated with method %s, but %s runs method %s: the "
+			"factors fit %s only\n",
+			wim_method_str(run->processing.method), o->config,
+			wim_method_str(su.cfg->processing.method), wim_method_str(run->processing.method));
+	/* into the site file, keeping everything else in it */
+	char summary[256], part[128], now[32];
+	int w = snprintf(summary, sizeof(summary), "method %s, %s:", wim_method_str(run->processing.method),
+			 base_name(o->captures[0]));
+	for (int k = 0; k < n_lc; k++) {
+		struct wim_site_lane *sl = wim_site_add_lane(su.site, lc[k].lane);
+		if (!sl) {
+			fail("%s: too many lanes", su.site_path);
+			goto free_all;
+		}
+		sl->has_calibration = true;
+		sl->cal = lc[k].cal;
+		snprintf(part, sizeof(part), " lane %d %s %.4f, speed %.4f, residual %.2f %%, %d passes;",
+			 lc[k].lane, lc[k].fit.piecewise ? "piecewise" : "factor", lc[k].fit.factor,
+			 lc[k].speed_factor, 100 * lc[k].cal.residual_rel, lc[k].n_passes);
+		if (w >= 0 && (size_t)w < sizeof(summary))
+			w += snprintf(summary + w, sizeof(summary) - (size_t)w, "%s", part);
+	}
+	now_utc(now, sizeof(now));
+	wim_site_add_history(su.site, now, "wim-calibrate reference", summary);
+	if (site_write(su.site, su.site_path))
+		goto free_all;
+	printf("\nwrote %s\n", su.site_path);
+	ret = 0;
+free_all:
+	for (int k = 0; k < WIM_MAX_LANES; k++)
+		free(lc[k].passes);
+	free(rs.r);
+	free(speeds);
+	free(run);
+	setup_free(&su);
+	return ret;
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* joint: modes from free decays */
+
+#define DECAY_MAX_S 0.4 /* longer than this is noise for the modes of interest */
+#define DECAY_MIN_S 0.06 /* six periods of a 100 Hz mode */
+#define IMPULSE_S 0.005 /* a hammer tap's contact time, and a margin */
+#define ESPRIT_ORDER 32 /* complex exponentials: over-modelled, the noise poles are screened */
+#define MODE_F_MIN_HZ 40.0
+#define MODE_F_MAX_HZ 1000.0
+#define MODE_ZETA_MAX 0.25
+#define CLUSTER_TOL_REL 0.02
+#define MAX_SIGNALS (3 + WIM_MAX_BARS)
+
+struct joint_lane {
+	int lane;
+	int n_decays, n_skipped, n_impulses;
+	int n_est, cap_est;
+	struct wim_mode_estimate *est;
+};
+
+struct joint_ctx {
+	const struct wim_config *cfg;
+	bool impulses, verbose;
+	struct joint_lane lanes[WIM_MAX_LANES];
+	int n_lanes;
+	int err;
+	double *work;
+	size_t work_n;
+};
+
+static struct joint_lane *joint_lane_of(struct joint_ctx *j, int lane)
+{
+	for (int i = 0; i < j->n_lanes; i++)
+		if (j->lanes[i].lane == lane)
+			return &j->lanes[i];
+	return NULL;
+}
+
+static int lane_of_stream(const struct wim_config *c, uint32_t stream_id)
+{
+	for (int i = 0; i < c->n_channels; i++)
+		if (c->channels[i].stream_id == stream_id)
+			return c->channels[i].lane;
+	return 0;
+}
+
+/* The free decay in one snippet from t_start_s on (after the vehicle's last axle has left the
+ * lamellae; for an event without axles, impulse, from where the lane sum first leaves the idle
+ * band plus the hammer's contact time): tared lane sum, front and rear sums and bar sums, cut
+ * where the next load arrives or the signal sinks into the noise; then ESPRIT and the
+ * screened poles as estimates of this decay. */
+static void decay_from(struct joint_ctx *j, int lane, const struct wim_snippet *s, double t_start_s,
+		       bool impulse)
+{
+	struct joint_lane *jl = joint_lane_of(j, lane);
+	const struct wim_lane_cfg *lc = wim_config_lane(j->cfg, lane);
+	if (!jl || !lc)
+		return;
+	int nb = lc->geom.n_bars, n_sig = 3 + nb, n = s->n_samples;
+	if (s->n_channels < 2 * nb || s->sample_rate_hz == 0 || n < 100)
+		return;
+	double dt = 1.0 / s->sample_rate_hz;
+	/* the pipeline keeps pre_s of idle signal before an event: the tare and the noise */
+	int n_tare = (int)(0.5 * j->cfg->processing.pre_s / dt);
+	if (n_tare > n / 4)
+		n_tare = n / 4;
+	if (n_tare < 10) {
+		jl->n_skipped++;
+		return;
+	}
+	size_t need = (size_t)n * n_sig * 2;
+	if (need > j->work_n) {
+		double *nw = realloc(j->work, need * sizeof(double));
+		if (!nw) {
+			j->err = -ENOMEM;
+			return;
+		}
+		j->work = nw;
+		j->work_n = need;
+	}
+	double *x = j->work; /* signal-major: [sig][n] */
+	double tare[2 * WIM_MAX_BARS] = { 0 };
+	for (int c = 0; c < 2 * nb; c++) {
+		for (int i = 0; i < n_tare; i++)
+			tare[c] += s->samples[(size_t)i * s->n_channels + c];
+		tare[c] /= n_tare;
+	}
+	for (int i = 0; i < n; i++) {
+		const float *row = s->samples + (size_t)i * s->n_channels;
+		double f = 0, rr = 0;
+		for (int b = 0; b < nb; b++) {
+			double fb = row[2 * b] - tare[2 * b], rb = row[2 * b + 1] - tare[2 * b + 1];
+			f += fb;
+			rr += rb;
+			x[(size_t)(3 + b) * n + i] = fb + rb;
+		}
+		x[i] = f + rr;
+		x[(size_t)n + i] = f;
+		x[(size_t)2 * n + i] = rr;
+	}
+	double m0 = 0, v0 = 0;
+	for (int i = 0; i < n_tare; i++)
+		m0 += x[i];
+	m0 /= n_tare;
+	for (int i = 0; i < n_tare; i++)
+		v0 += (x[i] - m0) * (x[i] - m0);
+	double noise = sqrt(v0 / (n_tare - 1)) + 1e-6;
+	int i0 = (int)ceil(t_start_s / dt);
+	if (impulse) {
+		i0 = -1;
+		for (int i = n_tare; i < n && i0 < 0; i++)
+			if (fabs(x[i]) > fmax(j->cfg->processing.detect_off_kn, 10 * noise))
+				i0 = i + (int)(IMPULSE_S / dt);
+	}
+	if (i0 < n_tare || i0 >= n) {
+		jl->n_skipped++;
+		return;
+	}
+	/* the end: the next load (the 50 ms mean of the sum rises, ringing averages out) or the
+	 * last 10 ms block whose RMS stands clear of the noise */
+	int box = (int)(0.05 / dt), blk = (int)(0.01 / dt);
+	int i1 = i0 + (int)(DECAY_MAX_S / dt);
+	if (i1 > n)
+		i1 = n;
+	double acc = 0;
+	for (int i = i0; i < i1; i++) {
+		acc += x[i];
+		if (i - i0 >= box)
+			acc -= x[i - box];
+		if (i - i0 >= box - 1 && acc / box > fmax(1.5, 10 * noise)) {
+			i1 = i - box;
+			break;
+		}
+	}
+	int last = i0;
+	for (int b0 = i0; b0 + blk <= i1; b0 += blk) {
+		double e = 0;
+		for (int i = b0; i < b0 + blk; i++)
+			e += x[i] * x[i];
+		if (sqrt(e / blk) > 4 * noise)
+			last = b0 + blk;
+	}
+	int len = last - i0;
+	if (len < (int)(DECAY_MIN_S / dt)) {
+		jl->n_skipped++;
+		return;
+	}
+	/* the decay's own channels, contiguous, and their energies */
+	double *y = x + (size_t)n_sig * n, e_ch[MAX_SIGNALS] = { 0 }, e_bars = 0;
+	for (int c = 0; c < n_sig; c++) {
+		for (int i = 0; i < len; i++) {
+			double v = x[(size_t)c * n + i0 + i];
+			y[(size_t)c * len + i] = v;
+			e_ch[c] += v * v;
+		}
+		if (c >= 3)
+			e_bars += e_ch[c];
+	}
+	struct wim_pole poles[ESPRIT_ORDER];
+	int np = 0;
+	if (wim_esprit(y, n_sig, len, dt, ESPRIT_ORDER, 0, poles, ESPRIT_ORDER, &np) || !(e_bars > 0) ||
+	    !(e_ch[0] > 0)) {
+		jl->n_skipped++;
+		return;
+	}
+	int decay = jl->n_decays++;
+	jl->n_impulses += impulse;
+	for (int k = 0; k < np; k++) {
+		const struct wim_pole *p = &poles[k];
+		if (p->f_hz < MODE_F_MIN_HZ || p->f_hz > MODE_F_MAX_HZ || !(p->zeta > 0) ||
+		    p->zeta > MODE_ZETA_MAX)
+			continue;
+		/* ranked by the energy in the bars' bearing sums: what the support bars ring with,
+		 * whatever the phase between them; the lane sum, where modes of bars in antiphase
+		 * cancel, is kept beside it */
+		double en = 0;
+		for (int c = 3; c < n_sig; c++)
+			en += p->energy[c];
+		if (jl->n_est == jl->cap_est) {
+			int nc = jl->cap_est ? 2 * jl->cap_est : 256;
+			struct wim_mode_estimate *ne = realloc(jl->est, sizeof(*ne) * (size_t)nc);
+			if (!ne) {
+				j->err = -ENOMEM;
+				return;
+			}
+			jl->est = ne;
+			jl->cap_est = nc;
+		}
+		if (j->verbose) {
+			fprintf(stderr, "lane %d decay %d%s E %.3g: %.2f Hz %.4f:", lane, decay,
+				impulse ? " imp" : "", e_bars, p->f_hz, p->zeta);
+			for (int c = 0; c < n_sig; c++)
+				fprintf(stderr, " %.3g", p->energy[c] / e_ch[c]);
+			fprintf(stderr, "\n");
+		}
+		jl->est[jl->n_est++] = (struct wim_mode_estimate){ p->f_hz, p->zeta, en / e_bars,
+								   p->energy[0] / e_ch[0], decay };
+	}
+}
+
+static void joint_vehicle(void *ctx, const struct wim_vehicle_record *r, const struct wim_snippet *sn, int n)
+{
+	struct joint_ctx *j = ctx;
+	if (r->n_axles < 1 || !(r->speed_kmh > 1))
+		return;
+	for (int i = 0; i < n && !j->err; i++) {
+		const struct wim_snippet *s = &sn[i];
+		int lane = lane_of_stream(j->cfg, s->stream_id);
+		const struct wim_lane_cfg *lc = wim_config_lane(j->cfg, lane);
+		if (!lc)
+			continue;
+		/* the last tyre has left the lamellae: half their span, half a long contact patch and
+		 * a margin after the last axle crossed the joint centre */
+		const struct wim_joint_geometry *g = &lc->geom;
+		double half_span =
+			0.5 * (g->n_lamellae * g->lamella_width_m + (g->n_lamellae + 1) * g->gap_nominal_m);
+		double t = (double)(r->axles[r->n_axles - 1].t_ns - s->t0_ns) * 1e-9 +
+			   (half_span + 0.3) / (r->speed_kmh / 3.6) + 0.01;
+		decay_from(j, lane, s, t, false);
+	}
+}
+
+static void joint_event(void *ctx, int lane, int n_axles, const struct wim_snippet *s)
+{
+	struct joint_ctx *j = ctx;
+	if (n_axles == 0 && !j->err && j->impulses)
+		decay_from(j, lane, s, 0, true);
+}
+
+static int cmd_joint(const struct opts *o)
+{
+	if (!o->config)
+		return usage_error("joint: --config CFG is required");
+	if (o->n_captures < 1)
+		return usage_error("joint: at least one capture");
+	if (o->loads || o->speeds || o->method || o->id)
+		return usage_error("joint: --loads, --speeds, --method and --id are for 'reference'");
+	struct setup su;
+	struct joint_ctx *j = calloc(1, sizeof(*j));
+	int ret = 1;
+	if (!j)
+		return fail("out of memory");
+	if ((ret = setup_load(o, &su)))
+		goto free_all;
+	ret = 1;
+	j->cfg = su.cfg;
+	for (int i = 0; i < su.cfg->n_lanes; i++)
+		if (lane_selected(o, su.cfg->lanes[i].lane))
+			j->lanes[j->n_lanes++].lane = su.cfg->lanes[i].lane;
+	j->impulses = !o->no_impulses;
+	j->verbose = o->verbose;
+	struct wim_pipeline_sink sink = { .ctx = j, .vehicle = joint_vehicle, .event = joint_event };
+	for (int i = 0; i < o->n_captures; i++) {
+		if (run_capture(su.cfg, o->captures[i], &sink))
+			goto free_all;
+		if (j->err) {
+			fail("%s", wim_strerror(j->err));
+			goto free_all;
+		}
+	}
+	printf("wim-calibrate joint: %d capture%s; modes %g..%g Hz from the free decays after vehicles%s "
+	       "(ESPRIT "
+	       "on the lane sum, front/rear and bar sums), ranked by their share of the bar sums' energy "
+	       "(bars_%%); lane_%%: their share of the lane sum's\n",
+	       o->n_captures, o->n_captures == 1 ? "" : "s", MODE_F_MIN_HZ, MODE_F_MAX_HZ,
+	       o->no_impulses ? "" : " and impulses");
+	struct wim_mode_cluster cl[WIM_MAX_LANES][WIM_CFG_MAX_MODES];
+	int ncl[WIM_MAX_LANES] = { 0 };
+	for (int k = 0; k < j->n_lanes; k++) {
+		struct joint_lane *jl = &j->lanes[k];
+		if (jl->n_decays < 3) {
+			fail("lane %d: %d usable free decays in the captures (%d events too short or not "
+			     "free), at "
+			     "least 3 needed: no data for this lane%s",
+			     jl->lane, jl->n_decays, jl->n_skipped,
+			     o->n_lanes ? "" : " (--lane selects lanes)");
+			goto free_all;
+		}
+		int min_dec = jl->n_decays * 3 / 10 > 3 ? jl->n_decays * 3 / 10 : 3;
+		int e = wim_mode_cluster(jl->est, jl->n_est, jl->n_decays, CLUSTER_TOL_REL, min_dec, cl[k],
+					 o->max_modes, &ncl[k]);
+		if (e || ncl[k] == 0) {
+			fail("lane %d: no mode was found in %d or more of the %d decays", jl->lane, min_dec,
+			     jl->n_decays);
+			goto free_all;
+		}
+		printf("\nlane %d: %d free decays (%d after vehicles, %d after events without axles; %d "
+		       "events too "
+		       "short or not free), %d modes found in at least %d of them\n",
+		       jl->lane, jl->n_decays, jl->n_decays - jl->n_impulses, jl->n_impulses, jl->n_skipped,
+		       ncl[k], min_dec);
+		printf("  %4s %9s %8s %17s %8s %8s %7s %8s %8s\n", "rank", "f_hz", "sd_hz", "range_hz",
+		       "zeta", "sd", "decays", "bars_%", "lane_%");
+		for (int m = 0; m < ncl[k]; m++) {
+			const struct wim_mode_cluster *c = &cl[k][m];
+			printf("  %4d %9.2f %8.2f %8.2f..%-8.2f %8.4f %8.4f %3d/%-3d %8.2f %8.2f\n", m + 1,
+			       c->f_hz, c->f_sd_hz, c->f_min_hz, c->f_max_hz, c->zeta, c->zeta_sd,
+			       c->n_decays, jl->n_decays, 100 * c->strength, 100 * c->aux);
+		}
+	}
+	char summary[256], now[32];
+	int w = snprintf(summary, sizeof(summary), "%s:", base_name(o->captures[0]));
+	for (int k = 0; k < j->n_lanes; k++) {
+		struct wim_site_lane *sl = wim_site_add_lane(su.site, j->lanes[k].lane);
+		if (!sl) {
+			fail("%s: too many lanes", su.site_path);
+			goto free_all;
+		}
+		sl->has_modes = true;
+		sl->n_modes = ncl[k];
+		for (int m = 0; m < ncl[k]; m++)
+			sl->modes[m] = (struct wim_mode_cfg){ cl[k][m].f_hz, cl[k][m].zeta };
+		if (w >= 0 && (size_t)w < sizeof(summary))
+			w += snprintf(summary + w, sizeof(summary) - (size_t)w,
+				      " lane %d %d modes from %d decays, strongest %.2f Hz zeta %.4f;",
+				      j->lanes[k].lane, ncl[k], j->lanes[k].n_decays, cl[k][0].f_hz,
+				      cl[k][0].zeta);
+	}
+	now_utc(now, sizeof(now));
+	wim_site_add_history(su.site, now, "wim-calibrate joint", summary);
+	if (site_write(su.site, su.site_path))
+		goto free_all;
+	printf("\nwrote %s (modes ordered by strength: the first is the dominant mode)\n", su.site_path);
+	ret = 0;
+free_all:
+	for (int k = 0; k < WIM_MAX_LANES; k++)
+		free(j->lanes[k].est);
+	free(j->work);
+	free(j);
+	setup_free(&su);
+	return ret;
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* steer: drift of the steer-axle load of loaded five-axle semi-trailers */
+
+struct steer_lane {
+	int lane;
+	double *hist; /* ring of the last window first-axle loads */
+	int n;
+	double f_min, f_max, f_last;
+	char last_time[40];
+	int reported;
+};
+
+static int cmd_steer(const struct opts *o)
+{
+	if (o->n_captures != 1)
+		return usage_error("steer: one records file (JSON lines) expected");
+	if (o->config || o->loads || o->speeds || o->output)
+		return usage_error("steer: only --target-kn, --window and --every apply");
+	const char *path = o->captures[0];
+	FILE *f = fopen(path, "r");
+	if (!f)
+		return fail("%s: %s", path, strerror(errno));
+	struct steer_lane sl[WIM_MAX_LANES];
+	int nsl = 0, ret = 1, line = 0, used = 0, total = 0;
+	memset(sl, 0, sizeof(sl));
+	double *tmp = malloc(sizeof(double) * (size_t)o->window);
+	char *buf = NULL;
+	size_t cap = 0;
+	ssize_t got;
+	struct wim_vehicle_record *r = malloc(sizeof(*r));
+	if (!tmp || !r) {
+		fail("out of memory");
+		goto free_all;
+	}
+	printf("wim-calibrate steer: %s, loaded 5-axle Sattel-Kfz (gross > 300 kN), running median of the "
+	       "last %d steer-axle loads against %.2f kN (a report: no calibration is changed)\n",
+	       path, o->window, o->target_kn);
+	printf("  %4s %-27s %6s %10s %8s\n", "lane", "time", "n", "median_kn", "factor");
+	while ((got = getline(&buf, &cap, f)) > 0) {
+		line++;
+		if (got <= 1)
+			continue;
+		struct wim_diag d = { 0 };
+		if (wim_record_from_json(buf, (size_t)got, r, &d)) {
+			fail("%s:%d: %s", path, line, d.msg);
+			goto free_all;
+		}
+		total++;
+		if (r->n_axles != 5 || strcmp(r->class_tls, "Sattel-Kfz") || !(r->gvw_kn > 300) || !r->valid)
+			continue;
+		struct steer_lane *l = NULL;
+		for (int i = 0; i < nsl; i++)
+			if (sl[i].lane == r->lane)
+				l = &sl[i];
+		if (!l) {
+			if (nsl == WIM_MAX_LANES)
+				continue;
+			l = &sl[nsl++];
+			l->lane = r->lane;
+			l->f_min = INFINITY;
+			l->f_max = -INFINITY;
+			if (!(l->hist = malloc(sizeof(double) * (size_t)o->window))) {
+				fail("out of memory");
+				goto free_all;
+			}
+		}
+		used++;
+		l->hist[l->n % o->window] = r->axles[0].load_kn;
+		l->n++;
+		int k = l->n < o->window ? l->n : o->window;
+		if (k < 10)
+			continue;
+		memcpy(tmp, l->hist, sizeof(double) * (size_t)k);
+		double med = wim_median_inplace(tmp, k), fac = o->target_kn / med;
+		l->f_last = fac;
+		l->f_min = fmin(l->f_min, fac);
+		l->f_max = fmax(l->f_max, fac);
+		wim_time_format_utc(r->t_ns, l->last_time, sizeof(l->last_time));
+		if ((l->n - 10) % o->every == 0) {
+			printf("  %4d %-27s %6d %10.2f %8.4f\n", l->lane, l->last_time, l->n, med, fac);
+			l->reported = 1;
+		}
+	}
+	printf("%d records, %d loaded 5-axle semi-trailers\n", total, used);
+	for (int i = 0; i < nsl; i++) {
+		if (sl[i].n >= 10)
+			printf("  lane %d: %d trucks, factor now %.4f (range %.4f..%.4f over time)%s\n",
+			       sl[i].lane, sl[i].n, sl[i].f_last, sl[i].f_min, sl[i].f_max,
+			       fabs(sl[i].f_last - 1) > 0.05 ? ": drift beyond 5 %, check the calibration"
+							     : "");
+		else
+			printf("  lane %d: %d trucks, fewer than 10: no median yet\n", sl[i].lane, sl[i].n);
+	}
+	ret = 0;
+free_all:
+	for (int i = 0; i < nsl; i++)
+		free(sl[i].hist);
+	free(tmp);
+	free(r);
+	free(buf);
+	fclose(f);
+	return ret;
+}
+
+/* ------------------------------------------------------------------------------------------ */
+
+int main(int argc, char **argv)
+{
+	if (argc < 2)
+		return usage_error("a command is needed");
+	const char *cmd = argv[1];
+	if (!strcmp(cmd, "--help") || !strcmp(cmd, "-h") || !strcmp(cmd, "help")) {
+		fputs(usage_text, stdout);
+		return 0;
+	}
+	if (!strcmp(cmd, "--version")) {
+		printf("wim-calibrate %s\n", WIM_VERSION);
+		return 0;
+	}
+	struct opts o;
+	int r = parse_opts(argc - 1, argv + 1, &o);
+	if (r)
+		return r;
+	if (!strcmp(cmd, "reference"))
+		return cmd_reference(&o);
+	if (!strcmp(cmd, "joint"))
+		return cmd_joint(&o);
+	if (!strcmp(cmd, "steer"))
+		return cmd_steer(&o);
+	return usage_error("unknown command '%s'", cmd);
+}
