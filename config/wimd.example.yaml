@@ -11,6 +11,10 @@ station:
   road: A9                     # free text, default ""
   direction: Munich            # direction of travel, free text, default ""
 
+# The site file: per lane the modes and the calibration that wim-calibrate identified at this
+# site; they override the lanes' own below. Must exist if given; default: none.
+# site_file: site.yaml
+
 # One entry per lane segment of the joint (1..8 lanes). Required.
 lanes:
   - lane: 1                    # required, 1..8, unique; the slow lane

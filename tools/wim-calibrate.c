@@ -229,6 +229,7 @@ static void now_utc(char *buf, size_t len)
 /* configuration and site file */
 
 struct setup {
+	struct wim_config *base; /* the main configuration alone */
 	struct wim_config *cfg; /* with the site applied: what wimd would run */
 	struct wim_site *site; /* as read (or empty): what gets updated and written */
 	char site_path[WIM_CFG_PATH_LEN];
@@ -236,6 +237,7 @@ struct setup {
 
 static void setup_free(struct setup *s)
 {
+	free(s->base);
 	free(s->cfg);
 	free(s->site);
 }
@@ -244,12 +246,14 @@ static int setup_load(const struct opts *o, struct setup *s)
 {
 	struct wim_diag d = { 0 };
 	memset(s, 0, sizeof(*s));
+	s->base = malloc(sizeof(*s->base));
 	s->cfg = malloc(sizeof(*s->cfg));
 	s->site = calloc(1, sizeof(*s->site));
-	if (!s->cfg || !s->site)
+	if (!s->base || !s->cfg || !s->site)
 		return fail("out of memory");
-	if (wim_config_load_base(o->config, s->cfg, &d))
+	if (wim_config_load_base(o->config, s->base, &d))
 		return diag_fail(&d);
+	*s->cfg = *s->base;
 	const char *path = o->output ? o->output : s->cfg->site_file;
 	if (!path[0])
 		return usage_error("no site file to write: give -o SITE.yaml or set site_file in %s",
@@ -1056,12 +1060,20 @@ static void joint_vehicle(void *ctx, const struct wim_vehicle_record *r, const s
 		const struct wim_lane_cfg *lc = wim_config_lane(j->cfg, lane);
 		if (!lc)
 			continue;
-		/* the last tyre has left the lamellae: half their span, half a long contact patch and
-		 * a margin after the last axle crossed the joint centre */
+		/* the last tyre in this snippet (a slow vehicle may span several events) has left the
+		 * lamellae: half their span, half a long contact patch and a margin after its axle
+		 * crossed the joint centre */
 		const struct wim_joint_geometry *g = &lc->geom;
 		double half_span =
 			0.5 * (g->n_lamellae * g->lamella_width_m + (g->n_lamellae + 1) * g->gap_nominal_m);
-		double t = (double)(r->axles[r->n_axles - 1].t_ns - s->t0_ns) * 1e-9 +
+		double t_end = (double)s->n_samples / s->sample_rate_hz;
+		int last = -1;
+		for (int a = 0; a < r->n_axles; a++)
+			if ((double)(r->axles[a].t_ns - s->t0_ns) * 1e-9 < t_end)
+				last = a;
+		if (last < 0)
+			continue;
+		double t = (double)(r->axles[last].t_ns - s->t0_ns) * 1e-9 +
 			   (half_span + 0.3) / (r->speed_kmh / 3.6) + 0.01;
 		decay_from(j, lane, s, t, false);
 	}
@@ -1090,7 +1102,9 @@ static int cmd_joint(const struct opts *o)
 	if ((ret = setup_load(o, &su)))
 		goto free_all;
 	ret = 1;
-	j->cfg = su.cfg;
+	/* the events from the main configuration alone, so that identifying again gives the same
+	 * whatever modes an earlier run left in the site file */
+	j->cfg = su.base;
 	for (int i = 0; i < su.cfg->n_lanes; i++)
 		if (lane_selected(o, su.cfg->lanes[i].lane))
 			j->lanes[j->n_lanes++].lane = su.cfg->lanes[i].lane;
@@ -1098,7 +1112,7 @@ static int cmd_joint(const struct opts *o)
 	j->verbose = o->verbose;
 	struct wim_pipeline_sink sink = { .ctx = j, .vehicle = joint_vehicle, .event = joint_event };
 	for (int i = 0; i < o->n_captures; i++) {
-		if (run_capture(su.cfg, o->captures[i], &sink))
+		if (run_capture(su.base, o->captures[i], &sink))
 			goto free_all;
 		if (j->err) {
 			fail("%s", wim_strerror(j->err));
