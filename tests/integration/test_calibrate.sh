@@ -79,7 +79,7 @@ expect_rc 1 "no record matches a reference truck" \
 	"$cal" reference "$tmp/hits.wcap" --config "$tmp/wimd.yaml" --loads "$tmp/loads.yaml"
 expect_rc 1 "missing.yaml" \
 	"$cal" reference "$tmp/ref.wcap" --config "$tmp/wimd.yaml" --loads "$tmp/missing.yaml"
-sed 's/gross_kn: 254.9729/gross_kn: 300/' "$tmp/loads.yaml" >"$tmp/bad_loads.yaml"
+sed '0,/gross_kn:/s/gross_kn: .*/gross_kn: 1/' "$tmp/loads.yaml" >"$tmp/bad_loads.yaml"
 expect_rc 1 "bad_loads.yaml:[0-9]+:[0-9]+: .*gross_kn" \
 	"$cal" reference "$tmp/ref.wcap" --config "$tmp/wimd.yaml" --loads "$tmp/bad_loads.yaml"
 # loads of other trucks than those that drove: a factor far outside 0.5..2
