@@ -25,6 +25,7 @@
 #include <string.h>
 
 #include "pipeline_internal.h"
+#include "wim/calibrate.h"
 #include "wim/linalg.h"
 
 #define MAX_SIG (2 + WIM_MAX_BARS) /* front sum, rear sum, bars */
@@ -126,20 +127,6 @@ out:
 	free(A);
 	free(B);
 	free(X);
-}
-
-static double cal_factor(const struct wim_calibration_cfg *c, double v_kmh)
-{
-	if (c->n_points == 0)
-		return c->factor > 0 ? c->factor : 1.0;
-	if (v_kmh <= c->speed_kmh[0])
-		return c->factor_at[0];
-	for (int i = 1; i < c->n_points; i++)
-		if (v_kmh <= c->speed_kmh[i]) {
-			double u = (v_kmh - c->speed_kmh[i - 1]) / (c->speed_kmh[i] - c->speed_kmh[i - 1]);
-			return c->factor_at[i - 1] + u * (c->factor_at[i] - c->factor_at[i - 1]);
-		}
-	return c->factor_at[c->n_points - 1];
 }
 
 struct hump {
@@ -495,7 +482,7 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 		ax.load_uncal_kn = w_method;
 		ax.area_kns = area;
 		ax.b_eff_m = pc->method == WIM_METHOD_AREA ? b_eff : 0;
-		ax.cal_at_speed = cal_factor(&lc->cal, ax.speed_kmh);
+		ax.cal_at_speed = wim_calibration_factor(&lc->cal, ax.speed_kmh);
 		ax.load_kn = w_method * ax.cal_at_speed;
 		/* lateral centroid by moment equilibrium over the bars */
 		double sb = 0, syb = 0;
