@@ -14,6 +14,7 @@ unit_tests = [
   'config',
   'classify',
   'pipeline',
+  'calibrate',
 ]
 foreach t : unit_tests
   exe = executable('test_' + t, 'unit/test_' + t + '.c',
@@ -43,8 +44,16 @@ endif
 
 subdir('fuzz')
 
+# integration: the binaries as a user runs them
+test('calibrate', find_program('integration/test_calibrate.sh'),
+  args : [wim_sim.full_path(), wim_calibrate.full_path(), wim_process.full_path(),
+    meson.project_source_root()],
+  depends : [wim_sim, wim_calibrate, wim_process], suite : 'integration', timeout : 300)
+
 # Benchmarks: built, never run by meson test (they time, they do not check).
 bench_joint = executable('bench_joint', 'bench/bench_joint.c', dependencies : [wim_dep])
+# the dynamic-load floor per vehicle type and the spectral/time-domain agreement matrix
+spectral_table = executable('spectral_table', 'bench/spectral_table.c', dependencies : [wim_dep])
 
 clang_format = find_program('clang-format', required : false)
 if clang_format.found()
@@ -109,3 +118,8 @@ if have_dds and mosquitto_dep.found()
       suite : 'integration', timeout : 120, is_parallel : false)
   endif
 endif
+
+# integration: the binaries as a user runs them
+test('wim-sim', find_program('integration/test_wim_sim.sh'),
+  args : [wim_sim.full_path(), meson.project_source_root()],
+  depends : [wim_sim], suite : 'integration', timeout : 180)

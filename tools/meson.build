@@ -5,6 +5,8 @@ wim_sim = executable('wim-sim',
   dependencies : [wim_dep], install : true)
 wim_process = executable('wim-process', 'wim-process.c',
   dependencies : [wim_dep], install : true)
+wim_calibrate = executable('wim-calibrate', 'wim-calibrate.c',
+  dependencies : [wim_dep], install : true)
 
 # wim-listen: DDS subscriber printing wimd's samples as JSON lines (needs Cyclone DDS)
 if have_dds

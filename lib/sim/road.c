@@ -216,7 +216,9 @@ int wim_road_generate(const struct wim_road_params *p, double track_m, double x0
 	prof.z[1] = malloc(sizeof(double) * (size_t)n);
 	if (!prof.z[0] || !prof.z[1])
 		goto free_profile;
-	fftw_plan plan = fftw_plan_dft_c2r_1d(N, spec, buf, FFTW_ESTIMATE);
+	/* ESTIMATE chooses the plan from sizes alone and NO_SIMD keeps it to scalar codelets, so the
+	 * plan and its arithmetic are the same run after run on this kind of machine */
+	fftw_plan plan = fftw_plan_dft_c2r_1d(N, spec, buf, FFTW_ESTIMATE | FFTW_NO_SIMD);
 	if (!plan)
 		goto free_profile;
 
