@@ -8,6 +8,7 @@
 #include <jansson.h>
 #include <mosquitto.h>
 #include <poll.h>
+#include <stdarg.h>
 #include <pthread.h>
 #include <stdatomic.h>
 #include <stdio.h>
@@ -83,6 +84,8 @@ struct mqtt_sink {
 	double backoff_s;
 	uint64_t connection; /* counts connections, for the logs */
 	int final_status_mid; /* the "offline" status at stop, until its PUBACK */
+	uint64_t streak; /* failed attempts since the last connection */
+	int64_t failure_logged_ns;
 };
 
 static int64_t mono_ns(void)
@@ -241,18 +244,42 @@ static int publish_status(struct mqtt_sink *m, enum status_kind kind)
 	return qos ? mid : 0;
 }
 
+/* A broker that is down produces one failure per attempt: say it at the first failure of a
+ * streak and then every few minutes, the rest goes to debug. */
+#define FAILURE_REMIND_NS (600 * WIM_NS_PER_S)
+
+static void __attribute__((format(printf, 2, 3))) note_failure(struct mqtt_sink *m, const char *fmt, ...)
+{
+	char msg[256];
+	va_list ap;
+	va_start(ap, fmt);
+	vsnprintf(msg, sizeof(msg), fmt, ap);
+	va_end(ap);
+	int64_t now = mono_ns();
+	m->streak++;
+	if (m->streak == 1 || now - m->failure_logged_ns > FAILURE_REMIND_NS) {
+		log_warning("mqtt", "%s:%d: %s (attempt %llu, retrying with back-off up to %.0f s)",
+			    m->cfg.host, m->cfg.port, msg, (unsigned long long)m->streak,
+			    m->cfg.reconnect_max_s);
+		m->failure_logged_ns = now;
+	} else {
+		log_debug("mqtt", "%s:%d: %s (attempt %llu)", m->cfg.host, m->cfg.port, msg,
+			  (unsigned long long)m->streak);
+	}
+}
+
 /* ---- libmosquitto callbacks (MQTT thread, inside mosquitto_loop_*) ---- */
 
 static void on_connect(struct mosquitto *mosq, void *obj, int rc)
 {
 	struct mqtt_sink *m = obj;
 	if (rc != 0) {
-		log_warning("mqtt", "broker %s:%d refused the connection: %s", m->cfg.host, m->cfg.port,
-			    mosquitto_connack_string(rc));
+		note_failure(m, "broker refused the connection: %s", mosquitto_connack_string(rc));
 		m->conn_lost = true;
 		return;
 	}
 	m->connected = true;
+	m->streak = 0;
 	m->backoff_s = m->cfg.reconnect_min_s;
 	pthread_mutex_lock(&m->lock);
 	if (m->ever_connected)
@@ -364,8 +391,11 @@ static int connection_begin(struct mqtt_sink *m)
 	if (rc == MOSQ_ERR_SUCCESS && m->cfg.username[0])
 		rc = mosquitto_username_pw_set(m->mosq, m->cfg.username,
 					       m->cfg.password[0] ? m->cfg.password : NULL);
+	/* TLS verifies the broker's certificate and host name; without a CA file, against the
+	 * system's certificate store */
 	if (rc == MOSQ_ERR_SUCCESS && m->cfg.tls)
-		rc = mosquitto_tls_set(m->mosq, m->cfg.ca_file[0] ? m->cfg.ca_file : NULL, NULL,
+		rc = mosquitto_tls_set(m->mosq, m->cfg.ca_file[0] ? m->cfg.ca_file : NULL,
+				       m->cfg.ca_file[0] ? NULL : WIMD_MQTT_SYSTEM_CA_PATH,
 				       m->cfg.cert_file[0] ? m->cfg.cert_file : NULL,
 				       m->cfg.key_file[0] ? m->cfg.key_file : NULL, NULL);
 	if (rc != MOSQ_ERR_SUCCESS) {
@@ -375,8 +405,8 @@ static int connection_begin(struct mqtt_sink *m)
 	m->attempt_ns = mono_ns();
 	rc = mosquitto_connect_async(m->mosq, m->cfg.host, m->cfg.port, m->cfg.keepalive_s);
 	if (rc != MOSQ_ERR_SUCCESS) {
-		log_debug("mqtt", "connect to %s:%d: %s", m->cfg.host, m->cfg.port,
-			  rc == MOSQ_ERR_ERRNO ? strerror(errno) : mosquitto_strerror(rc));
+		note_failure(m, "connect: %s",
+			     rc == MOSQ_ERR_ERRNO ? strerror(errno) : mosquitto_strerror(rc));
 		return -ECONNREFUSED;
 	}
 	return 0;
@@ -493,15 +523,16 @@ static bool connection_step(struct mqtt_sink *m, int timeout_ms)
 	if (rc == MOSQ_ERR_SUCCESS)
 		rc = mosquitto_loop_misc(m->mosq);
 	if (rc != MOSQ_ERR_SUCCESS && !m->conn_lost) {
+		const char *why = rc == MOSQ_ERR_ERRNO ? strerror(errno) : mosquitto_strerror(rc);
 		if (m->connected)
-			log_warning("mqtt", "connection to %s:%d lost: %s", m->cfg.host, m->cfg.port,
-				    rc == MOSQ_ERR_ERRNO ? strerror(errno) : mosquitto_strerror(rc));
+			log_warning("mqtt", "connection to %s:%d lost: %s", m->cfg.host, m->cfg.port, why);
+		else
+			note_failure(m, "connect: %s", why);
 		m->conn_lost = true;
 	}
 	if (!m->connected && !m->conn_lost &&
 	    mono_ns() - m->attempt_ns > (int64_t)(WIMD_MQTT_CONNACK_TIMEOUT_S * 1e9)) {
-		log_warning("mqtt", "no answer from %s:%d within %.0f s", m->cfg.host, m->cfg.port,
-			    WIMD_MQTT_CONNACK_TIMEOUT_S);
+		note_failure(m, "no CONNACK within %.0f s", WIMD_MQTT_CONNACK_TIMEOUT_S);
 		m->conn_lost = true;
 	}
 	return !m->conn_lost;

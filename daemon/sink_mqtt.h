@@ -15,6 +15,7 @@
 #define WIMD_MQTT_DEFAULT_MAX_PENDING 1024
 #define WIMD_MQTT_FLUSH_S 2.0 /* stop: longest wait for the last acknowledgements */
 #define WIMD_MQTT_CONNACK_TIMEOUT_S 10.0 /* a connection attempt without CONNACK is abandoned */
+#define WIMD_MQTT_SYSTEM_CA_PATH "/etc/ssl/certs" /* TLS without ca_file */
 
 /* How the owner (the daemon core) keeps the archive's outbox in step. Both hooks run on the MQTT
  * thread and must not block (mark a row, or wake the core's thread). ctx is passed back. */

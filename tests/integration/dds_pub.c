@@ -81,6 +81,7 @@ int main(int argc, char **argv)
 		{ "wait-readers", required_argument, NULL, 'w' },
 		{ "health", no_argument, NULL, 'H' },
 		{ "ready", required_argument, NULL, 'r' },
+		{ "interval-ms", required_argument, NULL, 'i' },
 		{ 0 },
 	};
 	struct wim_config *cfg = calloc(1, sizeof(*cfg));
@@ -90,11 +91,11 @@ int main(int argc, char **argv)
 	cfg->dds.history_depth = 64;
 	snprintf(cfg->dds.topic_prefix, sizeof(cfg->dds.topic_prefix), "wim_");
 	snprintf(cfg->station.id, sizeof(cfg->station.id), "TEST");
-	int count = 0, health = 0;
+	int count = 0, health = 0, interval_ms = 0;
 	double linger_s = 0, wait_s = 0;
 	const char *expect = NULL, *ready = NULL;
 	int c;
-	while ((c = getopt_long(argc, argv, "d:p:n:e:l:w:Hr:", opts, NULL)) != -1) {
+	while ((c = getopt_long(argc, argv, "d:p:n:e:l:w:Hr:i:", opts, NULL)) != -1) {
 		switch (c) {
 		case 'd':
 			cfg->dds.domain_id = atoi(optarg);
@@ -119,6 +120,9 @@ int main(int argc, char **argv)
 			break;
 		case 'r':
 			ready = optarg;
+			break;
+		case 'i':
+			interval_ms = atoi(optarg);
 			break;
 		default:
 			return 2;
@@ -165,6 +169,8 @@ int main(int argc, char **argv)
 		if (s->ops->vehicle(s, &r, json, NULL, 0) < 0)
 			status = 1;
 		free(json);
+		if (interval_ms)
+			sleep_ms(interval_ms);
 	}
 	if (fe)
 		fclose(fe);

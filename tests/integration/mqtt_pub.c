@@ -94,6 +94,10 @@ int main(int argc, char **argv)
 		{ "reconnect-max", required_argument, NULL, 2 },
 		{ "status-interval", required_argument, NULL, 3 },
 		{ "first", required_argument, NULL, 4 },
+		{ "tls", no_argument, NULL, 5 },
+		{ "ca", required_argument, NULL, 6 },
+		{ "cert", required_argument, NULL, 7 },
+		{ "key", required_argument, NULL, 8 },
 		{ 0 },
 	};
 	struct wim_config *cfg = calloc(1, sizeof(*cfg));
@@ -158,6 +162,18 @@ int main(int argc, char **argv)
 			break;
 		case 4:
 			first = atoi(optarg);
+			break;
+		case 5:
+			mc->tls = true;
+			break;
+		case 6:
+			snprintf(mc->ca_file, sizeof(mc->ca_file), "%s", optarg);
+			break;
+		case 7:
+			snprintf(mc->cert_file, sizeof(mc->cert_file), "%s", optarg);
+			break;
+		case 8:
+			snprintf(mc->key_file, sizeof(mc->key_file), "%s", optarg);
 			break;
 		default:
 			return 2;

@@ -206,4 +206,38 @@ sleep 0.3
 [ "$(received_ids "$work/sub5.out" | sort -u | wc -l)" -eq 30 ] || fail "refill: records missing"
 echo "5: 30 records through 8 slots of memory: 22 pushed out, requeued from the outbox, all received"
 kill_broker
+
+# --- 6. TLS with a CA of our own (and a client certificate), and a CA that does not match
+if command -v openssl >/dev/null; then
+	port=$(free_port)
+	pki=$work/pki
+	mkdir "$pki"
+	ec=(-newkey ec -pkeyopt ec_paramgen_curve:prime256v1 -nodes)
+	openssl req -x509 "${ec[@]}" -keyout "$pki/ca.key" -out "$pki/ca.crt" -days 2 -subj /CN=wim-test-ca 2>/dev/null
+	openssl req -x509 "${ec[@]}" -keyout "$pki/other.key" -out "$pki/other.crt" -days 2 -subj /CN=other-ca 2>/dev/null
+	for who in server client; do
+		openssl req "${ec[@]}" -keyout "$pki/$who.key" -out "$pki/$who.csr" -subj /CN=127.0.0.1 2>/dev/null
+		openssl x509 -req -in "$pki/$who.csr" -CA "$pki/ca.crt" -CAkey "$pki/ca.key" -CAcreateserial \
+			-out "$pki/$who.crt" -days 2 -extfile <(printf 'subjectAltName=DNS:127.0.0.1,IP:127.0.0.1\n') 2>/dev/null
+	done
+	printf 'listener %s 127.0.0.1\nallow_anonymous true\npersistence false\nuser %s\ncafile %s\ncertfile %s\nkeyfile %s\nrequire_certificate true\n' \
+		"$port" "$(id -un)" "$pki/ca.crt" "$pki/server.crt" "$pki/server.key" >"$work/tls.conf"
+	auth=(--cafile "$pki/ca.crt" --cert "$pki/client.crt" --key "$pki/client.key")
+	broker "$work/tls.conf"
+	subscribe "$work/sub6.out" -v
+	tls=(--tls --cert "$pki/client.crt" --key "$pki/client.key")
+	set +e
+	"$pub" --port "$port" --count 2 "${tls[@]}" --ca "$pki/other.crt" --wait-acked 2 2>"$work/pub6bad.err"
+	rc=$?
+	set -e
+	[ $rc -eq 1 ] || fail "TLS with the wrong CA: status $rc"
+	"$pub" --port "$port" --count 4 "${tls[@]}" --ca "$pki/ca.crt" --wait-acked 10 2>"$work/pub6.err" ||
+		fail "TLS: records not acknowledged"
+	wait_for 5 sh -c "[ \$(grep -c '/vehicle ' '$work/sub6.out') -ge 4 ]" || fail "TLS records not received"
+	echo "6: TLS: a broker certificate from another CA refused, ours accepted: 4 records"
+	kill_broker
+	auth=()
+else
+	echo "6: skipped (no openssl)"
+fi
 echo PASS
