@@ -565,9 +565,6 @@ static void shutdown_connection(struct mqtt_sink *m)
 			}
 		}
 	}
-	size_t left = unacked(m);
-	if (left)
-		log_notice("mqtt", "stopping with %zu unacknowledged record(s) (kept in the outbox)", left);
 	mosquitto_destroy(m->mosq);
 	m->mosq = NULL;
 	m->connected = false;
@@ -606,6 +603,9 @@ static void *mqtt_thread(void *arg)
 			connection_down(m);
 	}
 	shutdown_connection(m);
+	size_t left = unacked(m);
+	if (left)
+		log_notice("mqtt", "stopping with %zu unacknowledged record(s) (kept in the outbox)", left);
 	return NULL;
 }
 
