@@ -88,7 +88,9 @@ int wimd_source_queue_init(struct wimd_source *s, size_t slot_size)
 int wimd_source_thread_start(struct wimd_source *s, void *(*fn)(void *))
 {
 	atomic_store(&s->stop, false);
-	atomic_store(&s->stats.state, WIMD_SRC_STARTING);
+	/* a restarted source stays "stalled" (an alarm) until a frame comes */
+	if (atomic_load(&s->stats.state) != WIMD_SRC_STALLED)
+		atomic_store(&s->stats.state, WIMD_SRC_STARTING);
 	/* a fresh thread gets a full stall period before it is judged */
 	atomic_store(&s->stats.last_frame_mono_ns, wimd_mono_ns());
 	int e = pthread_create(&s->thread, NULL, fn, s);
@@ -126,6 +128,8 @@ void wimd_source_commit(struct wimd_source *s, size_t len)
 	atomic_fetch_add_explicit(&s->stats.frames, 1, memory_order_relaxed);
 	atomic_fetch_add_explicit(&s->stats.bytes, len, memory_order_relaxed);
 	atomic_store_explicit(&s->stats.last_frame_mono_ns, wimd_mono_ns(), memory_order_relaxed);
+	if (atomic_load_explicit(&s->stats.state, memory_order_relaxed) != WIMD_SRC_RUNNING)
+		atomic_store(&s->stats.state, WIMD_SRC_RUNNING);
 }
 
 void wimd_source_dropped(struct wimd_source *s)

@@ -144,7 +144,7 @@ static void *tcp_thread(void *arg)
 	while (!wimd_source_stopping(s)) {
 		int fd = connect_once(s);
 		if (fd >= 0) {
-			atomic_store(&s->stats.state, WIMD_SRC_RUNNING);
+			/* running once frames come (wimd_source_commit) */
 			log_info("acq", "source %s: connected to %s port %d", c->name, c->address, c->port);
 			uint64_t got = stream_frames(s, p, fd);
 			close(fd);

@@ -170,7 +170,8 @@ static void *udp_thread(void *arg)
 			;
 		return NULL;
 	}
-	atomic_store(&s->stats.state, WIMD_SRC_RUNNING);
+	int fresh = WIMD_SRC_STARTING;
+	atomic_compare_exchange_strong(&s->stats.state, &fresh, WIMD_SRC_RUNNING);
 	log_info("acq", "source %s: listening on udp %s port %d", s->cfg.name,
 		 s->cfg.address[0] ? s->cfg.address : "*", s->cfg.port);
 	struct pollfd pfd = { .fd = fd, .events = POLLIN };

@@ -23,7 +23,9 @@ def test(h):
     stream(21)
     h.wait_for(lambda: "source daq: stalled" in h.read("wimd.log"), 20, "the stall detected")
     h.wait_for(lambda: "end of input" in h.read("wimd.log"), 20, "the pipeline flushed at the end of input")
-    log("stall detected and restarted")
+    h.wait_for(lambda: (notify.last("STATUS") or "").startswith("degraded") and
+               "alarm: source daq: stalled" in notify.last("STATUS"), 10, "the stall as an alarm in STATUS")
+    log("stall detected and restarted; STATUS=%s" % notify.last("STATUS"))
     h.wait_for(lambda: int(h.sql("SELECT count(*) FROM source_events WHERE source = 'daq'")) >= 1, 10,
                "the stall as a source event in the archive")
     stream(22)
