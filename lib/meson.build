@@ -2,6 +2,7 @@
 # tests link. Subdirectories append their sources to wim_lib_sources.
 wim_inc = include_directories('include')
 wim_lib_sources = files(
+  'accuracy.c',
   'assembly.c',
   'capture.c',
   'classify.c',

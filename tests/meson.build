@@ -13,6 +13,7 @@ unit_tests = [
   'rig',
   'config',
   'classify',
+  'accuracy',
 ]
 foreach t : unit_tests
   exe = executable('test_' + t, 'unit/test_' + t + '.c',
