@@ -5,3 +5,5 @@ wim_sim = executable('wim-sim',
   dependencies : [wim_dep], install : true)
 wim_process = executable('wim-process', 'wim-process.c',
   dependencies : [wim_dep], install : true)
+wim_accuracy = executable('wim-accuracy', 'wim-accuracy.c',
+  dependencies : [wim_dep], install : true)
