@@ -23,6 +23,11 @@ endforeach
 
 subdir('fuzz')
 
+# Accuracy regression: a seeded scenario end to end with its figures asserted within margins.
+test('accuracy', find_program('regression/accuracy.sh'),
+  args : [wim_sim, wim_process, wim_accuracy, meson.project_source_root()],
+  suite : 'regression', timeout : 240)
+
 # Benchmarks: built, never run by meson test (they time, they do not check).
 bench_joint = executable('bench_joint', 'bench/bench_joint.c', dependencies : [wim_dep])
 

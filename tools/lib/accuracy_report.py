@@ -1,0 +1,642 @@
+#!/usr/bin/env python3
+"""accuracy_report.py: the text side of tools/accuracy-bench (standard library only).
+
+  floor --road A -o FLOOR.json SPECTRAL.txt...   wim-sim spectral tables -> wim-floor/1 JSON
+  doc --work DIR --methods "area seed001 peak" --md OUT.md --svg OUT.svg --command CMD
+                                                 wim-accuracy JSON/CSV -> docs/accuracy.md + SVG
+"""
+import argparse
+import csv
+import datetime
+import json
+import math
+import os
+import platform
+import re
+import subprocess
+import sys
+
+# ---------------------------------------------------------------- floor
+
+
+def parse_spectral(path):
+    """One `wim-sim spectral` table: vehicle name, {speed: (axle ratios, gross ratio)}."""
+    vehicle, rows = None, {}
+    with open(path) as f:
+        for line in f:
+            if line.startswith("#"):
+                vehicle = line[1:].strip().split(",")[0].strip()
+                continue
+            p = line.split()
+            if len(p) != 5 or p[0] == "speed_kmh":
+                continue
+            v = float(p[0])
+            axles, gross = rows.setdefault(v, ([], [None]))
+            if p[1] == "gross":
+                gross[0] = float(p[4])
+            else:
+                axles.append(float(p[4]))
+    if not vehicle or not rows:
+        sys.exit(f"accuracy_report: {path}: not a wim-sim spectral table")
+    return vehicle, rows
+
+
+def cmd_floor(a):
+    points = []
+    for path in a.spectral:
+        vehicle, rows = parse_spectral(path)
+        for v in sorted(rows):
+            axles, gross = rows[v]
+            points.append({"vehicle": vehicle, "speed_kmh": v, "axle_rel": axles, "gross_rel": gross[0]})
+    doc = {"schema": "wim-floor/1", "road_class": a.road,
+           "source": "wim-sim spectral (seed 000), payload at each type's maximum", "points": points}
+    with open(a.output, "w") as f:
+        json.dump(doc, f, indent=1)
+        f.write("\n")
+
+
+# ---------------------------------------------------------------- helpers
+
+HEAVY = ("Lkw", "LkwA", "Sattel-Kfz", "Bus")
+CLASSES = ["A(5)", "B+(7)", "B(10)", "C(15)", "D+(20)", "D(25)", "E"]
+CRITERIA = [("gross", "gross weight"), ("group", "group of axles"), ("single", "single axle"),
+            ("axle_of_group", "axle of a group"), ("speed", "speed"), ("spacing", "axle spacing")]
+
+
+def f(v, prec=2, unit=""):
+    return "–" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.{prec}f}{unit}"
+
+
+def fp(v, prec=1):
+    return "–" if v is None else f"{100 * v:.{prec}f} %"
+
+
+def band_label(b):
+    lo, hi = b["lo_kmh"], b["hi_kmh"]
+    if hi is None:
+        return "all speeds" if not lo else f"> {lo:g}"
+    return f"{lo:g}–{hi:g}"
+
+
+def bands_of(rep):
+    """The speed bands with passages in them, then all speeds."""
+    return [b for b in rep["bands"] if b["vehicles"]] + [rep["overall"]]
+
+
+def table(header, rows, align=None):
+    align = align or ["l"] + ["r"] * (len(header) - 1)
+    out = ["| " + " | ".join(header) + " |",
+           "|" + "|".join(":---" if x == "l" else "---:" for x in align) + "|"]
+    out += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
+    return "\n".join(out) + "\n"
+
+
+def cls_idx(name):
+    return CLASSES.index(name) if name in CLASSES else None
+
+
+def cost_cell(c, with_ms=False):
+    if c is None or c.get("class") in (None, "n/a"):
+        n = c.get("n", 0) if c else 0
+        return f"n/a (n = {n})"
+    s = f"{c['class']} ({c['delta_min_pct']:.1f})"
+    if with_ms:
+        s += f", {c['mean_pct']:+.2f} ± {c['sd_pct']:.2f}"
+    return s
+
+
+def read_truth(path):
+    with open(path) as fh:
+        return [json.loads(x) for x in fh if x.strip()]
+
+
+def machine():
+    cpu = "unknown CPU"
+    try:
+        with open("/proc/cpuinfo") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    osname = platform.system()
+    try:
+        with open("/etc/os-release") as fh:
+            for line in fh:
+                if line.startswith("PRETTY_NAME="):
+                    osname = line.split("=", 1)[1].strip().strip('"')
+    except OSError:
+        pass
+    return f"{os.cpu_count()} cores of an {cpu}, {osname}"
+
+
+def git_rev(root):
+    try:
+        return subprocess.run(["git", "-C", root, "rev-parse", "--short", "HEAD"], capture_output=True,
+                              text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+# ---------------------------------------------------------------- targets
+
+
+def targets(road, rep):
+    """[(name, value text, met: True/False/None)] for one method on one road."""
+    o, c = rep["overall"], rep["counts"]
+    out = []
+    worst = None
+    for b in rep["bands"]:
+        q = b["q"]["axle_inst"]
+        if q["n"] and (worst is None or q["within"] < worst[1]):
+            worst = (band_label(b), q["within"])
+    # a band without passages (above the scenario's top speed) is left out; one with passages
+    # but no weighed axle counts as failed
+    empty = [band_label(b) for b in rep["bands"] if b["vehicles"] and not b["q"]["axle_inst"]["n"]]
+    txt = f"worst band {worst[0]} km/h: {fp(worst[1])}" if worst else "no data"
+    if empty:
+        txt += f" (no axle weighed in {', '.join(empty)})"
+    out.append(("95 % of axles ≥ 20 kN within ±2 % of the instantaneous force, every band", txt,
+                worst is not None and worst[1] >= 0.95 and not empty))
+
+    def cost_target(key, want, label):
+        cr, fl = o["cost"][key], o["cost_floor"][key]
+        got, fi = cls_idx(cr["class"]), cls_idx(fl["class"])
+        wi = cls_idx(want)
+        if got is None:
+            return (label, f"n/a (n = {cr['n']})", None)
+        txt = f"{cr['class']}, δ_min {cr['delta_min_pct']:.1f} %"
+        if fi is not None:
+            txt += f" (floor {fl['class']}, {fl['delta_min_pct']:.1f} %)"
+        if got <= wi:
+            return (label, txt, True)
+        if fi is not None and fi > wi:
+            # the vehicles' own dynamic load makes the class impossible here: within 10 % of the floor
+            ok = cr["delta_min_pct"] <= 1.1 * fl["delta_min_pct"]
+            return (label, txt + f"; floor above {want}: needs δ_min ≤ {1.1 * fl['delta_min_pct']:.1f} %", ok)
+        return (label, txt, False)
+
+    if road == "A":
+        out.append(cost_target("gross", "A(5)", "gross weight A(5) against static (COST 323)"))
+        out.append(cost_target("single", "B+(7)", "single axles B+(7) or better"))
+    else:
+        out.append(cost_target("gross", "B+(7)", "gross weight B+(7) against static (COST 323)"))
+    for key, lim, label in (("speed", 0.95, "speed within ±1 % (95 %)"),
+                            ("spacing", 0.95, "axle spacing within ±2 % (95 %)"),
+                            ("offset", 0.95, "lateral offset within ±5 cm (95 %)")):
+        q = o["q"][key]
+        out.append((label, f"{fp(q['within'])} (p95 {f(q['p95_abs'], 3 if key == 'offset' else 2)}"
+                    f"{' m' if key == 'offset' else ' %'})", q["within"] is not None and q["within"] >= lim))
+    det = c["axles_detected"] / c["truth_axles"] if c["truth_axles"] else None
+    out.append(("≥ 99.9 % of axles detected", f"{fp(det, 2)} ({c['axles_detected']}/{c['truth_axles']})",
+                det is not None and det >= 0.999))
+    ok = c["ok"] / rep["truth_vehicles"] if rep["truth_vehicles"] else None
+    out.append(("≥ 99.5 % of vehicles assembled correctly", f"{fp(ok, 2)} ({c['ok']}/{rep['truth_vehicles']})",
+                ok is not None and ok >= 0.995))
+    hv = c["heavy_class_ok"] / c["heavy"] if c["heavy"] else None
+    out.append(("TLS 8+1 class right for ≥ 98 % of heavy vehicles",
+                f"{fp(hv, 1)} ({c['heavy_class_ok']}/{c['heavy']})", hv is not None and hv >= 0.98))
+    return out
+
+
+def mark(met):
+    return "met" if met else ("not met" if met is False else "n/a")
+
+
+# ---------------------------------------------------------------- SVG
+
+COLOURS = {"area": "#1f77b4", "modal": "#2ca02c", "seed001": "#ff7f0e", "peak": "#d62728"}
+FALLBACK = ["#9467bd", "#8c564b", "#17becf", "#7f7f7f"]
+
+
+def colour(m, i):
+    return COLOURS.get(m, FALLBACK[i % len(FALLBACK)])
+
+
+def read_errors(path, label):
+    """Per-axle (speed, error vs instantaneous) of axles >= 20 kN static, from --csv-errors."""
+    pts = []
+    with open(path) as fh:
+        for r in csv.DictReader(fh):
+            if r["kind"] != "axle" or r["method"] != label or not r["err_inst_pct"]:
+                continue
+            if float(r["static_kn"]) < 20:
+                continue
+            pts.append((float(r["speed_kmh"]), float(r["err_inst_pct"])))
+    return pts
+
+
+def binned(pts, width=10.0, lo=0.0, hi=140.0):
+    out = []
+    x = lo
+    while x < hi:
+        e = sorted(p[1] for p in pts if x <= p[0] < x + width)
+        if len(e) >= 5:
+            mean = sum(e) / len(e)
+            sd = math.sqrt(sum((v - mean) ** 2 for v in e) / (len(e) - 1))
+            ab = sorted(abs(v) for v in e)
+            h = (len(ab) - 1) * 0.95
+            i = int(h)
+            p95 = ab[i] + (h - i) * (ab[min(i + 1, len(ab) - 1)] - ab[i])
+            out.append((x + width / 2, mean, sd, p95))
+        x += width
+    return out
+
+
+def svg_plot(work, methods, roads, path):
+    W, H = 1000, 760
+    ml, mr, mt, mb = 70, 20, 95, 45
+    cols, rows = len(roads), 2
+    pw = (W - ml - mr - (cols - 1) * 50) / cols
+    ph = (H - mt - mb - (rows - 1) * 70) / rows
+    data = {(r, m): read_errors(os.path.join(work, f"{r}-{m}.csv"), m) for r in roads for m in methods}
+    # the full panels span what the binned statistics reach (single axles far out are clipped)
+    lo_full, hi_full = -10.0, 10.0
+    for v in data.values():
+        for _, mn, sd, p95 in binned(v):
+            lo_full = min(lo_full, mn - sd, -p95 if mn < 0 else lo_full)
+            hi_full = max(hi_full, mn + sd, p95 if mn >= 0 else hi_full)
+    lo_full = 10 * math.floor(max(lo_full, -200) / 10)
+    hi_full = 10 * math.ceil(min(hi_full, 200) / 10)
+    s = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" viewBox="0 0 {W} {H}" '
+         'font-family="sans-serif" font-size="12">',
+         f'<rect width="{W}" height="{H}" fill="white"/>',
+         f'<text x="{W / 2}" y="22" text-anchor="middle" font-size="15">Axle load error against the '
+         'instantaneous tyre force vs speed (axles ≥ 20 kN)</text>',
+         f'<text x="{W / 2}" y="40" text-anchor="middle" fill="#555">per 10 km/h: line mean, shaded mean ± sd, '
+         'dashed 95th percentile of |error|; dots: the default method\'s axles</text>']
+    for ci, road in enumerate(roads):
+        for ri, zoom in enumerate((False, True)):
+            x0 = ml + ci * (pw + 50)
+            y0 = mt + ri * (ph + 70)
+            ylo, yhi = (-10.0, 10.0) if zoom else (lo_full, hi_full)
+            xs = lambda v: x0 + pw * v / 140.0  # noqa: E731
+            ys = lambda e: y0 + ph * (yhi - e) / (yhi - ylo)  # noqa: E731
+            clip = f"clip{ci}{ri}"
+            s.append(f'<clipPath id="{clip}"><rect x="{x0}" y="{y0}" width="{pw}" height="{ph}"/></clipPath>')
+            title = f"road class {road.upper()}" + (", zoom ±10 % (corrected methods)" if zoom else ", all methods")
+            s.append(f'<text x="{x0 + pw / 2}" y="{y0 - 10}" text-anchor="middle" font-size="13">{title}</text>')
+            s.append(f'<rect x="{x0}" y="{y0}" width="{pw}" height="{ph}" fill="none" stroke="#444"/>')
+            step = 2 if zoom else (10 if yhi - ylo <= 100 else 20)
+            e = math.ceil(ylo / step) * step
+            while e <= yhi + 1e-9:
+                y = ys(e)
+                s.append(f'<line x1="{x0}" y1="{y:.1f}" x2="{x0 + pw}" y2="{y:.1f}" '
+                         f'stroke="{"#888" if e == 0 else "#e5e5e5"}"/>')
+                s.append(f'<text x="{x0 - 6}" y="{y + 4:.1f}" text-anchor="end">{e:g}</text>')
+                e += step
+            if zoom:
+                for lim in (-2, 2):
+                    s.append(f'<line x1="{x0}" y1="{ys(lim):.1f}" x2="{x0 + pw}" y2="{ys(lim):.1f}" '
+                             'stroke="#2a2" stroke-dasharray="6,3"/>')
+                s.append(f'<text x="{x0 + pw - 4}" y="{ys(2) - 4:.1f}" text-anchor="end" fill="#2a2">'
+                         'target ±2 %</text>')
+            for v in range(0, 141, 20):
+                s.append(f'<text x="{xs(v):.1f}" y="{y0 + ph + 16}" text-anchor="middle">{v}</text>')
+            s.append(f'<text x="{x0 + pw / 2}" y="{y0 + ph + 34}" text-anchor="middle">speed (km/h)</text>')
+            s.append(f'<text x="{x0 - 45}" y="{y0 + ph / 2}" text-anchor="middle" '
+                     f'transform="rotate(-90 {x0 - 45} {y0 + ph / 2})">error (%)</text>')
+            s.append(f'<g clip-path="url(#{clip})">')
+            for mi, m in enumerate(methods):
+                if zoom and m == methods[-1] and len(methods) > 1:
+                    continue  # the raw-peak baseline does not fit the zoom
+                col = colour(m, mi)
+                pts = data[(road, m)]
+                b = binned(pts)
+                if b:
+                    # mean ± sd per bin as a band, the mean and the 95th percentile of |error| as lines
+                    up = " ".join(f"{xs(x):.1f},{ys(mn + sd):.1f}" for x, mn, sd, _ in b)
+                    dn = " ".join(f"{xs(x):.1f},{ys(mn - sd):.1f}" for x, mn, sd, _ in reversed(b))
+                    s.append(f'<polygon points="{up} {dn}" fill="{col}" fill-opacity="0.15" stroke="none"/>')
+                if zoom and mi == 0:
+                    # the default method's axles themselves, where the target is judged
+                    s.append(f'<g fill="{col}" fill-opacity="0.3">')
+                    s += [f'<circle cx="{xs(v):.1f}" cy="{ys(err):.1f}" r="1.2"/>' for v, err in pts
+                          if ylo <= err <= yhi]
+                    s.append("</g>")
+                if b:
+                    s.append('<polyline fill="none" stroke="{}" stroke-width="2" points="{}"/>'.format(
+                        col, " ".join(f"{xs(x):.1f},{ys(mn):.1f}" for x, mn, _, _ in b)))
+                    s.append('<polyline fill="none" stroke="{}" stroke-width="1.5" stroke-dasharray="5,3" '
+                             'points="{}"/>'.format(col, " ".join(f"{xs(x):.1f},{ys(p):.1f}" for x, _, _, p in b)))
+            s.append("</g>")
+    lx = W / 2 - 60 * len(methods)
+    for mi, m in enumerate(methods):
+        s.append(f'<rect x="{lx}" y="{54}" width="16" height="4" fill="{colour(m, mi)}"/>')
+        s.append(f'<text x="{lx + 22}" y="{60}">{m}</text>')
+        lx += 120
+    s.append("</svg>")
+    with open(path, "w") as fh:
+        fh.write("\n".join(s) + "\n")
+
+
+# ---------------------------------------------------------------- document
+
+
+def scenario_summary(truth):
+    heavy = sum(1 for t in truth if t["class_tls"] in HEAVY)
+    axles = sum(t["n_axles"] for t in truth)
+    heavy_axles = sum(1 for t in truth for a in t["axles"] if a["static_kn"] >= 20)
+    strad = sum(1 for t in truth if t["straddling"])
+    sp = [t["speed_kmh"] for t in truth]
+    types = {}
+    for t in truth:
+        types[t["vehicle"]] = types.get(t["vehicle"], 0) + 1
+    return {"n": len(truth), "heavy": heavy, "axles": axles, "axles20": heavy_axles, "straddling": strad,
+            "vmin": min(sp) if sp else 0, "vmax": max(sp) if sp else 0, "types": types}
+
+
+def load_table(reps, methods, q, floor):
+    header = ["band (km/h)", "n"]
+    if floor:
+        header.append("floor σ (%)")
+    for m in methods:
+        header += [f"{m}: mean ± sd (%)", "p95 \\|e\\|", "within ±2 %"]
+    rows = []
+    first = reps[methods[0]]
+    for bi, b in enumerate(bands_of(first)):
+        st0 = b["q"][q]
+        r = [band_label(b), st0["n"]]
+        if floor:
+            r.append(f(st0["floor_sd"]))
+        for m in methods:
+            st = bands_of(reps[m])[bi]["q"][q]
+            r += [f"{f(st['mean'])} ± {f(st['sd'])}" if st["n"] else "–", f(st["p95_abs"]), fp(st["within"])]
+        rows.append(r)
+    return table(header, rows)
+
+
+def cost_tables(reps, methods):
+    header = ["criterion", "band (km/h)", "n", "floor"] + methods
+    rows = []
+    first = reps[methods[0]]
+    for key, name in CRITERIA:
+        for bi, b in enumerate(bands_of(first)):
+            c0 = b["cost"][key]
+            fl = b["cost_floor"][key]
+            r = [name if bi == 0 else "", band_label(b), c0["n"],
+                 cost_cell(fl) if key not in ("speed", "spacing") else "–"]
+            for m in methods:
+                r.append(cost_cell(bands_of(reps[m])[bi]["cost"][key]))
+            if b is first["overall"]:
+                r = [f"**{x}**" if i >= 1 and x not in ("", "–") else x for i, x in enumerate(r)]
+            rows.append(r)
+    return table(header, rows)
+
+
+def counts_table(reps, methods):
+    def frac(a, b):
+        return f"{a}/{b} ({100 * a / b:.2f} %)" if b else str(a)
+    rows = [
+        ("passages (truth)", lambda r, c: r["truth_vehicles"]),
+        ("records", lambda r, c: r["records"]),
+        ("axles detected", lambda r, c: frac(c["axles_detected"], c["truth_axles"])),
+        ("ghost axles", lambda r, c: c["ghost_axles"]),
+        ("vehicles matched", lambda r, c: frac(c["matched"], r["truth_vehicles"])),
+        ("assembled correctly", lambda r, c: frac(c["ok"], r["truth_vehicles"])),
+        ("missed vehicles", lambda r, c: c["missed"]),
+        ("split (one passage, several records)", lambda r, c: c["split"]),
+        ("merged (records holding several passages)", lambda r, c: c["merged_records"]),
+        ("passages in merged records", lambda r, c: c["merged_truths"]),
+        ("wrong axle count", lambda r, c: c["axle_mismatch"]),
+        ("ghost records", lambda r, c: c["ghosts"]),
+        ("straddlers assembled correctly", lambda r, c: frac(c["straddling_ok"], c["straddling"])),
+        ("valid records", lambda r, c: frac(r["valid_records"], r["records"])),
+        ("flagged records (any quality flag)", lambda r, c: frac(r["flagged_records"], r["records"])),
+        ("TLS 8+1 class right (matched)", lambda r, c: frac(c["class_ok"], c["matched"])),
+        ("TLS 8+1 class right, heavy vehicles", lambda r, c: frac(c["heavy_class_ok"], c["heavy"])),
+    ]
+    out = []
+    for name, fn in rows:
+        out.append([name] + [fn(reps[m], reps[m]["counts"]) for m in methods])
+    return table(["count"] + methods, out, ["l"] + ["r"] * len(methods))
+
+
+def kin_table(rep):
+    header = ["band (km/h)", "speed n", "speed mean ± sd (%)", "p95 \\|e\\| (%)", "within ±1 %",
+              "spacing n", "spacing mean ± sd (%)", "within ±2 %", "offset n", "offset mean ± sd (m)",
+              "p95 \\|e\\| (m)", "within ±5 cm"]
+    rows = []
+    for b in bands_of(rep):
+        s, p, o = b["q"]["speed"], b["q"]["spacing"], b["q"]["offset"]
+        rows.append([band_label(b), s["n"], f"{f(s['mean'])} ± {f(s['sd'])}", f(s["p95_abs"]), fp(s["within"]),
+                     p["n"], f"{f(p['mean'])} ± {f(p['sd'])}", fp(p["within"]), o["n"],
+                     f"{f(o['mean'], 3)} ± {f(o['sd'], 3)}", f(o["p95_abs"], 3), fp(o["within"])])
+    return table(header, rows)
+
+
+def confusion_table(rep):
+    cls = rep["confusion"]["classes"]
+    mat = rep["confusion"]["matrix"]
+    used = [i for i in range(len(cls)) if any(mat[i]) or any(row[i] for row in mat)]
+    header = ["true \\ reported"] + [cls[i] for i in used] + ["no record"]
+    rows = []
+    for i in used:
+        if not any(mat[i]):
+            continue
+        rows.append([cls[i]] + [mat[i][k] if mat[i][k] else "·" for k in used] +
+                    [mat[i][len(cls)] if mat[i][len(cls)] else "·"])
+    return table(header, rows)
+
+
+def calibration_text(work, m):
+    p = os.path.join(work, f"calibrate-{m}.txt")
+    try:
+        with open(p) as fh:
+            lines = [x.rstrip() for x in fh if x.strip()]
+    except OSError:
+        return "(no calibration output)"
+    return "\n".join(lines[-14:])
+
+
+def cmd_doc(a):
+    work, methods = a.work, a.methods.split()
+    roads = ["a", "b"]
+    reps, truth = {}, {}
+    for r in roads:
+        truth[r] = scenario_summary(read_truth(os.path.join(work, f"{r}.truth.jsonl")))
+        reps[r] = {}
+        for m in methods:
+            with open(os.path.join(work, f"{r}-{m}.json")) as fh:
+                d = json.load(fh)
+            reps[r][m] = d["results"][0]
+            reps[r]["_options"] = d["options"]
+    with open(os.path.join(work, "runtime")) as fh:
+        t0, t1 = (int(x) for x in fh.read().split())
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    date = datetime.datetime.fromtimestamp(t1, datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    opts = reps["a"]["_options"]
+    default, baseline = methods[0], methods[-1]
+    svg_plot(work, methods, roads, a.svg)
+
+    md = []
+    w = md.append
+    w("# Accuracy benchmark of the correction stage\n\n")
+    w("<!-- generated by tools/accuracy-bench; do not edit by hand, run it again -->\n\n")
+    w(f"Every figure on this page was produced by one command, `{a.command}`, from seeded scenarios "
+      f"of the virtual test rig ([virtual-test-rig.md](virtual-test-rig.md)) on {machine()}, "
+      f"on {date} (commit {git_rev(root)}), in **{t1 - t0} s** wall time including the simulation. "
+      "Nothing here is edited by hand.\n\n")
+    w(f"Methods compared: **{default}** (the default), "
+      + ", ".join(f"`{m}`" for m in methods[1:-1]) + (", " if len(methods) > 2 else "")
+      + f"and **`{baseline}`**, the naive baseline (raw peak of the lane force × one calibration factor, "
+      "kept so that the gain stays visible). Each was calibrated the same way (below).\n\n")
+
+    w("## Set-up\n\n")
+    rows = []
+    for r in roads:
+        t = truth[r]
+        rows.append([f"class {r.upper()} (`config/scenarios/bench-class-{r}.yaml`)", t["n"], t["heavy"], t["axles"],
+                     t["axles20"], f"{t['vmin']:.1f}–{t['vmax']:.1f}", t["straddling"]])
+    w(table(["road", "passages", "heavy vehicles", "axles", "axles ≥ 20 kN", "speeds (km/h)", "straddlers"],
+            rows))
+    w("\nVehicle types (class A; class B is the same plan on a rougher road): " +
+      ", ".join(f"{k} {v}" for k, v in sorted(truth["a"]["types"].items(), key=lambda x: -x[1])) + ".\n\n")
+    w("- Traffic: two lanes, every type at speeds uniform over 5–130 km/h, lateral offsets with a 0.25 m "
+      "standard deviation, 2 % of the vehicles straddling the two lane segments, no braking.\n")
+    w("- Station: `config/bench.yaml` (the rig's two lane segments, as in `config/demo.yaml`), with "
+      "`processing: method:` set per method and `site_file:` pointing at that method's site file.\n")
+    w("- Site set-up, per method: `wim-sim hits` → `wim-calibrate joint` (modes of each lane segment), "
+      "`wim-sim reference --loads` (two reference trucks, 10–90 km/h, three passes, both lanes, class A "
+      "road) → `wim-calibrate reference`. Nothing in the correction stage sees the ground truth.\n")
+    w("- Floor: `wim-sim spectral` (the spectral method of seed 000) per vehicle type, speed and road class: "
+      "the standard deviation of the vehicle's own dynamic load over the static load, at each type's "
+      "maximum payload. It is what a perfect single-location weighing still gets wrong against the "
+      "static load; the \"floor\" columns give its rms over the same axles or vehicles, and the floor "
+      "class is the COST 323 class of errors with mean 0 and that standard deviation.\n\n")
+    for m in methods:
+        w(f"<details><summary>calibration of <code>{m}</code></summary>\n\n```\n{calibration_text(work, m)}\n```\n"
+          "</details>\n\n")
+
+    w("## Targets (issue 3)\n\n")
+    hdr = ["target"]
+    cols = []
+    for r in roads:
+        for m in methods:
+            hdr.append(f"{r.upper()}: {m}")
+            cols.append((r, m))
+    tgt_rows = {}
+    order = []
+    for r, m in cols:
+        for name, val, met in targets(r.upper(), reps[r][m]):
+            if name not in tgt_rows:
+                tgt_rows[name] = {}
+                order.append(name)
+            tgt_rows[name][(r, m)] = f"{mark(met)}: {val}"
+    w(table(hdr, [[n] + [tgt_rows[n].get(c, "–") for c in cols] for n in order],
+            ["l"] * (len(cols) + 1)))
+    w("\nA COST 323 class that the floor already makes impossible counts as met when δ_min is within "
+      "10 % of the floor's δ_min (issue 3). Gross-weight and single-axle targets apply per road as "
+      "stated in issue 3 (class A: gross A(5), single axles B+(7); class B: gross B+(7)).\n\n")
+
+    w("### In words\n\n")
+    for r in roads:
+        res = targets(r.upper(), reps[r][default])
+        met = [n for n, _, ok in res if ok]
+        notmet = [(n, v) for n, v, ok in res if ok is False]
+        w(f"- Road class {r.upper()}, `{default}`: {len(met)} of {len(res)} targets met"
+          + (": " + "; ".join(met) if met else "") + ".")
+        if notmet:
+            w(" Not met: " + "; ".join(f"{n} ({v})" for n, v in notmet) + ".")
+        w("\n")
+    w("\n")
+
+    for r in roads:
+        R = r.upper()
+        w(f"## Road class {R}\n\n")
+        w(f"### Axle loads against the instantaneous tyre force (axles ≥ {opts['min_load_kn']:g} kN)\n\n")
+        w("What the joint itself can know: the mean tyre force while the axle's patches are on the lamellae "
+          "(truth `mean_kn`). The ±2 % target is set on this.\n\n")
+        w(load_table(reps[r], methods, "axle_inst", False))
+        w(f"\n### Axle loads against the static load (axles ≥ {opts['min_load_kn']:g} kN)\n\n")
+        w(load_table(reps[r], methods, "axle_static", True))
+        w("\n### Gross weight against the static weight (vehicles > 3.5 t)\n\n")
+        w(load_table(reps[r], methods, "gross_static", True))
+        w("\n### COST 323 classes against static loads\n\n")
+        w(f"Class and δ_min (%) per criterion (plan {opts['plan']}, environment {opts['env']}, "
+          f"{'initial' if opts['initial_verification'] else 'not initial'} verification); groups from the "
+          f"true spacings (axles closer than {opts['group_spacing_m']:g} m); COST 323 domain: gross weight "
+          "> 3.5 t, axle loads > 1 t. Speed and spacing tolerances are the unverified rows of "
+          "`wim-standards.md`.\n\n")
+        w(cost_tables(reps[r], methods))
+        w("\n### Detection and assembly\n\n")
+        w(counts_table(reps[r], methods))
+        w(f"\n### Speed, axle spacing and lateral offset (`{default}`)\n\n")
+        w("Offset: per axle, the record's `lateral_offset_m` against the centroid of the true "
+          "instantaneous wheel forces, for records on the passage's own lane.\n\n")
+        w(kin_table(reps[r][default]))
+        if any(reps[r][m]["overall"]["q"]["speed"]["mean"] != reps[r][default]["overall"]["q"]["speed"]["mean"]
+               for m in methods):
+            w("\nOverall, other methods: " + "; ".join(
+                f"`{m}` speed within ±1 % {fp(reps[r][m]['overall']['q']['speed']['within'])}, spacing within "
+                f"±2 % {fp(reps[r][m]['overall']['q']['spacing']['within'])}" for m in methods[1:]) + ".\n")
+        w(f"\n### TLS 8+1 classes (`{default}`)\n\n")
+        w(confusion_table(reps[r][default]))
+        w("\n")
+
+    w("## Error against speed\n\n")
+    w("![axle load error against the instantaneous tyre force vs speed, per method and road]"
+      "(accuracy-speed.svg)\n\n")
+    w("## How the figures are computed\n\n")
+    w(f"- Matching (`lib/accuracy.c`): a record and a passage match when their lane sets overlap and their "
+      f"first-axle times are closest and within {opts['match_window_s']:g} s, one to one; axles match "
+      f"one to one by time (within {opts['axle_window_s']:g} s and 0.45 of the gap to the neighbouring "
+      "axles). A passage whose axles are spread over several records is *split*; a record holding "
+      "axles of several passages is *merged*; a record with no true axle is a *ghost*. Load errors are "
+      "taken from matched records with the right number of axles, axle by axle.\n")
+    w("- Errors are relative: (measured − reference) / reference. p95 \\|e\\| is the 95th percentile of "
+      "the absolute error; \"within\" is the share inside the target's tolerance.\n")
+    w("- COST 323: π₀ = 2Φ(u₀/k − t₀.₉₇₅,ₙ₋₁/√n) − 1 and π = 1 − T((δ−m)/s − t/√n) − T((δ+m)/s − t/√n) "
+      "(`wim-standards.md`), δ_min the root of π(δ) = π₀; its worked example is the unit test "
+      "`tests/unit/test_accuracy.c`.\n")
+    w("- Floor of a group: root-sum-square of its axles' σ (the spectral output has no cross-spectra "
+      "between axles, so a group's floor is understated where its axles bounce together). The floor "
+      "covers the road-induced vehicle dynamics only, not the tyre-joint interaction (lamella drop).\n")
+    w("- Throughput of `wim-process` on these captures: " + "; ".join(
+        throughput(work, r, m) for r in roads for m in methods[:1]) + ".\n\n")
+    w("## Reproduce\n\n")
+    w(f"```\n{a.command}            # about {t1 - t0} s here; --keep --work DIR keeps the JSON, CSV and "
+      "text outputs\n```\n\n")
+    w("The per-run text tables (`wim-accuracy` output), the JSON reports and the per-axle CSV are in the "
+      "work directory; `wim-accuracy --help` lists the evaluation's options.\n")
+    with open(a.md, "w") as fh:
+        fh.write("".join(md))
+
+
+def throughput(work, road, m):
+    try:
+        with open(os.path.join(work, f"{road}-{m}.time")) as fh:
+            t0, t1 = (float(x) for x in fh.read().split())
+        with open(os.path.join(work, f"{road}.sim.txt")) as fh:
+            txt = fh.read()
+        sim_s = float(re.search(r"([0-9.]+) s simulated", txt).group(1))
+        # 5 kHz, 7 channels per lane, 2 lanes
+        samples = sim_s * 5000 * 14
+        return f"road {road.upper()} `{m}`: {samples / (t1 - t0) / 1e6:.0f} M channel-samples/s ({t1 - t0:.2f} s)"
+    except (OSError, AttributeError, ValueError, ZeroDivisionError):
+        return f"road {road.upper()}: not measured"
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = p.add_subparsers(dest="cmd", required=True)
+    fl = sub.add_parser("floor")
+    fl.add_argument("--road", required=True)
+    fl.add_argument("-o", "--output", required=True)
+    fl.add_argument("spectral", nargs="+")
+    d = sub.add_parser("doc")
+    d.add_argument("--work", required=True)
+    d.add_argument("--methods", required=True)
+    d.add_argument("--md", required=True)
+    d.add_argument("--svg", required=True)
+    d.add_argument("--command", default="tools/accuracy-bench")
+    a = p.parse_args()
+    if a.cmd == "floor":
+        cmd_floor(a)
+    else:
+        cmd_doc(a)
+
+
+if __name__ == "__main__":
+    main()
