@@ -577,7 +577,8 @@ int wim_acc_match_run(const struct wim_truth_vehicle *truth, int nt, const struc
 				goto free_work;
 		}
 	}
-	qsort(ap.p, ap.n, sizeof(*ap.p), cmp_pair);
+	if (ap.n) /* qsort wants a valid pointer even for no elements */
+		qsort(ap.p, ap.n, sizeof(*ap.p), cmp_pair);
 	for (size_t y = 0; y < nra; y++)
 		ax_owner[y] = -1;
 	for (size_t q = 0; q < ap.n; q++) {
@@ -640,7 +641,8 @@ int wim_acc_match_run(const struct wim_truth_vehicle *truth, int nt, const struc
 			if ((e = pairs_add(&vp, rv[y].t_ns - truth[i].t_ns, i, rv[y].owner)))
 				goto free_work;
 		}
-	qsort(vp.p, vp.n, sizeof(*vp.p), cmp_pair);
+	if (vp.n)
+		qsort(vp.p, vp.n, sizeof(*vp.p), cmp_pair);
 	for (int i = 0; i < nt; i++)
 		m.truth_record[i] = -1;
 	for (int j = 0; j < nr; j++)

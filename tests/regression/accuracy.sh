@@ -11,6 +11,20 @@ sim=$1 proc=$2 acc=$3 src=$4
 tmp=$(mktemp -d "${TMPDIR:-/tmp}/wim-accuracy-regression.XXXXXX")
 trap 'rm -rf "$tmp"' EXIT
 
+# wrong usage is exit 2, bad input exit 1, never a crash
+expect_rc() {
+	local want=$1; shift
+	local rc=0
+	"$@" >/dev/null 2>&1 || rc=$?
+	[ "$rc" = "$want" ] || { echo "FAIL exit $rc (want $want): $*" >&2; exit 1; }
+}
+expect_rc 2 "$acc"
+expect_rc 2 "$acc" --truth x --records y --bands 30,10
+expect_rc 2 "$acc" --truth x --records y --plan R3
+printf '{"schema":"wim-truth/1"\n' >"$tmp/bad.jsonl"
+expect_rc 1 "$acc" --truth "$tmp/bad.jsonl" --records "$tmp/bad.jsonl"
+expect_rc 1 "$acc" --truth "$tmp/missing.jsonl" --records "$tmp/missing.jsonl"
+
 "$sim" traffic "$src/tests/regression/accuracy.yaml" -o "$tmp/r.wcap" -t "$tmp/r.truth.jsonl" >/dev/null
 "$proc" "$tmp/r.wcap" --config "$src/config/bench.yaml" -o "$tmp/r.jsonl" --quiet
 "$proc" "$tmp/r.wcap" --config "$src/config/bench.yaml" --method peak -o "$tmp/r.peak.jsonl" --quiet

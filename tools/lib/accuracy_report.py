@@ -571,6 +571,12 @@ def cmd_doc(a):
             w("\nOverall, other methods: " + "; ".join(
                 f"`{m}` speed within ±1 % {fp(reps[r][m]['overall']['q']['speed']['within'])}, spacing within "
                 f"±2 % {fp(reps[r][m]['overall']['q']['spacing']['within'])}" for m in methods[1:]) + ".\n")
+        w(f"\nSpeed bias beside the load bias (`{default}`, mean errors per band): a load computed as "
+          "v·∫S dt / b_eff (the area method) inherits a speed error one to one.\n\n")
+        w(table(["band (km/h)", "speed: mean error (%)", "axle load vs instantaneous: mean error (%)",
+                 "gross vs instantaneous: mean error (%)"],
+                [[band_label(b), f(b["q"]["speed"]["mean"]), f(b["q"]["axle_inst"]["mean"]),
+                  f(b["q"]["gross_inst"]["mean"])] for b in bands_of(reps[r][default])]))
         w(f"\n### TLS 8+1 classes (`{default}`)\n\n")
         w(confusion_table(reps[r][default]))
         w("\n")
