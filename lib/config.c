@@ -229,8 +229,6 @@ static void lane_defaults(struct wim_lane_cfg *l, int lane)
 	l->cal.residual_rel = 0.10; /* unknown until calibrated: a C(15)-like guess */
 	l->cal.steer_target_kn = 0.0;
 	/* design values of the rig's default joint (config/joints/default.yaml) */
-	l->lamella_ei_nm2 = 5.0e5;
-	l->mount_lb_k_n_m = 6.0e7;
 	l->neighbour_gap_m = 0.0;
 }
 
@@ -334,8 +332,6 @@ const char *wim_method_str(enum wim_method m)
 	switch (m) {
 	case WIM_METHOD_AREA:
 		return "area";
-	case WIM_METHOD_MODAL:
-		return "modal";
 	case WIM_METHOD_SEED001:
 		return "seed001";
 	case WIM_METHOD_PEAK:
@@ -588,8 +584,6 @@ static void parse_lane(struct parse *ps, const struct wim_ynode *n, struct wim_c
 		ch->lane = lane;
 		c->n_channels++;
 	}
-	l->lamella_ei_nm2 = wim_y_num(y, n, "lamella_ei_nm2", false, l->lamella_ei_nm2, 1e3, 1e9);
-	l->mount_lb_k_n_m = wim_y_num(y, n, "mount_lb_k_n_m", false, l->mount_lb_k_n_m, 1e5, 1e11);
 	l->neighbour_gap_m = wim_y_num(y, n, "neighbour_gap_m", false, l->neighbour_gap_m, 0, 5);
 	wim_y_check_unused(y, n);
 	if (!y->err)
@@ -598,7 +592,7 @@ static void parse_lane(struct parse *ps, const struct wim_ynode *n, struct wim_c
 
 static void parse_processing(struct parse *ps, const struct wim_ynode *n, struct wim_processing_cfg *p)
 {
-	static const char *const methods[] = { "area", "modal", "seed001", "peak", NULL };
+	static const char *const methods[] = { "area", "seed001", "peak", NULL };
 	struct wim_yctx *y = ps->y;
 	if (!n)
 		return;
@@ -1147,9 +1141,6 @@ static int validate_lanes(const struct wim_config *c, const struct cfg_pos *pp, 
 					    l->lane, b->segment_y0_m, eb, c->lanes[k].lane, a->segment_y0_m,
 					    ea);
 		}
-		if (c->processing.method == WIM_METHOD_MODAL && l->n_modes < 1)
-			return fail(d, c, pp, P(modes[i]), "lane %d: method 'modal' needs the lane's modes",
-				    l->lane);
 		const struct wim_calibration_cfg *cal = &l->cal;
 		for (int k = 1; k < cal->n_points; k++)
 			if (!(cal->speed_kmh[k] > cal->speed_kmh[k - 1]))

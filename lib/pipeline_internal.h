@@ -10,6 +10,8 @@
 #define PL_RING_S 4.0 /* history kept per lane beyond the longest event */
 #define PL_MAX_EVENT_AXLES 24
 #define PL_MAX_PENDING 256 /* axles waiting for straddle merging and assembly */
+#define PL_BAD_SENSOR 1 /* a channel value was unusable and replaced by 0 */
+#define PL_BAD_DATA_GAP 2 /* the sample was lost (sequence gap) */
 
 struct pl_channel {
 	int cfg_index;
@@ -89,6 +91,9 @@ struct pl_lane {
 	uint8_t *bad; /* per sample: a bad channel value was replaced */
 	/* detection */
 	double noise_sum_kn;
+	double thr_on_kn, thr_off_kn; /* per frame */
+	double zero_alpha; /* EWMA weight of the zero tracking */
+	uint64_t zero_n; /* samples until the EWMA replaces the running mean */
 	int in_event;
 	int64_t ev_start_k, ev_last_above_k, ev_quiet_until_k;
 	uint32_t ev_flags;

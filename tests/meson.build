@@ -13,6 +13,7 @@ unit_tests = [
   'rig',
   'config',
   'classify',
+  'pipeline',
   'accuracy',
 ]
 foreach t : unit_tests
@@ -30,9 +31,16 @@ test('accuracy', find_program('regression/accuracy.sh'),
 
 # Benchmarks: built, never run by meson test (they time, they do not check).
 bench_joint = executable('bench_joint', 'bench/bench_joint.c', dependencies : [wim_dep])
+# the dynamic-load floor per vehicle type and the spectral/time-domain agreement matrix
+spectral_table = executable('spectral_table', 'bench/spectral_table.c', dependencies : [wim_dep])
 
 clang_format = find_program('clang-format', required : false)
 if clang_format.found()
   test('clang-format', find_program('check-format'),
     args : [meson.project_source_root()], suite : 'style')
 endif
+
+# integration: the binaries as a user runs them
+test('wim-sim', find_program('integration/test_wim_sim.sh'),
+  args : [wim_sim.full_path(), meson.project_source_root()],
+  depends : [wim_sim], suite : 'integration', timeout : 180)

@@ -71,10 +71,6 @@ struct wim_lane_cfg {
 	int n_modes;
 	struct wim_mode_cfg modes[WIM_CFG_MAX_MODES];
 	struct wim_calibration_cfg cal;
-	/* static model of a lamella on its bars, for the left/right wheel split: bending stiffness
-	 * and the lamella/bar mount stiffness (design values of the joint) */
-	double lamella_ei_nm2;
-	double mount_lb_k_n_m;
 	double neighbour_gap_m; /* lateral gap to the next segment (straddling detection) */
 };
 
@@ -82,9 +78,8 @@ struct wim_lane_cfg {
 
 enum wim_method {
 	WIM_METHOD_AREA = 0, /* momentum-consistent area method with ringing-corrected windows */
-	WIM_METHOD_MODAL = 1, /* modal least-squares fit with identified modes */
-	WIM_METHOD_SEED001 = 2, /* dominant eigenfrequency excited at contact, subtracted (seed 001) */
-	WIM_METHOD_PEAK = 3, /* raw peak x calibration factor (naive baseline) */
+	WIM_METHOD_SEED001 = 1, /* dominant eigenfrequency excited at contact, subtracted (seed 001) */
+	WIM_METHOD_PEAK = 2, /* raw peak x calibration factor (naive baseline) */
 };
 
 struct wim_processing_cfg {
