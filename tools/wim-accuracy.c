@@ -231,9 +231,13 @@ static void print_cost_table(const struct dataset *ds, int n_ds, bool have_floor
 				if (r->cls < 0)
 					n = snprintf(cell, sizeof(cell), "n/a (n=%d)", r->n);
 				if (c <= WIM_COST_AXLE_OF_GROUP && have_floor && n > 0 &&
-				    (size_t)n < sizeof(cell))
-					snprintf(cell + n, sizeof(cell) - (size_t)n, " [%s %.1f]",
-						 wim_cost_class_name(f->cls), f->delta_min_pct);
+				    (size_t)n < sizeof(cell)) {
+					if (f->cls >= 0)
+						snprintf(cell + n, sizeof(cell) - (size_t)n, " [%s %.1f]",
+							 wim_cost_class_name(f->cls), f->delta_min_pct);
+					else
+						snprintf(cell + n, sizeof(cell) - (size_t)n, " [-]");
+				}
 				printf(" %-*s", c <= WIM_COST_AXLE_OF_GROUP && have_floor ? 28 : 15, cell);
 			}
 			printf("\n");
