@@ -20,10 +20,13 @@ static const char usage[] =
 	"usage: wim-accuracy --truth TRUTH.jsonl --records RECORDS.jsonl [--baseline RECORDS.jsonl]\n"
 	"                    [--bands 5,30,60,90,130] [--plan r1|r2|R1|R2] [--env I|II|III] [--initial]\n"
 	"                    [--floor FLOOR.json] [--json OUT.json] [--csv-errors FILE.csv] [--valid-only]\n"
-	"                    [--match-window S] [--label NAME] [--baseline-label NAME] [--quiet]\n"
+	"                    [--match-window S] [--label NAME] [--baseline-label NAME] [--problems "
+	"FILE.csv]\n"
+	"                    [--quiet]\n"
 	"  matches records to ground truth and prints per speed band and overall: detection and\n"
 	"  assembly counts, axle-load errors against the instantaneous tyre force and the static load\n"
-	"  (with the dynamic-load floor), COST 323 classes, speed, spacing, lateral offset, classes\n";
+	"  (with the dynamic-load floor), COST 323 classes, speed, spacing, lateral offset, classes;\n"
+	"  --problems lists every passage not assembled correctly and every ghost or fragment record\n";
 
 struct dataset {
 	const char *path, *label;
@@ -494,6 +497,59 @@ static void csv_error(void *ctx, const struct wim_acc_error *e)
 	fputc('\n', c->f);
 }
 
+/* Passages that were not assembled correctly and records that belong to no passage or only
+ * to part of one: where to look when the counts are off. */
+static int write_problems(const char *path, const struct wim_truth_vehicle *truth, int n_truth,
+			  const struct dataset *ds, int n_ds, const struct wim_acc_options *o)
+{
+	FILE *f = fopen(path, "w");
+	if (!f) {
+		fprintf(stderr, "wim-accuracy: %s: %s\n", path, strerror(errno));
+		return -1;
+	}
+	fputs("method,what,status,truth_id,vehicle,lane,speed_kmh,n_axles_true,axles_detected,record_id,"
+	      "record_n_axles,record_speed_kmh,record_flags\n",
+	      f);
+	int rc = 0;
+	for (int k = 0; k < n_ds && !rc; k++) {
+		struct wim_acc_match m;
+		int e = wim_acc_match_run(truth, n_truth, ds[k].rec, ds[k].n, o, &m);
+		if (e) {
+			fprintf(stderr, "wim-accuracy: matching failed: %s\n", strerror(-e));
+			rc = -1;
+			break;
+		}
+		char fl[256];
+		for (int i = 0; i < n_truth; i++) {
+			if (m.truth_status[i] == WIM_ACC_T_OK)
+				continue;
+			const struct wim_truth_vehicle *t = &truth[i];
+			int j = m.truth_record[i];
+			const struct wim_vehicle_record *r = j >= 0 ? &ds[k].rec[j] : NULL;
+			fprintf(f, "%s,passage,%s,%u,%s,%d,%.2f,%d,%d,%s,%d,%.2f,\"%s\"\n", ds[k].label,
+				wim_acc_truth_status_str((enum wim_acc_truth_status)m.truth_status[i]), t->id,
+				t->vehicle, t->lane, t->speed_kmh, t->n_axles, m.truth_axles_detected[i],
+				r ? r->record_id : "", r ? r->n_axles : 0, r ? r->speed_kmh : 0,
+				r ? wim_record_flags_str(r->flags, fl, sizeof(fl)) : "");
+		}
+		for (int j = 0; j < ds[k].n; j++) {
+			if (m.record_status[j] == WIM_ACC_R_MATCHED)
+				continue;
+			const struct wim_vehicle_record *r = &ds[k].rec[j];
+			fprintf(f, "%s,record,%s,,,%d,,,,%s,%d,%.2f,\"%s\"\n", ds[k].label,
+				m.record_status[j] == WIM_ACC_R_GHOST ? "ghost" : "fragment", r->lane,
+				r->record_id, r->n_axles, r->speed_kmh,
+				wim_record_flags_str(r->flags, fl, sizeof(fl)));
+		}
+		wim_acc_match_free(&m);
+	}
+	if (fclose(f) && !rc) {
+		fprintf(stderr, "wim-accuracy: %s: write error\n", path);
+		rc = -1;
+	}
+	return rc;
+}
+
 static double parse_pos(const char *s, int *ok)
 {
 	char *end;
@@ -504,7 +560,8 @@ static double parse_pos(const char *s, int *ok)
 
 int main(int argc, char **argv)
 {
-	const char *truth_path = NULL, *json_path = NULL, *csv_path = NULL, *floor_path = NULL;
+	const char *truth_path = NULL, *json_path = NULL, *csv_path = NULL, *floor_path = NULL,
+		   *problems = NULL;
 	struct dataset ds[2] = { { .label = "records" }, { .label = "baseline" } };
 	int n_ds = 1, quiet = 0, ok;
 	struct wim_acc_options o;
@@ -527,6 +584,7 @@ int main(int argc, char **argv)
 		{ "quiet", no_argument, 0, 'q' },
 		{ "help", no_argument, 0, 'h' },
 		{ "version", no_argument, 0, 'V' },
+		{ "problems", required_argument, 0, 'P' },
 		{ 0, 0, 0, 0 },
 	};
 	int opt;
@@ -584,6 +642,9 @@ int main(int argc, char **argv)
 			break;
 		case 'q':
 			quiet = 1;
+			break;
+		case 'P':
+			problems = optarg;
 			break;
 		case 'h':
 			fputs(usage, stdout);
@@ -688,6 +749,8 @@ int main(int argc, char **argv)
 			print_confusion(&ds[k]);
 	}
 	if (json_path && write_json(json_path, truth_path, &o, floor_path, fl, ds, n_ds))
+		goto out;
+	if (problems && write_problems(problems, truth, n_truth, ds, n_ds, &o))
 		goto out;
 	if (csv && fflush(csv)) {
 		fprintf(stderr, "wim-accuracy: %s: write error\n", csv_path);
