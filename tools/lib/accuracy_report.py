@@ -440,6 +440,38 @@ def confusion_table(rep):
     return table(header, rows)
 
 
+def problems_table(work, road, m, rep):
+    """What the passages not assembled correctly are, by speed band (wim-accuracy --problems)."""
+    try:
+        with open(os.path.join(work, f"{road}-{m}.problems.csv")) as fh:
+            rows = [x for x in csv.DictReader(fh) if x["what"] == "passage" and x["method"] == m]
+    except OSError:
+        return ""
+    if not rows:
+        return ""
+    bands = [b for b in rep["bands"] if b["vehicles"]]
+    statuses = sorted({x["status"] for x in rows})
+
+    def band_index(v):
+        for i, b in enumerate(bands):
+            if v >= b["lo_kmh"] and (b["hi_kmh"] is None or v < b["hi_kmh"]):
+                return i
+        return 0
+    count = {}
+    types = {}
+    for x in rows:
+        k = (x["status"], band_index(float(x["speed_kmh"])))
+        count[k] = count.get(k, 0) + 1
+        types.setdefault(x["status"], {})
+        types[x["status"]][x["vehicle"]] = types[x["status"]].get(x["vehicle"], 0) + 1
+    out = [[st] + [count.get((st, i), 0) or "·" for i in range(len(bands))] +
+           [", ".join(f"{v} {n}" for v, n in sorted(types[st].items(), key=lambda t: -t[1]))] for st in statuses]
+    return (f"\nPassages not assembled correctly (`{m}`), by speed band and vehicle type "
+            "(`wim-accuracy --problems`):\n\n" +
+            table(["status"] + [band_label(b) for b in bands] + ["vehicle types"], out,
+                  ["l"] + ["r"] * len(bands) + ["l"]))
+
+
 def calibration_text(work, m):
     p = os.path.join(work, f"calibrate-{m}.txt")
     try:
@@ -562,6 +594,7 @@ def cmd_doc(a):
         w(cost_tables(reps[r], methods))
         w("\n### Detection and assembly\n\n")
         w(counts_table(reps[r], methods))
+        w(problems_table(work, r, default, reps[r][default]))
         w(f"\n### Speed, axle spacing and lateral offset (`{default}`)\n\n")
         w("Offset: per axle, the record's `lateral_offset_m` against the centroid of the true "
           "instantaneous wheel forces, for records on the passage's own lane.\n\n")
