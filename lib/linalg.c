@@ -161,6 +161,35 @@ out:
 	return r;
 }
 
+int wim_la_svd_left(int m, int n, const double *A, double *ret_s, double *ret_u)
+{
+	int k = m < n ? m : n;
+	if (k < 1)
+		return -EINVAL;
+	double *a = malloc(sizeof(double) * (size_t)m * n), *u = malloc(sizeof(double) * (size_t)m * k);
+	double *s = malloc(sizeof(double) * (size_t)k), *superb = malloc(sizeof(double) * (size_t)k);
+	int r = -ENOMEM;
+	if (!a || !u || !s || !superb)
+		goto out;
+	memcpy(a, A, sizeof(double) * (size_t)m * n);
+	lapack_int info = LAPACKE_dgesvd(LAPACK_ROW_MAJOR, ret_u ? 'S' : 'N', 'N', m, n, a, n, s, u, k, NULL,
+					 1, superb);
+	if (info != 0) {
+		r = -EDOM;
+		goto out;
+	}
+	memcpy(ret_s, s, sizeof(double) * (size_t)k);
+	if (ret_u)
+		memcpy(ret_u, u, sizeof(double) * (size_t)m * k);
+	r = 0;
+out:
+	free(a);
+	free(u);
+	free(s);
+	free(superb);
+	return r;
+}
+
 void wim_la_mul(int m, int k, int n, const double *A, const double *B, double *ret_C)
 {
 	for (int i = 0; i < m; i++)

@@ -4,6 +4,7 @@ wim_inc = include_directories('include')
 wim_lib_sources = files(
   'accuracy.c',
   'assembly.c',
+  'calibrate.c',
   'capture.c',
   'classify.c',
   'common.c',

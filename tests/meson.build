@@ -14,6 +14,7 @@ unit_tests = [
   'config',
   'classify',
   'pipeline',
+  'calibrate',
   'accuracy',
 ]
 foreach t : unit_tests
@@ -44,3 +45,7 @@ endif
 test('wim-sim', find_program('integration/test_wim_sim.sh'),
   args : [wim_sim.full_path(), meson.project_source_root()],
   depends : [wim_sim], suite : 'integration', timeout : 180)
+test('calibrate', find_program('integration/test_calibrate.sh'),
+  args : [wim_sim.full_path(), wim_calibrate.full_path(), wim_process.full_path(),
+    meson.project_source_root()],
+  depends : [wim_sim, wim_calibrate, wim_process], suite : 'integration', timeout : 300)

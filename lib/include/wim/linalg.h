@@ -27,6 +27,10 @@ int wim_la_lstsq(int m, int n, const double *A, const double *b, double *ret_x);
 /* The same for nrhs right-hand sides at once: B is m x nrhs, X gets n x nrhs (row-major). */
 int wim_la_lstsq_multi(int m, int n, int nrhs, const double *A, const double *B, double *ret_X);
 
+/* Thin SVD A = U S V^T of A (m x n): singular values descending into ret_s (min(m, n)) and, if
+ * ret_u is not NULL, the left singular vectors in the columns of ret_u (m x min(m, n)). */
+int wim_la_svd_left(int m, int n, const double *A, double *ret_s, double *ret_u);
+
 /* C = A (m x k) * B (k x n). */
 void wim_la_mul(int m, int k, int n, const double *A, const double *B, double *ret_C);
 
