@@ -853,8 +853,21 @@ static int is_heavy(const char *c)
 const char *wim_acc_quantity_name(enum wim_acc_quantity q)
 {
 	static const char *const n[WIM_ACC_N_QUANTITIES] = {
-		"axle_inst",	 "axle_static",		 "gross_inst", "gross_static", "group_static",
-		"single_static", "axle_of_group_static", "speed",      "spacing",      "offset",
+		"axle_inst",
+		"axle_static",
+		"gross_inst",
+		"gross_static",
+		"group_static",
+		"single_static",
+		"axle_of_group_static",
+		"speed",
+		"spacing",
+		"offset",
+		"ideal_axle_static",
+		"ideal_gross_static",
+		"ideal_group_static",
+		"ideal_single_static",
+		"ideal_axle_of_group_static",
 	};
 	return (unsigned)q < WIM_ACC_N_QUANTITIES ? n[q] : "?";
 }
@@ -916,6 +929,8 @@ static double tolerance_of(const struct wim_acc_options *o, int q)
 	case WIM_ACC_AXLE_STATIC:
 	case WIM_ACC_GROSS_INST:
 	case WIM_ACC_GROSS_STATIC:
+	case WIM_ACC_IDEAL_AXLE_STATIC:
+	case WIM_ACC_IDEAL_GROSS_STATIC:
 		return 100 * o->within_load_rel;
 	case WIM_ACC_SPEED:
 		return 100 * o->within_speed_rel;
@@ -973,6 +988,14 @@ static const int cost_quantity[WIM_COST_N_CRITERIA] = {
 	WIM_ACC_AXLE_OF_GROUP_STATIC, WIM_ACC_SPEED,	    WIM_ACC_SPACING,
 };
 
+/* the same four load criteria for a perfect joint */
+static const int ideal_quantity[WIM_COST_AXLE_OF_GROUP + 1] = {
+	WIM_ACC_IDEAL_GROSS_STATIC,
+	WIM_ACC_IDEAL_GROUP_STATIC,
+	WIM_ACC_IDEAL_SINGLE_STATIC,
+	WIM_ACC_IDEAL_AXLE_OF_GROUP_STATIC,
+};
+
 static void fill_band(const struct samples *v, int band, const struct wim_acc_options *o, double *work,
 		      struct wim_acc_band *b)
 {
@@ -982,6 +1005,14 @@ static void fill_band(const struct samples *v, int band, const struct wim_acc_op
 		const struct wim_acc_stat *st = &b->q[cost_quantity[c]];
 		wim_cost_evaluate((enum wim_cost_criterion)c, st->n, st->mean, st->sd, o->plan, o->env,
 				  o->initial_verification, &b->cost[c]);
+		if (c <= WIM_COST_AXLE_OF_GROUP) {
+			const struct wim_acc_stat *id = &b->q[ideal_quantity[c]];
+			wim_cost_evaluate((enum wim_cost_criterion)c, id->n, id->mean, id->sd, o->plan,
+					  o->env, o->initial_verification, &b->cost_ideal[c]);
+		} else {
+			wim_cost_evaluate((enum wim_cost_criterion)c, 0, NAN, NAN, o->plan, o->env,
+					  o->initial_verification, &b->cost_ideal[c]);
+		}
 		if (c <= WIM_COST_AXLE_OF_GROUP && st->n_floor >= 2)
 			wim_cost_evaluate((enum wim_cost_criterion)c, st->n_floor, 0, st->floor_sd, o->plan,
 					  o->env, o->initial_verification, &b->cost_floor[c]);
@@ -1028,14 +1059,19 @@ static int vehicle_errors(const struct wim_truth_vehicle *t, const struct wim_ve
 		double e_inst = rel_pct(ra->load_kn, ta->mean_kn),
 		       e_static = rel_pct(ra->load_kn, ta->static_kn);
 		int gs = group_size[group_first[a]];
+		double e_ideal = rel_pct(ta->mean_kn, ta->static_kn);
 		if (ta->static_kn >= o->min_load_kn) {
 			if ((e = add_sample(v, WIM_ACC_AXLE_INST, band, e_inst, NAN)) ||
-			    (e = add_sample(v, WIM_ACC_AXLE_STATIC, band, e_static, fa)))
+			    (e = add_sample(v, WIM_ACC_AXLE_STATIC, band, e_static, fa)) ||
+			    (e = add_sample(v, WIM_ACC_IDEAL_AXLE_STATIC, band, e_ideal, fa)))
 				return e;
 		}
 		if (ta->static_kn > o->cost_min_axle_kn &&
-		    (e = add_sample(v, gs == 1 ? WIM_ACC_SINGLE_STATIC : WIM_ACC_AXLE_OF_GROUP_STATIC, band,
-				    e_static, fa)))
+		    ((e = add_sample(v, gs == 1 ? WIM_ACC_SINGLE_STATIC : WIM_ACC_AXLE_OF_GROUP_STATIC, band,
+				     e_static, fa)) ||
+		     (e = add_sample(
+			      v, gs == 1 ? WIM_ACC_IDEAL_SINGLE_STATIC : WIM_ACC_IDEAL_AXLE_OF_GROUP_STATIC,
+			      band, e_ideal, fa))))
 			return e;
 		if (a > 0 &&
 		    (e = add_sample(v, WIM_ACC_SPACING, band, rel_pct(ra->spacing_m, ta->spacing_m), NAN)))
@@ -1075,25 +1111,28 @@ static int vehicle_errors(const struct wim_truth_vehicle *t, const struct wim_ve
 	for (int a = 0; a < n; a++) {
 		if (group_first[a] != a || group_size[a] < 2)
 			continue;
-		double st = 0, ld = 0, var = 0;
+		double st = 0, ld = 0, inst = 0, var = 0;
 		int floor_ok = 1;
 		for (int k = a; k < a + group_size[a]; k++) {
 			st += t->axles[k].static_kn;
 			ld += r->axles[k].load_kn;
+			inst += t->axles[k].mean_kn;
 			double f = wim_acc_floor_rel(fl, t->vehicle, k, t->speed_kmh) * t->axles[k].static_kn;
 			floor_ok &= isfinite(f);
 			var += f * f; /* root-sum-square: the spectral output has no cross-spectra of axles */
 		}
+		double fgrp = floor_ok ? 100 * sqrt(var) / st : NAN;
 		if (st > o->cost_min_axle_kn &&
-		    (e = add_sample(v, WIM_ACC_GROUP_STATIC, band, rel_pct(ld, st),
-				    floor_ok ? 100 * sqrt(var) / st : NAN)))
+		    ((e = add_sample(v, WIM_ACC_GROUP_STATIC, band, rel_pct(ld, st), fgrp)) ||
+		     (e = add_sample(v, WIM_ACC_IDEAL_GROUP_STATIC, band, rel_pct(inst, st), fgrp))))
 			return e;
 	}
 	double fg = wim_acc_floor_rel(fl, t->vehicle, -1, t->speed_kmh) * 100;
 	double eg_inst = rel_pct(r->gvw_kn, inst_sum), eg_static = rel_pct(r->gvw_kn, t->gvw_kn);
 	if (t->gvw_kn > o->cost_min_gross_kn) {
 		if ((e = add_sample(v, WIM_ACC_GROSS_INST, band, eg_inst, NAN)) ||
-		    (e = add_sample(v, WIM_ACC_GROSS_STATIC, band, eg_static, fg)))
+		    (e = add_sample(v, WIM_ACC_GROSS_STATIC, band, eg_static, fg)) ||
+		    (e = add_sample(v, WIM_ACC_IDEAL_GROSS_STATIC, band, rel_pct(inst_sum, t->gvw_kn), fg)))
 			return e;
 	}
 	if (sink && sink->error) {

@@ -188,12 +188,15 @@ static void print_header(const struct dataset *ds, int n_ds, const char *cols, i
 	printf("\n");
 }
 
-/* n, mean, sd, p95 |e|, within, floor */
-static void print_load_table(const struct dataset *ds, int n_ds, int q, const char *title, bool floor)
+/* n, mean, sd, p95 |e|, within; against static also the floor's sd and the sd of a perfect
+ * joint, which reads the instantaneous force (quantity ideal; -1: none) */
+static void print_load_table(const struct dataset *ds, int n_ds, int q, const char *title, bool floor,
+			     int ideal)
 {
 	printf("\n%s\n", title);
-	const char *cols =
-		floor ? "     n   mean     sd p95|e| within  floor" : "     n   mean     sd p95|e| within";
+	char cols[96];
+	snprintf(cols, sizeof(cols), "     n   mean     sd p95|e| within%s%s", floor ? "  floor" : "",
+		 ideal >= 0 ? "  ideal" : "");
 	print_header(ds, n_ds, cols, (int)strlen(cols));
 	for (int b = 0; b <= ds[0].rep->n_bands; b++) {
 		char nb[32];
@@ -208,6 +211,8 @@ static void print_load_table(const struct dataset *ds, int n_ds, int q, const ch
 			pct(s->within, 6);
 			if (floor)
 				num(s->floor_sd, 6, 2);
+			if (ideal >= 0)
+				num(band_at(ds[k].rep, b)->q[ideal].sd, 6, 2);
 		}
 		printf("\n");
 	}
@@ -374,16 +379,18 @@ static const char *const cost_keys[WIM_COST_N_CRITERIA] = { "gross",	     "group
 
 static json_t *band_json(const struct wim_acc_band *b)
 {
-	json_t *q = json_object(), *c = json_object(), *cf = json_object();
+	json_t *q = json_object(), *c = json_object(), *cf = json_object(), *ci = json_object();
 	for (int i = 0; i < WIM_ACC_N_QUANTITIES; i++)
 		json_object_set_new(q, wim_acc_quantity_name((enum wim_acc_quantity)i), stat_json(&b->q[i]));
 	for (int i = 0; i < WIM_COST_N_CRITERIA; i++) {
 		json_object_set_new(c, cost_keys[i], cost_json(&b->cost[i]));
 		json_object_set_new(cf, cost_keys[i], cost_json(&b->cost_floor[i]));
+		json_object_set_new(ci, cost_keys[i], cost_json(&b->cost_ideal[i]));
 	}
-	return json_pack("{s:o,s:o,s:i,s:i,s:i,s:i,s:o,s:o,s:o}", "lo_kmh", jnum(b->lo_kmh), "hi_kmh",
+	return json_pack("{s:o,s:o,s:i,s:i,s:i,s:i,s:o,s:o,s:o,s:o}", "lo_kmh", jnum(b->lo_kmh), "hi_kmh",
 			 jnum(b->hi_kmh), "vehicles", b->vehicles, "axles", b->axles, "matched", b->matched,
-			 "assembled_ok", b->assembled_ok, "q", q, "cost", c, "cost_floor", cf);
+			 "assembled_ok", b->assembled_ok, "q", q, "cost", c, "cost_floor", cf, "cost_ideal",
+			 ci);
 }
 
 static json_t *report_json(const struct dataset *d)
@@ -732,17 +739,18 @@ int main(int argc, char **argv)
 		print_counts(ds, n_ds);
 		print_load_table(ds, n_ds, WIM_ACC_AXLE_INST,
 				 "Axle load against the instantaneous tyre force (axles >= 20 kN static), %",
-				 false);
+				 false, -1);
 		print_load_table(ds, n_ds, WIM_ACC_AXLE_STATIC,
 				 "Axle load against the static load (axles >= 20 kN), %; floor: rms "
 				 "sigma/static of the "
-				 "vehicles' own dynamic load",
-				 fl != NULL);
+				 "vehicles' own dynamic load; ideal: sd of the instantaneous force itself",
+				 fl != NULL, WIM_ACC_IDEAL_AXLE_STATIC);
 		print_load_table(ds, n_ds, WIM_ACC_GROSS_INST,
 				 "Gross weight against the sum of instantaneous tyre forces (> 3.5 t), %",
-				 false);
+				 false, -1);
 		print_load_table(ds, n_ds, WIM_ACC_GROSS_STATIC,
-				 "Gross weight against the static weight (> 3.5 t), %", fl != NULL);
+				 "Gross weight against the static weight (> 3.5 t), %", fl != NULL,
+				 WIM_ACC_IDEAL_GROSS_STATIC);
 		print_cost_table(ds, n_ds, fl != NULL);
 		print_kinematics(ds, n_ds);
 		for (int k = 0; k < n_ds; k++)

@@ -433,6 +433,15 @@ static void test_evaluate_statistics(void **state)
 	assert_int_equal(all->q[WIM_ACC_AXLE_OF_GROUP_STATIC].n, 4 * N);
 	assert_int_equal(all->q[WIM_ACC_GROUP_STATIC].n, N);
 	assert_int_equal(all->q[WIM_ACC_GROSS_STATIC].n, N);
+	/* a perfect joint reads the instantaneous 48 kN of every 50 kN axle: -4 %, on the same items */
+	assert_int_equal(all->q[WIM_ACC_IDEAL_AXLE_STATIC].n, as->n);
+	assert_float_equal(all->q[WIM_ACC_IDEAL_AXLE_STATIC].mean, -4.0, 1e-9);
+	assert_float_equal(all->q[WIM_ACC_IDEAL_AXLE_STATIC].within, 0.0, 1e-12);
+	assert_int_equal(all->q[WIM_ACC_IDEAL_GROUP_STATIC].n, N);
+	assert_int_equal(all->q[WIM_ACC_IDEAL_SINGLE_STATIC].n, N);
+	assert_int_equal(all->q[WIM_ACC_IDEAL_AXLE_OF_GROUP_STATIC].n, 4 * N);
+	assert_float_equal(all->q[WIM_ACC_IDEAL_GROSS_STATIC].mean, -4.0, 1e-9);
+	assert_int_equal(all->cost_ideal[WIM_COST_GROSS].cls, -1); /* no scatter: not evaluated */
 	assert_float_equal(all->q[WIM_ACC_GROSS_INST].mean, 2.0, 1e-9);
 	/* COST classes: gross errors -2.1 % ± 1 % -> A(5); the floor is evaluated too */
 	assert_int_equal(all->cost[WIM_COST_GROSS].cls, 0);

@@ -2,6 +2,8 @@
 """accuracy_report.py: the text side of tools/accuracy-bench (standard library only).
 
   floor --road A -o FLOOR.json SPECTRAL.txt...   wim-sim spectral tables -> wim-floor/1 JSON
+  unit-factor SITE.yaml OUT.yaml                 the same site file with every load factor 1
+                                                 (modes and speed factor kept)
   doc --work DIR --methods "area seed001 peak" --md OUT.md --svg OUT.svg --command CMD
                                                  wim-accuracy JSON/CSV -> docs/accuracy.md + SVG
 """
@@ -53,6 +55,42 @@ def cmd_floor(a):
     with open(a.output, "w") as f:
         json.dump(doc, f, indent=1)
         f.write("\n")
+
+
+def cmd_unit_factor(a):
+    """Load factor 1 in every lane's calibration of a site file that wim-calibrate wrote: the loads
+    then are what the correction stage itself makes of the joint's forces, the speed factor stays
+    (it calibrates the speed measurement, not the load). Line-based, for wim_site_to_yaml's layout."""
+    out, in_cal, cal_indent, skip_indent = [], False, 0, None
+    with open(a.site) as fh:
+        lines = fh.read().splitlines()
+    for line in lines:
+        indent = len(line) - len(line.lstrip(" "))
+        body = line.strip()
+        if skip_indent is not None:
+            if body.startswith("- ") and indent > skip_indent:
+                continue
+            skip_indent = None
+        if body == "calibration:":
+            in_cal, cal_indent = True, indent
+            out.append(line)
+            continue
+        if in_cal and body and indent <= cal_indent:
+            in_cal = False
+        if in_cal and indent == cal_indent + 2:
+            key = body.split(":", 1)[0]
+            if key == "factor":
+                out.append(" " * indent + "factor: 1")
+                continue
+            if key == "points":
+                skip_indent = indent
+                continue
+            if key == "id":
+                out.append(line[:-1] + '-factor1"' if line.endswith('"') else line + "-factor1")
+                continue
+        out.append(line)
+    with open(a.output, "w") as fh:
+        fh.write("\n".join(out) + "\n")
 
 
 # ---------------------------------------------------------------- helpers
@@ -142,10 +180,7 @@ def git_rev(root):
 # ---------------------------------------------------------------- targets
 
 
-def targets(road, rep):
-    """[(name, value text, met: True/False/None)] for one method on one road."""
-    o, c = rep["overall"], rep["counts"]
-    out = []
+def inst_target(rep):
     worst = None
     for b in rep["bands"]:
         q = b["q"]["axle_inst"]
@@ -157,18 +192,36 @@ def targets(road, rep):
     txt = f"worst band {worst[0]} km/h: {fp(worst[1])}" if worst else "no data"
     if empty:
         txt += f" (no axle weighed in {', '.join(empty)})"
-    out.append(("95 % of axles ≥ 20 kN within ±2 % of the instantaneous force, every band", txt,
-                worst is not None and worst[1] >= 0.95 and not empty))
+    return txt, worst is not None and worst[1] >= 0.95 and not empty
+
+
+def targets(road, rep, rep_f1=None):
+    """[(name, value text, met: True/False/None)] for one method on one road; rep_f1: the same
+    method with load factor 1, for the target against the instantaneous force."""
+    o, c = rep["overall"], rep["counts"]
+    out = []
+    if rep_f1 is not None:
+        txt, met = inst_target(rep_f1)
+        out.append(("95 % of axles ≥ 20 kN within ±2 % of the instantaneous force, every band "
+                    "(load factor 1)", txt, met))
+        txt, met = inst_target(rep)
+        out.append(("the same with the calibrated loads", txt, met))
+    else:
+        txt, met = inst_target(rep)
+        out.append(("95 % of axles ≥ 20 kN within ±2 % of the instantaneous force, every band", txt, met))
 
     def cost_target(key, want, label):
-        cr, fl = o["cost"][key], o["cost_floor"][key]
+        cr, fl, idl = o["cost"][key], o["cost_floor"][key], o["cost_ideal"][key]
         got, fi = cls_idx(cr["class"]), cls_idx(fl["class"])
         wi = cls_idx(want)
         if got is None:
             return (label, f"n/a (n = {cr['n']})", None)
         txt = f"{cr['class']}, δ_min {cr['delta_min_pct']:.1f} %"
         if fi is not None:
-            txt += f" (floor {fl['class']}, {fl['delta_min_pct']:.1f} %)"
+            txt += f" (floor {fl['class']}, {fl['delta_min_pct']:.1f} %"
+            if cls_idx(idl["class"]) is not None:
+                txt += f"; perfect joint {idl['class']}, {idl['delta_min_pct']:.1f} %"
+            txt += ")"
         if got <= wi:
             return (label, txt, True)
         if fi is not None and fi > wi:
@@ -215,23 +268,28 @@ def colour(m, i):
 
 
 def read_errors(path, label):
-    """Per-axle (speed, error vs instantaneous) of axles >= 20 kN static, from --csv-errors."""
+    """Per axle >= 20 kN static, from --csv-errors: (speed, error vs instantaneous, error vs static,
+    the instantaneous force vs static, floor sigma/static), errors in %."""
     pts = []
     with open(path) as fh:
         for r in csv.DictReader(fh):
             if r["kind"] != "axle" or r["method"] != label or not r["err_inst_pct"]:
                 continue
-            if float(r["static_kn"]) < 20:
+            st = float(r["static_kn"])
+            if st < 20:
                 continue
-            pts.append((float(r["speed_kmh"]), float(r["err_inst_pct"])))
+            ideal = 100 * (float(r["inst_kn"]) - st) / st
+            fl = 100 * float(r["floor_rel"]) if r["floor_rel"] else float("nan")
+            pts.append((float(r["speed_kmh"]), float(r["err_inst_pct"]), float(r["err_static_pct"]), ideal, fl))
     return pts
 
 
-def binned(pts, width=10.0, lo=0.0, hi=140.0):
+def binned(pts, k=1, width=10.0, lo=0.0, hi=140.0):
+    """Per speed bin of the k-th error: (centre, mean, sd, p95 |e|), bins of at least 5 axles."""
     out = []
     x = lo
     while x < hi:
-        e = sorted(p[1] for p in pts if x <= p[0] < x + width)
+        e = [p[k] for p in pts if x <= p[0] < x + width and not math.isnan(p[k])]
         if len(e) >= 5:
             mean = sum(e) / len(e)
             sd = math.sqrt(sum((v - mean) ** 2 for v in e) / (len(e) - 1))
@@ -239,46 +297,63 @@ def binned(pts, width=10.0, lo=0.0, hi=140.0):
             h = (len(ab) - 1) * 0.95
             i = int(h)
             p95 = ab[i] + (h - i) * (ab[min(i + 1, len(ab) - 1)] - ab[i])
-            out.append((x + width / 2, mean, sd, p95))
+            out.append((x + width / 2, mean, sd, p95, math.sqrt(sum(v * v for v in e) / len(e))))
         x += width
     return out
 
 
-def svg_plot(work, methods, roads, path):
-    W, H = 1000, 760
-    ml, mr, mt, mb = 70, 20, 95, 45
-    cols, rows = len(roads), 2
+def svg_plot(work, methods, roads, path, inst_suffix):
+    """Three rows of panels per road: against the instantaneous force (all methods, and a zoom
+    without the raw-peak baseline), and the calibrated loads against the static load with the
+    spectral floor and a perfect joint beside them."""
+    W, H = 1000, 1080
+    ml, mr, mt, mb, gap = 70, 20, 95, 45, 70
+    cols, rows = len(roads), 3
     pw = (W - ml - mr - (cols - 1) * 50) / cols
-    ph = (H - mt - mb - (rows - 1) * 70) / rows
-    data = {(r, m): read_errors(os.path.join(work, f"{r}-{m}.csv"), m) for r in roads for m in methods}
-    # the full panels span what the binned statistics reach (single axles far out are clipped)
-    lo_full, hi_full = -10.0, 10.0
-    for v in data.values():
-        for _, mn, sd, p95 in binned(v):
-            lo_full = min(lo_full, mn - sd, -p95 if mn < 0 else lo_full)
-            hi_full = max(hi_full, mn + sd, p95 if mn >= 0 else hi_full)
-    lo_full = 10 * math.floor(max(lo_full, -200) / 10)
-    hi_full = 10 * math.ceil(min(hi_full, 200) / 10)
+    ph = (H - mt - mb - (rows - 1) * gap) / rows
+    inst = {(r, m): read_errors(os.path.join(work, f"{r}-{m}{inst_suffix}.csv"), m + inst_suffix)
+            for r in roads for m in methods}
+    stat = {(r, m): read_errors(os.path.join(work, f"{r}-{m}.csv"), m) for r in roads for m in methods}
+
+    def span(data, k):
+        lo, hi = -10.0, 10.0
+        for v in data.values():
+            for _, mn, sd, p95, _ in binned(v, k):
+                lo = min(lo, mn - sd, -p95 if mn < 0 else lo)
+                hi = max(hi, mn + sd, p95 if mn >= 0 else hi)
+        return 10 * math.floor(max(lo, -200) / 10), 10 * math.ceil(min(hi, 200) / 10)
+
+    spans = [span(inst, 1), (-10.0, 10.0), span(stat, 2)]
     s = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" viewBox="0 0 {W} {H}" '
          'font-family="sans-serif" font-size="12">',
          f'<rect width="{W}" height="{H}" fill="white"/>',
-         f'<text x="{W / 2}" y="22" text-anchor="middle" font-size="15">Axle load error against the '
-         'instantaneous tyre force vs speed (axles ≥ 20 kN)</text>',
+         f'<text x="{W / 2}" y="22" text-anchor="middle" font-size="15">Axle load errors against speed '
+         '(axles ≥ 20 kN)</text>',
          f'<text x="{W / 2}" y="40" text-anchor="middle" fill="#555">per 10 km/h: line mean, shaded mean ± sd, '
-         'dashed 95th percentile of |error|; dots: the default method\'s axles</text>']
+         'dashed 95th percentile of |error|; dots: the default method\'s axles; bottom row, grey: '
+         '± the floor\'s σ (dotted) and ± the σ of a perfect joint (dashed)</text>']
+    lx = W / 2 - 60 * len(methods)
+    for mi, m in enumerate(methods):
+        s.append(f'<rect x="{lx}" y="54" width="16" height="4" fill="{colour(m, mi)}"/>')
+        s.append(f'<text x="{lx + 22}" y="60">{m}</text>')
+        lx += 120
+    titles = ["against the instantaneous tyre force" + (" (load factor 1)" if inst_suffix else ""),
+              "the same, zoom ±10 % without the raw peak",
+              "calibrated, against the static load"]
     for ci, road in enumerate(roads):
-        for ri, zoom in enumerate((False, True)):
+        for ri in range(rows):
             x0 = ml + ci * (pw + 50)
-            y0 = mt + ri * (ph + 70)
-            ylo, yhi = (-10.0, 10.0) if zoom else (lo_full, hi_full)
+            y0 = mt + ri * (ph + gap)
+            ylo, yhi = spans[ri]
+            data, k = (inst, 1) if ri < 2 else (stat, 2)
             xs = lambda v: x0 + pw * v / 140.0  # noqa: E731
             ys = lambda e: y0 + ph * (yhi - e) / (yhi - ylo)  # noqa: E731
             clip = f"clip{ci}{ri}"
             s.append(f'<clipPath id="{clip}"><rect x="{x0}" y="{y0}" width="{pw}" height="{ph}"/></clipPath>')
-            title = f"road class {road.upper()}" + (", zoom ±10 % (corrected methods)" if zoom else ", all methods")
-            s.append(f'<text x="{x0 + pw / 2}" y="{y0 - 10}" text-anchor="middle" font-size="13">{title}</text>')
+            s.append(f'<text x="{x0 + pw / 2}" y="{y0 - 10}" text-anchor="middle" font-size="12.5">'
+                     f'road class {road.upper()}: {titles[ri]}</text>')
             s.append(f'<rect x="{x0}" y="{y0}" width="{pw}" height="{ph}" fill="none" stroke="#444"/>')
-            step = 2 if zoom else (10 if yhi - ylo <= 100 else 20)
+            step = 2 if yhi - ylo <= 20 else (10 if yhi - ylo <= 100 else 20)
             e = math.ceil(ylo / step) * step
             while e <= yhi + 1e-9:
                 y = ys(e)
@@ -286,7 +361,7 @@ def svg_plot(work, methods, roads, path):
                          f'stroke="{"#888" if e == 0 else "#e5e5e5"}"/>')
                 s.append(f'<text x="{x0 - 6}" y="{y + 4:.1f}" text-anchor="end">{e:g}</text>')
                 e += step
-            if zoom:
+            if ri == 1:
                 for lim in (-2, 2):
                     s.append(f'<line x1="{x0}" y1="{ys(lim):.1f}" x2="{x0 + pw}" y2="{ys(lim):.1f}" '
                              'stroke="#2a2" stroke-dasharray="6,3"/>')
@@ -298,34 +373,37 @@ def svg_plot(work, methods, roads, path):
             s.append(f'<text x="{x0 - 45}" y="{y0 + ph / 2}" text-anchor="middle" '
                      f'transform="rotate(-90 {x0 - 45} {y0 + ph / 2})">error (%)</text>')
             s.append(f'<g clip-path="url(#{clip})">')
+            if ri == 2:
+                ref = data[(road, methods[0])]
+                for kk, dash in ((4, "2,3"), (3, "6,3")):
+                    b = binned(ref, kk)
+                    for sign in (1, -1):
+                        # the floor is a sigma already; a perfect joint's sd around its own mean
+                        pts = " ".join(f"{xs(x):.1f},{ys(sign * (rms if kk == 4 else sd)):.1f}"
+                                       for x, _, sd, _, rms in b)
+                        s.append(f'<polyline fill="none" stroke="#777" stroke-width="1.5" '
+                                 f'stroke-dasharray="{dash}" points="{pts}"/>')
             for mi, m in enumerate(methods):
-                if zoom and m == methods[-1] and len(methods) > 1:
+                if ri == 1 and m == methods[-1] and len(methods) > 1:
                     continue  # the raw-peak baseline does not fit the zoom
                 col = colour(m, mi)
                 pts = data[(road, m)]
-                b = binned(pts)
+                b = binned(pts, k)
                 if b:
-                    # mean ± sd per bin as a band, the mean and the 95th percentile of |error| as lines
-                    up = " ".join(f"{xs(x):.1f},{ys(mn + sd):.1f}" for x, mn, sd, _ in b)
-                    dn = " ".join(f"{xs(x):.1f},{ys(mn - sd):.1f}" for x, mn, sd, _ in reversed(b))
+                    up = " ".join(f"{xs(x):.1f},{ys(mn + sd):.1f}" for x, mn, sd, _, _ in b)
+                    dn = " ".join(f"{xs(x):.1f},{ys(mn - sd):.1f}" for x, mn, sd, _, _ in reversed(b))
                     s.append(f'<polygon points="{up} {dn}" fill="{col}" fill-opacity="0.15" stroke="none"/>')
-                if zoom and mi == 0:
-                    # the default method's axles themselves, where the target is judged
+                if ri == 1 and mi == 0:
                     s.append(f'<g fill="{col}" fill-opacity="0.3">')
-                    s += [f'<circle cx="{xs(v):.1f}" cy="{ys(err):.1f}" r="1.2"/>' for v, err in pts
-                          if ylo <= err <= yhi]
+                    s += [f'<circle cx="{xs(p[0]):.1f}" cy="{ys(p[1]):.1f}" r="1.2"/>' for p in pts
+                          if ylo <= p[1] <= yhi]
                     s.append("</g>")
                 if b:
                     s.append('<polyline fill="none" stroke="{}" stroke-width="2" points="{}"/>'.format(
-                        col, " ".join(f"{xs(x):.1f},{ys(mn):.1f}" for x, mn, _, _ in b)))
+                        col, " ".join(f"{xs(x):.1f},{ys(mn):.1f}" for x, mn, _, _, _ in b)))
                     s.append('<polyline fill="none" stroke="{}" stroke-width="1.5" stroke-dasharray="5,3" '
-                             'points="{}"/>'.format(col, " ".join(f"{xs(x):.1f},{ys(p):.1f}" for x, _, _, p in b)))
+                             'points="{}"/>'.format(col, " ".join(f"{xs(x):.1f},{ys(p):.1f}" for x, _, _, p, _ in b)))
             s.append("</g>")
-    lx = W / 2 - 60 * len(methods)
-    for mi, m in enumerate(methods):
-        s.append(f'<rect x="{lx}" y="{54}" width="16" height="4" fill="{colour(m, mi)}"/>')
-        s.append(f'<text x="{lx + 22}" y="{60}">{m}</text>')
-        lx += 120
     s.append("</svg>")
     with open(path, "w") as fh:
         fh.write("\n".join(s) + "\n")
@@ -347,12 +425,21 @@ def scenario_summary(truth):
             "vmin": min(sp) if sp else 0, "vmax": max(sp) if sp else 0, "types": types}
 
 
-def load_table(reps, methods, q, floor):
+IDEAL = {"axle_static": "ideal_axle_static", "gross_static": "ideal_gross_static"}
+IDEAL_COST = ("gross", "group", "single", "axle_of_group")
+
+
+def load_table(reps, methods, q, floor, labels=None):
+    """Bands x methods; against static also the floor's sd and the sd of a perfect joint."""
+    labels = labels or methods
+    ideal = IDEAL.get(q) if floor else None
     header = ["band (km/h)", "n"]
     if floor:
         header.append("floor σ (%)")
-    for m in methods:
-        header += [f"{m}: mean ± sd (%)", "p95 \\|e\\|", "within ±2 %"]
+    if ideal:
+        header.append("perfect joint: mean ± sd (%)")
+    for lb in labels:
+        header += [f"{lb}: mean ± sd (%)", "p95 \\|e\\|", "within ±2 %"]
     rows = []
     first = reps[methods[0]]
     for bi, b in enumerate(bands_of(first)):
@@ -360,6 +447,9 @@ def load_table(reps, methods, q, floor):
         r = [band_label(b), st0["n"]]
         if floor:
             r.append(f(st0["floor_sd"]))
+        if ideal:
+            iq = b["q"][ideal]
+            r.append(f"{f(iq['mean'])} ± {f(iq['sd'])}" if iq["n"] else "–")
         for m in methods:
             st = bands_of(reps[m])[bi]["q"][q]
             r += [f"{f(st['mean'])} ± {f(st['sd'])}" if st["n"] else "–", f(st["p95_abs"]), fp(st["within"])]
@@ -368,15 +458,15 @@ def load_table(reps, methods, q, floor):
 
 
 def cost_tables(reps, methods):
-    header = ["criterion", "band (km/h)", "n", "floor"] + methods
+    header = ["criterion", "band (km/h)", "n", "floor", "perfect joint"] + methods
     rows = []
     first = reps[methods[0]]
     for key, name in CRITERIA:
         for bi, b in enumerate(bands_of(first)):
             c0 = b["cost"][key]
-            fl = b["cost_floor"][key]
-            r = [name if bi == 0 else "", band_label(b), c0["n"],
-                 cost_cell(fl) if key not in ("speed", "spacing") else "–"]
+            load = key in IDEAL_COST
+            r = [name if bi == 0 else "", band_label(b), c0["n"], cost_cell(b["cost_floor"][key]) if load else "–",
+                 cost_cell(b["cost_ideal"][key]) if load else "–"]
             for m in methods:
                 r.append(cost_cell(bands_of(reps[m])[bi]["cost"][key]))
             if b is first["overall"]:
@@ -482,25 +572,32 @@ def calibration_text(work, m):
     return "\n".join(lines[-14:])
 
 
-def cmd_doc(a):
-    work, methods = a.work, a.methods.split()
-    roads = ["a", "b"]
-    reps, truth = {}, {}
+def load_reports(work, roads, methods, suffix):
+    reps, opts = {}, None
     for r in roads:
-        truth[r] = scenario_summary(read_truth(os.path.join(work, f"{r}.truth.jsonl")))
         reps[r] = {}
         for m in methods:
-            with open(os.path.join(work, f"{r}-{m}.json")) as fh:
+            with open(os.path.join(work, f"{r}-{m}{suffix}.json")) as fh:
                 d = json.load(fh)
             reps[r][m] = d["results"][0]
-            reps[r]["_options"] = d["options"]
+            opts = d["options"]
+    return reps, opts
+
+
+def cmd_doc(a):
+    work, methods = a.work, a.methods.split()
+    calibrated = a.calibrated == "1"
+    roads = ["a", "b"]
+    truth = {r: scenario_summary(read_truth(os.path.join(work, f"{r}.truth.jsonl"))) for r in roads}
+    reps, opts = load_reports(work, roads, methods, "")
+    f1 = "-f1" if calibrated else ""
+    reps1 = load_reports(work, roads, methods, f1)[0] if calibrated else reps
     with open(os.path.join(work, "runtime")) as fh:
         t0, t1 = (int(x) for x in fh.read().split())
     root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     date = datetime.datetime.fromtimestamp(t1, datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
-    opts = reps["a"]["_options"]
     default, baseline = methods[0], methods[-1]
-    svg_plot(work, methods, roads, a.svg)
+    svg_plot(work, methods, roads, a.svg, f1)
 
     md = []
     w = md.append
@@ -510,10 +607,12 @@ def cmd_doc(a):
       f"of the virtual test rig ([virtual-test-rig.md](virtual-test-rig.md)) on {machine()}, "
       f"on {date} (commit {git_rev(root)}), in **{t1 - t0} s** wall time including the simulation. "
       "Nothing here is edited by hand.\n\n")
-    w(f"Methods compared: **{default}** (the default), "
+    w(f"Methods compared: **`{default}`** (the default), "
       + ", ".join(f"`{m}`" for m in methods[1:-1]) + (", " if len(methods) > 2 else "")
       + f"and **`{baseline}`**, the naive baseline (raw peak of the lane force × one calibration factor, "
-      "kept so that the gain stays visible). Each was calibrated the same way (below).\n\n")
+      "kept so that the gain stays visible). "
+      + ("Each was calibrated the same way (below)." if calibrated else
+         "**Uncalibrated**: `wim-calibrate` was not available when this page was generated.") + "\n\n")
 
     w("## Set-up\n\n")
     rows = []
@@ -529,14 +628,23 @@ def cmd_doc(a):
       "standard deviation, 2 % of the vehicles straddling the two lane segments, no braking.\n")
     w("- Station: `config/bench.yaml` (the rig's two lane segments, as in `config/demo.yaml`), with "
       "`processing: method:` set per method and `site_file:` pointing at that method's site file.\n")
-    w("- Site set-up, per method: `wim-sim hits` → `wim-calibrate joint` (modes of each lane segment), "
-      "`wim-sim reference --loads` (two reference trucks, 10–90 km/h, three passes, both lanes, class A "
-      "road) → `wim-calibrate reference`. Nothing in the correction stage sees the ground truth.\n")
+    w("- Site set-up: `wim-sim hits` → `wim-calibrate joint` (the modes of each lane segment, once); per "
+      "method `wim-sim reference --loads` (two reference trucks, 10–90 km/h, three passes, both lanes, "
+      "class A road) → `wim-calibrate reference` (load factor over speed, speed factor). Nothing in the "
+      "correction stage sees the ground truth.\n")
+    w("- Two runs per method: the calibrated one (what the station reports; every static-load figure) and "
+      "the same site with load factor 1 (modes and speed factor kept), which is what the method itself "
+      "makes of the joint's forces: the figures against the instantaneous tyre force come from it, since "
+      "the calibration maps the joint's reading to static loads, not to the instantaneous force.\n")
     w("- Floor: `wim-sim spectral` (the spectral method of seed 000) per vehicle type, speed and road class: "
       "the standard deviation of the vehicle's own dynamic load over the static load, at each type's "
-      "maximum payload. It is what a perfect single-location weighing still gets wrong against the "
-      "static load; the \"floor\" columns give its rms over the same axles or vehicles, and the floor "
-      "class is the COST 323 class of errors with mean 0 and that standard deviation.\n\n")
+      "maximum payload; the \"floor\" columns give its rms over the same axles or vehicles, and the floor "
+      "class is the COST 323 class of errors with mean 0 and that standard deviation. It covers the "
+      "road-induced dynamics only.\n")
+    w("- Perfect joint: the true instantaneous tyre force on the lamellae (truth `mean_kn`) taken as the "
+      "measurement, against the static load, for the same axles: what a joint that removes its own "
+      "dynamics perfectly, uncalibrated, would show. Unlike the floor it contains the tyre–joint "
+      "interaction of the rig (lamella drop, the patch bridging the gaps).\n\n")
     for m in methods:
         w(f"<details><summary>calibration of <code>{m}</code></summary>\n\n```\n{calibration_text(work, m)}\n```\n"
           "</details>\n\n")
@@ -551,7 +659,7 @@ def cmd_doc(a):
     tgt_rows = {}
     order = []
     for r, m in cols:
-        for name, val, met in targets(r.upper(), reps[r][m]):
+        for name, val, met in targets(r.upper(), reps[r][m], reps1[r][m] if calibrated else None):
             if name not in tgt_rows:
                 tgt_rows[name] = {}
                 order.append(name)
@@ -560,11 +668,12 @@ def cmd_doc(a):
             ["l"] * (len(cols) + 1)))
     w("\nA COST 323 class that the floor already makes impossible counts as met when δ_min is within "
       "10 % of the floor's δ_min (issue 3). Gross-weight and single-axle targets apply per road as "
-      "stated in issue 3 (class A: gross A(5), single axles B+(7); class B: gross B+(7)).\n\n")
+      "stated in issue 3 (class A: gross A(5), single axles B+(7); class B: gross B+(7)). Speed, spacing "
+      "and offset targets are judged over all speeds.\n\n")
 
     w("### In words\n\n")
     for r in roads:
-        res = targets(r.upper(), reps[r][default])
+        res = targets(r.upper(), reps[r][default], reps1[r][default] if calibrated else None)
         met = [n for n, _, ok in res if ok]
         notmet = [(n, v) for n, v, ok in res if ok is False]
         w(f"- Road class {r.upper()}, `{default}`: {len(met)} of {len(res)} targets met"
@@ -579,8 +688,13 @@ def cmd_doc(a):
         w(f"## Road class {R}\n\n")
         w(f"### Axle loads against the instantaneous tyre force (axles ≥ {opts['min_load_kn']:g} kN)\n\n")
         w("What the joint itself can know: the mean tyre force while the axle's patches are on the lamellae "
-          "(truth `mean_kn`). The ±2 % target is set on this.\n\n")
-        w(load_table(reps[r], methods, "axle_inst", False))
+          "(truth `mean_kn`). The ±2 % target is set on this" +
+          (", with load factor 1 (see set-up)" if calibrated else "") + ".\n\n")
+        w(load_table(reps1[r], methods, "axle_inst", False))
+        if calibrated:
+            w("\nThe calibrated loads against the same force (the calibration factor moves them towards the "
+              "static loads):\n\n")
+            w(load_table(reps[r], methods, "axle_inst", False))
         w(f"\n### Axle loads against the static load (axles ≥ {opts['min_load_kn']:g} kN)\n\n")
         w(load_table(reps[r], methods, "axle_static", True))
         w("\n### Gross weight against the static weight (vehicles > 3.5 t)\n\n")
@@ -590,7 +704,8 @@ def cmd_doc(a):
           f"{'initial' if opts['initial_verification'] else 'not initial'} verification); groups from the "
           f"true spacings (axles closer than {opts['group_spacing_m']:g} m); COST 323 domain: gross weight "
           "> 3.5 t, axle loads > 1 t. Speed and spacing tolerances are the unverified rows of "
-          "`wim-standards.md`.\n\n")
+          "`wim-standards.md`. \"floor\": errors of mean 0 and the floor's σ; \"perfect joint\": the "
+          "instantaneous force itself, uncalibrated.\n\n")
         w(cost_tables(reps[r], methods))
         w("\n### Detection and assembly\n\n")
         w(counts_table(reps[r], methods))
@@ -604,19 +719,20 @@ def cmd_doc(a):
             w("\nOverall, other methods: " + "; ".join(
                 f"`{m}` speed within ±1 % {fp(reps[r][m]['overall']['q']['speed']['within'])}, spacing within "
                 f"±2 % {fp(reps[r][m]['overall']['q']['spacing']['within'])}" for m in methods[1:]) + ".\n")
-        w(f"\nSpeed bias beside the load bias (`{default}`, mean errors per band): a load computed as "
-          "v·∫S dt / b_eff (the area method) inherits a speed error one to one.\n\n")
+        w(f"\nSpeed bias beside the load bias (`{default}`" + (", load factor 1" if calibrated else "") +
+          ", mean errors per band): a load computed as v·∫S dt / b_eff (the area method) inherits a speed "
+          "error one to one.\n\n")
         w(table(["band (km/h)", "speed: mean error (%)", "axle load vs instantaneous: mean error (%)",
                  "gross vs instantaneous: mean error (%)"],
                 [[band_label(b), f(b["q"]["speed"]["mean"]), f(b["q"]["axle_inst"]["mean"]),
-                  f(b["q"]["gross_inst"]["mean"])] for b in bands_of(reps[r][default])]))
+                  f(b["q"]["gross_inst"]["mean"])] for b in bands_of(reps1[r][default])]))
         w(f"\n### TLS 8+1 classes (`{default}`)\n\n")
         w(confusion_table(reps[r][default]))
         w("\n")
 
-    w("## Error against speed\n\n")
-    w("![axle load error against the instantaneous tyre force vs speed, per method and road]"
-      "(accuracy-speed.svg)\n\n")
+    w("## Errors against speed\n\n")
+    w("![axle load errors against speed, per method and road: against the instantaneous force and, "
+      "calibrated, against the static load](accuracy-speed.svg)\n\n")
     w("## How the figures are computed\n\n")
     w(f"- Matching (`lib/accuracy.c`): a record and a passage match when their lane sets overlap and their "
       f"first-axle times are closest and within {opts['match_window_s']:g} s, one to one; axles match "
@@ -630,15 +746,15 @@ def cmd_doc(a):
       "(`wim-standards.md`), δ_min the root of π(δ) = π₀; its worked example is the unit test "
       "`tests/unit/test_accuracy.c`.\n")
     w("- Floor of a group: root-sum-square of its axles' σ (the spectral output has no cross-spectra "
-      "between axles, so a group's floor is understated where its axles bounce together). The floor "
-      "covers the road-induced vehicle dynamics only, not the tyre-joint interaction (lamella drop).\n")
+      "between axles, so a group's floor is understated where its axles bounce together).\n")
     w("- Throughput of `wim-process` on these captures: " + "; ".join(
         throughput(work, r, m) for r in roads for m in methods[:1]) + ".\n\n")
     w("## Reproduce\n\n")
     w(f"```\n{a.command}            # about {t1 - t0} s here; --keep --work DIR keeps the JSON, CSV and "
       "text outputs\n```\n\n")
-    w("The per-run text tables (`wim-accuracy` output), the JSON reports and the per-axle CSV are in the "
-      "work directory; `wim-accuracy --help` lists the evaluation's options.\n")
+    w("The work directory holds every run's `wim-accuracy` tables (`a-area.txt`, ...), JSON reports, "
+      "per-axle errors (`--csv-errors`) and problem lists (`--problems`); `wim-accuracy --help` lists the "
+      "evaluation's options.\n")
     with open(a.md, "w") as fh:
         fh.write("".join(md))
 
@@ -664,15 +780,21 @@ def main():
     fl.add_argument("--road", required=True)
     fl.add_argument("-o", "--output", required=True)
     fl.add_argument("spectral", nargs="+")
+    u = sub.add_parser("unit-factor")
+    u.add_argument("site")
+    u.add_argument("output")
     d = sub.add_parser("doc")
     d.add_argument("--work", required=True)
     d.add_argument("--methods", required=True)
     d.add_argument("--md", required=True)
     d.add_argument("--svg", required=True)
     d.add_argument("--command", default="tools/accuracy-bench")
+    d.add_argument("--calibrated", default="0")
     a = p.parse_args()
     if a.cmd == "floor":
         cmd_floor(a)
+    elif a.cmd == "unit-factor":
+        cmd_unit_factor(a)
     else:
         cmd_doc(a)
 

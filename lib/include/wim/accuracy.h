@@ -180,7 +180,14 @@ enum wim_acc_quantity {
 	WIM_ACC_SPEED = 7, /* %, every matched vehicle */
 	WIM_ACC_SPACING = 8, /* %, every axle spacing of vehicles with the right axle count */
 	WIM_ACC_OFFSET = 9, /* m, per axle: vs the centroid of the instantaneous wheel forces */
-	WIM_ACC_N_QUANTITIES = 10,
+	/* a perfect joint: the instantaneous tyre force itself against the static load, for the
+	 * same axles, vehicles and groups as the static-load quantities above */
+	WIM_ACC_IDEAL_AXLE_STATIC = 10,
+	WIM_ACC_IDEAL_GROSS_STATIC = 11,
+	WIM_ACC_IDEAL_GROUP_STATIC = 12,
+	WIM_ACC_IDEAL_SINGLE_STATIC = 13,
+	WIM_ACC_IDEAL_AXLE_OF_GROUP_STATIC = 14,
+	WIM_ACC_N_QUANTITIES = 15,
 };
 
 struct wim_acc_stat {
@@ -199,6 +206,8 @@ struct wim_acc_band {
 	struct wim_cost_result cost[WIM_COST_N_CRITERIA];
 	/* what the dynamic-load floor alone allows: mean 0, sd = floor_sd, same n */
 	struct wim_cost_result cost_floor[WIM_COST_N_CRITERIA];
+	/* what a perfect joint gets (the IDEAL quantities); speed and spacing not evaluated */
+	struct wim_cost_result cost_ideal[WIM_COST_N_CRITERIA];
 };
 
 /* TLS 8+1 classes in the order of the confusion matrix; other names count as nk. */
