@@ -683,6 +683,32 @@ def cmd_doc(a):
         w("\n")
     w("\n")
 
+    w("### What the figures say\n\n")
+    for r in roads:
+        d1 = reps1[r][default]["overall"]["q"]
+        dc = reps[r][default]["overall"]
+        pk = reps1[r][baseline]["overall"]["q"]
+        hb = [b for b in reps[r][default]["bands"] if b["vehicles"]][-1]
+        w(f"- Road class {r.upper()}: `{default}` reads the instantaneous tyre force with "
+          f"{f(d1['axle_inst']['mean'])} ± {f(d1['axle_inst']['sd'])} % per axle "
+          f"({fp(d1['axle_inst']['within'])} within ±2 %, p95 {f(d1['axle_inst']['p95_abs'])} %), the raw peak "
+          f"with {f(pk['axle_inst']['mean'])} ± {f(pk['axle_inst']['sd'])} % (p95 {f(pk['axle_inst']['p95_abs'])} %). "
+          f"Against static loads its calibrated gross weight is {dc['cost']['gross']['class']} "
+          f"(δ_min {f(dc['cost']['gross']['delta_min_pct'], 1)} %); a perfect joint would be "
+          f"{dc['cost_ideal']['gross']['class']} ({f(dc['cost_ideal']['gross']['delta_min_pct'], 1)} %) and the "
+          f"spectral floor {dc['cost_floor']['gross']['class']} ({f(dc['cost_floor']['gross']['delta_min_pct'], 1)} %). "
+          f"In the {band_label(hb)} km/h band the instantaneous force on the lamellae scatters by "
+          f"{f(hb['q']['ideal_axle_static']['sd'])} % (axles) around the static load against a floor of "
+          f"{f(hb['q']['axle_static']['floor_sd'])} %")
+        ideal_sd, floor_sd = hb["q"]["ideal_axle_static"]["sd"], hb["q"]["axle_static"]["floor_sd"]
+        dmin, dideal = dc["cost"]["gross"]["delta_min_pct"], dc["cost_ideal"]["gross"]["delta_min_pct"]
+        # said only while the numbers bear it out
+        if ideal_sd and floor_sd and dmin and dideal and ideal_sd > 1.2 * floor_sd and dmin < 1.2 * dideal:
+            w(": the tyre–joint interaction of the rig, not the correction stage, sets the static-load "
+              "classes at speed")
+        w(".\n")
+    w("\n")
+
     for r in roads:
         R = r.upper()
         w(f"## Road class {R}\n\n")
