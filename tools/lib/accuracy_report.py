@@ -306,8 +306,8 @@ def svg_plot(work, methods, roads, path, inst_suffix):
     """Three rows of panels per road: against the instantaneous force (all methods, and a zoom
     without the raw-peak baseline), and the calibrated loads against the static load with the
     spectral floor and a perfect joint beside them."""
-    W, H = 1000, 1080
-    ml, mr, mt, mb, gap = 70, 20, 95, 45, 70
+    W, H = 1000, 1100
+    ml, mr, mt, mb, gap = 70, 20, 115, 45, 70
     cols, rows = len(roads), 3
     pw = (W - ml - mr - (cols - 1) * 50) / cols
     ph = (H - mt - mb - (rows - 1) * gap) / rows
@@ -330,12 +330,13 @@ def svg_plot(work, methods, roads, path, inst_suffix):
          f'<text x="{W / 2}" y="22" text-anchor="middle" font-size="15">Axle load errors against speed '
          '(axles ≥ 20 kN)</text>',
          f'<text x="{W / 2}" y="40" text-anchor="middle" fill="#555">per 10 km/h: line mean, shaded mean ± sd, '
-         'dashed 95th percentile of |error|; dots: the default method\'s axles; bottom row, grey: '
-         '± the floor\'s σ (dotted) and ± the σ of a perfect joint (dashed)</text>']
+         'dashed 95th percentile of |error|; dots: the default method\'s axles</text>',
+         f'<text x="{W / 2}" y="56" text-anchor="middle" fill="#555">bottom row, grey: ± the spectral floor\'s σ '
+         '(dotted) and ± the σ of a perfect joint, the instantaneous force itself (dashed)</text>']
     lx = W / 2 - 60 * len(methods)
     for mi, m in enumerate(methods):
-        s.append(f'<rect x="{lx}" y="54" width="16" height="4" fill="{colour(m, mi)}"/>')
-        s.append(f'<text x="{lx + 22}" y="60">{m}</text>')
+        s.append(f'<rect x="{lx}" y="70" width="16" height="4" fill="{colour(m, mi)}"/>')
+        s.append(f'<text x="{lx + 22}" y="76">{m}</text>')
         lx += 120
     titles = ["against the instantaneous tyre force" + (" (load factor 1)" if inst_suffix else ""),
               "the same, zoom ±10 % without the raw peak",
@@ -566,7 +567,8 @@ def calibration_text(work, m):
     p = os.path.join(work, f"calibrate-{m}.txt")
     try:
         with open(p) as fh:
-            lines = [x.rstrip() for x in fh if x.strip()]
+            # the work directory's path is no result
+            lines = [x.rstrip() for x in fh if x.strip() and not x.startswith("wrote ")]
     except OSError:
         return "(no calibration output)"
     return "\n".join(lines[-14:])
