@@ -15,6 +15,7 @@ unit_tests = [
   'classify',
   'pipeline',
   'calibrate',
+  'accuracy',
 ]
 foreach t : unit_tests
   exe = executable('test_' + t, 'unit/test_' + t + '.c',
@@ -24,11 +25,10 @@ endforeach
 
 subdir('fuzz')
 
-# integration: the binaries as a user runs them
-test('calibrate', find_program('integration/test_calibrate.sh'),
-  args : [wim_sim.full_path(), wim_calibrate.full_path(), wim_process.full_path(),
-    meson.project_source_root()],
-  depends : [wim_sim, wim_calibrate, wim_process], suite : 'integration', timeout : 300)
+# Accuracy regression: a seeded scenario end to end with its figures asserted within margins.
+test('accuracy-regression', find_program('regression/accuracy.sh'),
+  args : [wim_sim, wim_process, wim_accuracy, meson.project_source_root()],
+  suite : 'regression', timeout : 240)
 
 # Benchmarks: built, never run by meson test (they time, they do not check).
 bench_joint = executable('bench_joint', 'bench/bench_joint.c', dependencies : [wim_dep])
@@ -45,3 +45,7 @@ endif
 test('wim-sim', find_program('integration/test_wim_sim.sh'),
   args : [wim_sim.full_path(), meson.project_source_root()],
   depends : [wim_sim], suite : 'integration', timeout : 180)
+test('calibrate', find_program('integration/test_calibrate.sh'),
+  args : [wim_sim.full_path(), wim_calibrate.full_path(), wim_process.full_path(),
+    meson.project_source_root()],
+  depends : [wim_sim, wim_calibrate, wim_process], suite : 'integration', timeout : 300)
