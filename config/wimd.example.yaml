@@ -74,21 +74,20 @@ lanes:
 # The correction stage. All keys optional; the values shown are the defaults.
 processing:
   method: area                 # area | seed001 | peak
-  detect_on_kn: 2.0            # event starts above this on the lane sum, 0.01..1000 kN
-  detect_off_kn: 1.0           # and ends below this, 0.005..1000 kN, not above detect_on_kn
+  detect_on_kn: 0.8            # event starts above this on the lane sum, 0.01..1000 kN
+  detect_off_kn: 0.4           # and ends below this, 0.005..1000 kN, not above detect_on_kn
   detect_sigma: 6              # ... or this many idle-noise standard deviations if higher, 0..100
   zero_tau_s: 10               # zero tracking time constant while idle, 0.1..86400 s
   pre_s: 0.2                   # context kept before an event, 0..5 s
   post_s: 0.3                  # and after it, 0..5 s, at least ringing_s
   max_event_s: 8               # longer events are cut (PARTIAL), 0.5..120 s
   ringing_s: 0.25              # joint ringing after an axle has left, 0..5 s
-  max_axle_spacing_m: 12       # longest spacing within one vehicle, 2..30 m
-  max_axle_gap_s: 1.5          # longest time between axles of one vehicle, 0.05..10 s
+  max_axle_spacing_m: 10       # longest spacing within one vehicle, 2..30 m
+  max_axle_gap_s: 10           # longest wait for a slow vehicle's next axle, 0.05..10 s
   speed_tolerance_rel: 0.05    # axle speeds of one vehicle may differ this much, 0..1
   offset_tolerance_m: 0.4      # lateral offsets of one vehicle's axles, 0..5 m
   straddle_window_s: 0.1       # axles on two lanes this close in time may be one vehicle, 0..2 s
   group_spacing_m: 2.0         # axles closer than this form a group, 0.5..5 m, below max_axle_spacing_m
-  assembly_delay_s: 2.0        # wait after the last axle before closing a vehicle, 0..60 s, >= max_axle_gap_s
   stuck_s: 5                   # no change while the lane is loaded: stuck channel, 0.1..3600 s
   noise_max_kn: 0.5            # idle noise above this: noisy channel, 0..100 kN
   gap_min_mm: 20               # plausible total gap opening, 0..2000 mm ...

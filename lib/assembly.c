@@ -326,30 +326,66 @@ static int lane_of_y(const struct wim_pipeline *p, double y, int fallback)
 	return fallback;
 }
 
+/* Road vehicles' structure: the axle loads and spacings a vehicle can have, beyond the plain
+ * spacing and speed limits (light vehicle, heavy vehicle, tridem last) */
+#define LIGHT_AXLE_KN 20.0 /* every axle of a car or van (with or without a light trailer) */
+#define HEAVY_AXLE_KN 40.0 /* an axle no light vehicle or its trailer carries */
+#define CAR_LIGHT_KN 12.0 /* lighter than any axle of a truck, bus or truck trailer */
+#define SLOW_TRAFFIC_KMH 50.0 /* below it, loads separate vehicles the spacing cannot */
+
 static int fits(const struct wim_pipeline *p, const struct pl_vehicle_open *ov, const struct pl_axle *a)
 {
 	const struct wim_processing_cfg *pc = &p->cfg->processing;
 	if (!ov->active || ov->n >= WIM_RECORD_MAX_AXLES)
 		return 0;
 	const struct pl_axle *last = &ov->axles[ov->n - 1];
-	double v = 0.5 * (a->speed_kmh + last->speed_kmh) / 3.6;
+	/* the vehicle's speed so far, load-weighted: a light axle's own estimate is the least sure */
+	double heaviest = 0, wsum = 0, vw = 0;
+	for (int i = 0; i < ov->n; i++) {
+		double w = fmax(ov->axles[i].load_kn, 0.1);
+		heaviest = fmax(heaviest, ov->axles[i].load_kn);
+		wsum += w;
+		vw += w * ov->axles[i].speed_kmh;
+	}
+	double v_kmh = vw / wsum, v = v_kmh / 3.6;
 	double spacing = v * (double)(a->t_ns - last->t_ns) * 1e-9;
 	if (spacing > pc->max_axle_spacing_m)
 		return 0;
-	/* speed may change between axles (braking: flagged later), but not like another vehicle */
-	if (fabs(a->speed_kmh - last->speed_kmh) > 3 * pc->speed_tolerance_rel * fmax(v * 3.6, 1))
+	/* speed may change between axles (braking: flagged later) and single axles' estimates
+	 * scatter, but not like another vehicle's; a light axle's speed is not trusted for it */
+	if (a->load_kn > 0.35 * heaviest &&
+	    fabs(a->speed_kmh - v_kmh) > 4 * pc->speed_tolerance_rel * fmax(v_kmh, 1))
 		return 0;
 	if (fabs(a->y_road_m - last->y_road_m) > pc->offset_tolerance_m)
 		return 0;
+	/* nothing follows a trailer's tridem */
+	int group = 1;
+	for (int i = ov->n - 1; i > 0; i--) {
+		if (v * (double)(ov->axles[i].t_ns - ov->axles[i - 1].t_ns) * 1e-9 >= pc->group_spacing_m)
+			break;
+		group++;
+	}
+	if (group >= 3 && spacing >= pc->group_spacing_m)
+		return 0;
+	/* In slow traffic the gap between two vehicles can be as short as a spacing within one;
+	 * there the loads tell them apart (at speed the spacing does, and a hopping empty trailer's
+	 * axle can read as light as a car's) */
+	if (v_kmh < SLOW_TRAFFIC_KMH) {
+		/* a car or van does not pull a truck's axle */
+		if (heaviest < LIGHT_AXLE_KN && a->load_kn > HEAVY_AXLE_KN && a->load_kn > 3 * heaviest)
+			return 0;
+		/* and a truck's unit is not followed, in the same vehicle, by a car's axle */
+		if (heaviest > HEAVY_AXLE_KN && a->load_kn < CAR_LIGHT_KN && spacing >= pc->group_spacing_m)
+			return 0;
+	}
 	return 1;
 }
 
 static int64_t close_time(const struct wim_pipeline *p, const struct pl_vehicle_open *ov)
 {
-	double v = fmax(ov->last_speed_kmh / 3.6, 1.0);
-	double wait = p->cfg->processing.max_axle_spacing_m / v;
-	if (wait > p->cfg->processing.max_axle_gap_s + p->cfg->processing.max_axle_spacing_m / 5.0)
-		wait = p->cfg->processing.max_axle_gap_s + p->cfg->processing.max_axle_spacing_m / 5.0;
+	/* when the next axle, at most max_axle_spacing_m behind, would have arrived */
+	double v = fmax(ov->last_speed_kmh / 3.6, 0.1);
+	double wait = fmin(p->cfg->processing.max_axle_spacing_m / v, p->cfg->processing.max_axle_gap_s);
 	return ov->last_t_ns + (int64_t)(wait * 1e9);
 }
 

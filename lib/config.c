@@ -268,21 +268,20 @@ void wim_config_defaults(struct wim_config *c)
 	/* detection: a car wheel over one bar gives about 1.5-4 kN on its bearings, the rig's
 	 * noise is 0.02 kN: 2 kN on the lane sum (or 6 sigma of the idle noise) finds every
 	 * vehicle axle while the off threshold of 1 kN gives hysteresis against flicker */
-	p->detect_on_kn = 2.0;
-	p->detect_off_kn = 1.0;
+	p->detect_on_kn = 0.8; /* a motorcycle axle carries 1.3-2.3 kN; 16 x the idle noise of 6 load cells */
+	p->detect_off_kn = 0.4;
 	p->detect_sigma = 6.0;
 	p->zero_tau_s = 10.0; /* slow against axles (ms), fast against thermal drift (hours) */
 	p->pre_s = 0.2;
 	p->post_s = 0.3; /* covers ringing_s */
 	p->max_event_s = 8.0; /* a 16.5 m truck at 8 km/h */
 	p->ringing_s = 0.25; /* first joint mode near 100 Hz, 1-6 % damping: decayed in 0.25 s */
-	p->max_axle_spacing_m = 12.0; /* longest spacing of a semi-trailer (king pin to tridem) */
-	p->max_axle_gap_s = 1.5; /* 12 m at 30 km/h */
+	p->max_axle_spacing_m = 10.0; /* a semi-trailer's drive axle to tridem is up to ~8.5 m */
+	p->max_axle_gap_s = 10.0; /* the longest wait for a vehicle's next axle: 10 m at 3.6 km/h */
 	p->speed_tolerance_rel = 0.05;
 	p->offset_tolerance_m = 0.4;
 	p->straddle_window_s = 0.1;
 	p->group_spacing_m = 2.0; /* tandems and tridems are 1.0-1.8 m, couplings longer */
-	p->assembly_delay_s = 2.0; /* longer than max_axle_gap_s */
 	p->stuck_s = 5.0;
 	p->noise_max_kn = 0.5; /* 25 x the rig's noise */
 	p->gap_min_mm = 20.0;
@@ -362,7 +361,7 @@ struct cfg_pos {
 	struct pos cal_speed[WIM_MAX_LANES], cal_point[WIM_MAX_LANES][WIM_CFG_MAX_CAL_POINTS];
 	struct pos ch[WIM_CFG_MAX_CHANNELS], ch_name[WIM_CFG_MAX_CHANNELS], ch_index[WIM_CFG_MAX_CHANNELS];
 	struct pos ch_bar[WIM_CFG_MAX_CHANNELS];
-	struct pos processing, detect_off, gap_range, assembly, post, group_spacing;
+	struct pos processing, detect_off, gap_range, post, group_spacing;
 	struct pos tls_rule[WIM_CFG_MAX_RULES], fhwa_rule[WIM_CFG_MAX_RULES], tls5, tls_fallback,
 		fhwa_fallback;
 	struct pos limit_group[12], limits;
@@ -618,7 +617,6 @@ static void parse_processing(struct parse *ps, const struct wim_ynode *n, struct
 	pp->processing = at(n);
 	pp->detect_off = key_at(n, "detect_off_kn");
 	pp->gap_range = key_at(n, "gap_max_mm");
-	pp->assembly = key_at(n, "assembly_delay_s");
 	pp->post = key_at(n, "post_s");
 	pp->group_spacing = key_at(n, "group_spacing_m");
 	p->method = (enum wim_method)wim_y_enum(y, n, "method", false, p->method, methods);
@@ -636,7 +634,6 @@ static void parse_processing(struct parse *ps, const struct wim_ynode *n, struct
 	p->offset_tolerance_m = wim_y_num(y, n, "offset_tolerance_m", false, p->offset_tolerance_m, 0, 5);
 	p->straddle_window_s = wim_y_num(y, n, "straddle_window_s", false, p->straddle_window_s, 0, 2);
 	p->group_spacing_m = wim_y_num(y, n, "group_spacing_m", false, p->group_spacing_m, 0.5, 5);
-	p->assembly_delay_s = wim_y_num(y, n, "assembly_delay_s", false, p->assembly_delay_s, 0, 60);
 	p->stuck_s = wim_y_num(y, n, "stuck_s", false, p->stuck_s, 0.1, 3600);
 	p->noise_max_kn = wim_y_num(y, n, "noise_max_kn", false, p->noise_max_kn, 0, 100);
 	p->gap_min_mm = wim_y_num(y, n, "gap_min_mm", false, p->gap_min_mm, 0, 2000);
@@ -1272,12 +1269,6 @@ static int validate_processing(const struct wim_config *c, const struct cfg_pos 
 	if (!(p->gap_min_mm < p->gap_max_mm))
 		return fail(d, c, pp, P(gap_range), "processing: gap_min_mm %g must be below gap_max_mm %g",
 			    p->gap_min_mm, p->gap_max_mm);
-	if (!(p->assembly_delay_s >= p->max_axle_gap_s))
-		return fail(
-			d, c, pp, P(assembly),
-			"processing: assembly_delay_s %g must be at least max_axle_gap_s %g (or a vehicle's "
-			"next axle arrives after it was closed)",
-			p->assembly_delay_s, p->max_axle_gap_s);
 	if (!(p->post_s >= p->ringing_s))
 		return fail(d, c, pp, P(post), "processing: post_s %g must cover ringing_s %g", p->post_s,
 			    p->ringing_s);

@@ -251,7 +251,7 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 	double smax = 0;
 	for (int i = 0; i < n; i++)
 		smax = fmax(smax, ss[i]);
-	double thr = fmax(fmax(0.75 * pc->detect_on_kn, 3 * l->noise_sum_kn), 0.08 * smax);
+	double thr = fmax(fmax(0.75 * pc->detect_on_kn, 3 * l->noise_sum_kn), 0.04 * smax);
 	struct hump hu_all[PL_MAX_EVENT_AXLES], hu[PL_MAX_EVENT_AXLES];
 	int n_all = find_humps(ss, n, thr, hu_all, PL_MAX_EVENT_AXLES), na = 0;
 	int min_width = (int)(0.006 * l->rate_hz);
@@ -259,7 +259,7 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 		int width = 0;
 		for (int k = hu_all[i].lo; k < hu_all[i].hi; k++)
 			width += ss[k] > 0.5 * hu_all[i].peak;
-		if (width >= min_width && hu_all[i].peak > fmax(pc->detect_on_kn, 0.1 * smax))
+		if (width >= min_width && hu_all[i].peak > fmax(pc->detect_on_kn, 0.05 * smax))
 			hu[na++] = hu_all[i];
 		else if (na > 0)
 			hu[na - 1].hi = hu_all[i].hi; /* its samples stay with the axle before */
@@ -380,8 +380,9 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 		flags |= WIM_FLAG_GAP_FALLBACK;
 	int64_t t_ev0 = pl_lane_t_ns(l, k0);
 
+	/* the corrected integrals and first moments of every axle window */
+	double AA[PL_MAX_EVENT_AXLES][MAX_SIG], MM[PL_MAX_EVENT_AXLES][MAX_SIG];
 	for (int a = 0; a < na; a++) {
-		double A[MAX_SIG], M[MAX_SIG];
 		int i0 = ws[a], i1 = we[a];
 		for (int sg = 0; sg < n_sig; sg++) {
 			double a0 = 0, m0 = 0;
@@ -394,9 +395,62 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 			/* + momentum leaving at the end, - momentum entering at the start */
 			a0 += Te[a][sg] - Ts[a][sg];
 			m0 += (i1 * l->dt * Te[a][sg] + Ue[a][sg]) - (i0 * l->dt * Ts[a][sg] + Us[a][sg]);
-			A[sg] = a0;
-			M[sg] = m0;
+			AA[a][sg] = a0;
+			MM[a][sg] = m0;
 		}
+	}
+	/* A hump that carries next to nothing or whose timing gives no speed is not an axle but a
+	 * piece of one (a hopping tyre's pulse with a dip, ringing): integrals and moments add, so
+	 * it joins the nearer neighbour exactly */
+	for (;;) {
+		double amax = 0;
+		for (int a = 0; a < na; a++)
+			amax = fmax(amax, AA[a][0] + AA[a][1]);
+		int bad = -1;
+		for (int a = 0; a < na && na > 1 && bad < 0; a++) {
+			double area = AA[a][0] + AA[a][1];
+			double tf = AA[a][0] != 0 ? MM[a][0] / AA[a][0] : 0,
+			       tr = AA[a][1] != 0 ? MM[a][1] / AA[a][1] : 0;
+			double dtfr = g->direction * (tr - tf), v = dtfr > 0 ? K / dtfr : 0;
+			if (area < 0.03 * amax || !(v > 0.5 && v < 75))
+				bad = a;
+		}
+		if (bad < 0)
+			break;
+		int into =
+			bad == 0 ? 1
+			: bad == na - 1
+				? na - 2
+				: (hu[bad].c - hu[bad - 1].c < hu[bad + 1].c - hu[bad].c ? bad - 1 : bad + 1);
+		for (int sg = 0; sg < n_sig; sg++) {
+			AA[into][sg] += AA[bad][sg];
+			MM[into][sg] += MM[bad][sg];
+		}
+		if (hu[bad].peak > hu[into].peak) {
+			hu[into].peak = hu[bad].peak;
+			hu[into].c = hu[bad].c;
+		}
+		hu[into].lo = hu[into].lo < hu[bad].lo ? hu[into].lo : hu[bad].lo;
+		hu[into].hi = hu[into].hi > hu[bad].hi ? hu[into].hi : hu[bad].hi;
+		ws[into] = ws[into] < ws[bad] ? ws[into] : ws[bad];
+		we[into] = we[into] > we[bad] ? we[into] : we[bad];
+		overlap[into] |= overlap[bad];
+		for (int a = bad; a + 1 < na; a++) {
+			memcpy(AA[a], AA[a + 1], sizeof(AA[a]));
+			memcpy(MM[a], MM[a + 1], sizeof(MM[a]));
+			hu[a] = hu[a + 1];
+			ws[a] = ws[a + 1];
+			we[a] = we[a + 1];
+			overlap[a] = overlap[a + 1];
+		}
+		na--;
+	}
+
+	for (int a = 0; a < na; a++) {
+		double A[MAX_SIG], M[MAX_SIG];
+		int i0 = ws[a], i1 = we[a];
+		memcpy(A, AA[a], sizeof(A));
+		memcpy(M, MM[a], sizeof(M));
 		struct pl_axle ax = { 0 };
 		ax.lane_index = l->index;
 		ax.lanes_mask = 1 << (l->lane - 1);

@@ -16,9 +16,9 @@ axles:
   - x_m: 3.831                   # front axle, single tyres
     mass_kg: 750
     suspension: {k_n_m: 350e3, d0_ns_m: 15e3, pc_s_m: 1.0, pr_s_m: 2.0}
-    tyre: {k_n_m: 1800e3, lag_s: 0.0015, radius_m: 0.535, k1_n_m: 900e3, per_side: 1, track_m: 2.05}
+    tyre: {k_n_m: 1800e3, lag_s: 0.0008, radius_m: 0.535, k1_n_m: 900e3, per_side: 1, track_m: 2.05}
   - x_m: -2.169                  # drive axle, dual tyres
     mass_kg: 1100
     suspension: {k_n_m: 600e3, d0_ns_m: 25e3, pc_s_m: 1.0, pr_s_m: 2.0}
-    tyre: {k_n_m: 3600e3, lag_s: 0.0015, radius_m: 0.535, k1_n_m: 900e3, per_side: 2, track_m: 1.82,
+    tyre: {k_n_m: 3600e3, lag_s: 0.0008, radius_m: 0.535, k1_n_m: 900e3, per_side: 2, track_m: 1.82,
            dual_spacing_m: 0.35}

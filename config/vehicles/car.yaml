@@ -17,8 +17,8 @@ axles:
   - x_m: 1.033
     mass_kg: 80
     suspension: {k_n_m: 40e3, d0_ns_m: 3200, pc_s_m: 1.0, pr_s_m: 2.0}
-    tyre: {k_n_m: 400e3, lag_s: 0.001, radius_m: 0.31, k1_n_m: 200e3, per_side: 1, track_m: 1.55}
+    tyre: {k_n_m: 400e3, lag_s: 0.0006, radius_m: 0.31, k1_n_m: 200e3, per_side: 1, track_m: 1.55}
   - x_m: -1.607
     mass_kg: 70
     suspension: {k_n_m: 36e3, d0_ns_m: 2400, pc_s_m: 1.0, pr_s_m: 2.0}
-    tyre: {k_n_m: 400e3, lag_s: 0.001, radius_m: 0.31, k1_n_m: 200e3, per_side: 1, track_m: 1.55}
+    tyre: {k_n_m: 400e3, lag_s: 0.0006, radius_m: 0.31, k1_n_m: 200e3, per_side: 1, track_m: 1.55}

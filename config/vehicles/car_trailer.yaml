@@ -24,13 +24,13 @@ axles:
   - x_m: 1.05
     mass_kg: 85
     suspension: {k_n_m: 45e3, d0_ns_m: 3500, pc_s_m: 1.0, pr_s_m: 2.0}
-    tyre: {k_n_m: 420e3, lag_s: 0.001, radius_m: 0.32, k1_n_m: 210e3, per_side: 1, track_m: 1.58}
+    tyre: {k_n_m: 420e3, lag_s: 0.0006, radius_m: 0.32, k1_n_m: 210e3, per_side: 1, track_m: 1.58}
   - x_m: -1.75
     mass_kg: 75
     suspension: {k_n_m: 45e3, d0_ns_m: 3000, pc_s_m: 1.0, pr_s_m: 2.0}
-    tyre: {k_n_m: 420e3, lag_s: 0.001, radius_m: 0.32, k1_n_m: 210e3, per_side: 1, track_m: 1.58}
+    tyre: {k_n_m: 420e3, lag_s: 0.0006, radius_m: 0.32, k1_n_m: 210e3, per_side: 1, track_m: 1.58}
   - body: 1
     x_m: -0.5
     mass_kg: 50
     suspension: {k_n_m: 50e3, d0_ns_m: 1500, pc_s_m: 1.0, pr_s_m: 2.0}
-    tyre: {k_n_m: 360e3, lag_s: 0.001, radius_m: 0.28, k1_n_m: 180e3, per_side: 1, track_m: 1.5}
+    tyre: {k_n_m: 360e3, lag_s: 0.0006, radius_m: 0.28, k1_n_m: 180e3, per_side: 1, track_m: 1.5}

@@ -16,8 +16,8 @@ axles:
   - x_m: 0.754                   # 120/70 ZR17
     mass_kg: 18
     suspension: {k_n_m: 14e3, d0_ns_m: 1000, pc_s_m: 1.0, pr_s_m: 2.0}
-    tyre: {k_n_m: 150e3, lag_s: 0.001, radius_m: 0.30, k1_n_m: 150e3, per_side: 1, track_m: 0}
+    tyre: {k_n_m: 150e3, lag_s: 0.0006, radius_m: 0.30, k1_n_m: 150e3, per_side: 1, track_m: 0}
   - x_m: -0.696                  # 180/55 ZR17; wheelbase 1.45 m
     mass_kg: 22
     suspension: {k_n_m: 18e3, d0_ns_m: 1200, pc_s_m: 1.0, pr_s_m: 2.0}
-    tyre: {k_n_m: 170e3, lag_s: 0.001, radius_m: 0.31, k1_n_m: 170e3, per_side: 1, track_m: 0}
+    tyre: {k_n_m: 170e3, lag_s: 0.0006, radius_m: 0.31, k1_n_m: 170e3, per_side: 1, track_m: 0}

@@ -23,14 +23,14 @@ axles:
   - x_m: 3.24                    # steer axle, single tyres
     mass_kg: 700
     suspension: {k_n_m: 600e3, d0_ns_m: 10e3, pc_s_m: 1.0, pr_s_m: 2.0}
-    tyre: {k_n_m: 1800e3, lag_s: 0.0015, radius_m: 0.535, k1_n_m: 900e3, per_side: 1, track_m: 2.05}
+    tyre: {k_n_m: 1800e3, lag_s: 0.0008, radius_m: 0.535, k1_n_m: 900e3, per_side: 1, track_m: 2.05}
   - x_m: -0.66                   # first drive axle of the tandem, dual tyres
     mass_kg: 1000
     suspension: {k_n_m: 1230e3, d0_ns_m: 20e3, pc_s_m: 1.0, pr_s_m: 2.0}
-    tyre: {k_n_m: 3600e3, lag_s: 0.0015, radius_m: 0.535, k1_n_m: 900e3, per_side: 2, track_m: 1.82,
+    tyre: {k_n_m: 3600e3, lag_s: 0.0008, radius_m: 0.535, k1_n_m: 900e3, per_side: 2, track_m: 1.82,
            dual_spacing_m: 0.35}
   - x_m: -2.01                   # second drive axle
     mass_kg: 1000
     suspension: {k_n_m: 1770e3, d0_ns_m: 20e3, pc_s_m: 1.0, pr_s_m: 2.0}
-    tyre: {k_n_m: 3600e3, lag_s: 0.0015, radius_m: 0.535, k1_n_m: 900e3, per_side: 2, track_m: 1.82,
+    tyre: {k_n_m: 3600e3, lag_s: 0.0008, radius_m: 0.535, k1_n_m: 900e3, per_side: 2, track_m: 1.82,
            dual_spacing_m: 0.35}

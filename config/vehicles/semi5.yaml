@@ -25,17 +25,17 @@ axles:
   - x_m: 0.5                     # steer axle, single tyres
     mass_kg: 700
     suspension: {k_n_m: 400e3, d0_ns_m: 10e3, pc_s_m: 1.0, pr_s_m: 2.0}
-    tyre: {k_n_m: 1750e3, lag_s: 0.0015, radius_m: 0.535, k1_n_m: 875e3, per_side: 1, track_m: 2.05}
+    tyre: {k_n_m: 1750e3, lag_s: 0.0008, radius_m: 0.535, k1_n_m: 875e3, per_side: 1, track_m: 2.05}
   - x_m: -2.5                    # drive axle, dual tyres
     mass_kg: 1100
     suspension: {k_n_m: 1000e3, d0_ns_m: 20e3, pc_s_m: 1.0, pr_s_m: 2.0}
-    tyre: {k_n_m: 3500e3, lag_s: 0.0015, radius_m: 0.535, k1_n_m: 875e3, per_side: 2, track_m: 1.82,
+    tyre: {k_n_m: 3500e3, lag_s: 0.0008, radius_m: 0.535, k1_n_m: 875e3, per_side: 2, track_m: 1.82,
            dual_spacing_m: 0.35}
   - body: 1                      # trailer tridem (1.31 m spacing), dual tyres
     x_m: -3.25
     mass_kg: 750
     suspension: &trailer_susp {k_n_m: 750e3, d0_ns_m: 15e3, pc_s_m: 1.0, pr_s_m: 2.0}
-    tyre: &trailer_tyre {k_n_m: 3500e3, lag_s: 0.0015, radius_m: 0.535, k1_n_m: 875e3, per_side: 2,
+    tyre: &trailer_tyre {k_n_m: 3500e3, lag_s: 0.0008, radius_m: 0.535, k1_n_m: 875e3, per_side: 2,
                          track_m: 1.82, dual_spacing_m: 0.35}
   - body: 1
     x_m: -4.56

@@ -18,9 +18,9 @@ axles:
   - x_m: 1.667                   # steer axle, single tyres
     mass_kg: 700
     suspension: {k_n_m: 500e3, d0_ns_m: 10e3, pc_s_m: 1.0, pr_s_m: 2.0}
-    tyre: {k_n_m: 1750e3, lag_s: 0.0015, radius_m: 0.535, k1_n_m: 875e3, per_side: 1, track_m: 2.05}
+    tyre: {k_n_m: 1750e3, lag_s: 0.0008, radius_m: 0.535, k1_n_m: 875e3, per_side: 1, track_m: 2.05}
   - x_m: -3.333                  # drive axle, dual tyres; wheelbase 5.0 m
     mass_kg: 1100
     suspension: {k_n_m: 1300e3, d0_ns_m: 20e3, pc_s_m: 1.0, pr_s_m: 2.0}
-    tyre: {k_n_m: 3500e3, lag_s: 0.0015, radius_m: 0.535, k1_n_m: 875e3, per_side: 2, track_m: 1.82,
+    tyre: {k_n_m: 3500e3, lag_s: 0.0008, radius_m: 0.535, k1_n_m: 875e3, per_side: 2, track_m: 1.82,
            dual_spacing_m: 0.35}

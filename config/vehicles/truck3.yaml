@@ -21,11 +21,11 @@ axles:
   - x_m: 1.968                   # steer axle, single tyres
     mass_kg: 700
     suspension: {k_n_m: 600e3, d0_ns_m: 10e3, pc_s_m: 1.0, pr_s_m: 2.0}
-    tyre: {k_n_m: 1800e3, lag_s: 0.0015, radius_m: 0.535, k1_n_m: 900e3, per_side: 1, track_m: 2.05}
+    tyre: {k_n_m: 1800e3, lag_s: 0.0008, radius_m: 0.535, k1_n_m: 900e3, per_side: 1, track_m: 2.05}
   - x_m: -1.932                  # tandem (1.35 m), dual tyres
     mass_kg: 1000
     suspension: {k_n_m: 1230e3, d0_ns_m: 20e3, pc_s_m: 1.0, pr_s_m: 2.0}
-    tyre: &drive_tyre {k_n_m: 3600e3, lag_s: 0.0015, radius_m: 0.535, k1_n_m: 900e3, per_side: 2,
+    tyre: &drive_tyre {k_n_m: 3600e3, lag_s: 0.0008, radius_m: 0.535, k1_n_m: 900e3, per_side: 2,
                        track_m: 1.82, dual_spacing_m: 0.35}
   - x_m: -3.282
     mass_kg: 1000

@@ -16,8 +16,8 @@ axles:
   - x_m: 1.48
     mass_kg: 110
     suspension: {k_n_m: 70e3, d0_ns_m: 5000, pc_s_m: 1.0, pr_s_m: 2.0}
-    tyre: {k_n_m: 500e3, lag_s: 0.001, radius_m: 0.35, k1_n_m: 250e3, per_side: 1, track_m: 1.72}
+    tyre: {k_n_m: 500e3, lag_s: 0.0006, radius_m: 0.35, k1_n_m: 250e3, per_side: 1, track_m: 1.72}
   - x_m: -2.18
     mass_kg: 160
     suspension: {k_n_m: 90e3, d0_ns_m: 6000, pc_s_m: 1.0, pr_s_m: 2.0}
-    tyre: {k_n_m: 500e3, lag_s: 0.001, radius_m: 0.35, k1_n_m: 250e3, per_side: 1, track_m: 1.72}
+    tyre: {k_n_m: 500e3, lag_s: 0.0006, radius_m: 0.35, k1_n_m: 250e3, per_side: 1, track_m: 1.72}

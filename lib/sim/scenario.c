@@ -10,6 +10,8 @@
 
 #include "wim/sim/rng.h"
 
+#define MIN_BUMPER_GAP_M 3.0 /* the closest two vehicles follow each other at any speed */
+
 enum { PURPOSE_TRAFFIC = 1, PURPOSE_ROAD = 2, PURPOSE_REFERENCE = 3, PURPOSE_HITS = 4 };
 
 const char *wim_scenario_kind_str(enum wim_scenario_kind k)
@@ -364,7 +366,7 @@ static int plan_traffic_lane(const struct wim_scenario *s, const struct wim_scen
 		return 0;
 	double mean_headway_s = hits ? s->run_gap_s : 3600.0 / l->flow_veh_h;
 	double t = s->approach_s + wim_rng_uniform(&r) * fmin(mean_headway_s, 10.0);
-	double prev_end = -1e9;
+	double prev_end = -1e9, prev_rear_m = 0;
 	const struct wim_scen_lane *left = lane_by_number(s, l->lane - 1),
 				   *right = lane_by_number(s, l->lane + 1);
 	for (;;) {
@@ -396,12 +398,18 @@ static int plan_traffic_lane(const struct wim_scenario *s, const struct wim_scen
 		double gap = hits ? s->run_gap_s * wim_rng_range(&r, 0.8, 1.2)
 				  : wim_rng_exponential(&r, mean_headway_s);
 		t += gap;
-		if (t < prev_end + l->min_gap_s)
-			t = prev_end + l->min_gap_s;
+		/* at least min_gap_s between the last axle of one and the first of the next, and room
+		 * for both overhangs and a bumper gap: vehicles do not overlap in slow traffic */
+		double gap_s = fmax(l->min_gap_s,
+				    (prev_rear_m + s->types[ps.type].front_overhang_m + MIN_BUMPER_GAP_M) /
+					    ps.speed_mps);
+		if (t < prev_end + gap_s)
+			t = prev_end + gap_s;
 		if (t > s->duration_s - 3.0)
 			break;
 		ps.t_joint_ns = s->start_t_ns + (int64_t)llround(t * 1e9);
 		prev_end = t + occupancy_s(s, &ps);
+		prev_rear_m = s->types[ps.type].rear_overhang_m;
 		int e = add_passage(p, &ps);
 		if (e)
 			return e;

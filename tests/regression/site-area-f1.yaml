@@ -1,49 +1,46 @@
-# site-area-f1.yaml of tools/accuracy-bench (--keep), copied for the accuracy regression test (accuracy.sh):
-# the rig's identified modes and the area method's calibration with load factor 1.
 # Site file: the joint's modes and the calibration identified at this site, per lane
 # (written by wim-calibrate; docs/configuration.md, site_file). It overrides the lanes'
 # own modes and calibration in the configuration that names it.
 lanes:
   - lane: 1
     modes:
-      - {f_hz: 109.06, zeta: 0.01659}
-      - {f_hz: 129.864, zeta: 0.02103}
-      - {f_hz: 138.684, zeta: 0.02362}
-      - {f_hz: 98.1046, zeta: 0.01454}
-      - {f_hz: 277.284, zeta: 0.03233}
-      - {f_hz: 292.051, zeta: 0.04315}
+      - {f_hz: 109.062, zeta: 0.01662}
+      - {f_hz: 129.885, zeta: 0.02101}
+      - {f_hz: 138.684, zeta: 0.02536}
+      - {f_hz: 98.0497, zeta: 0.01434}
+      - {f_hz: 277.278, zeta: 0.03234}
     calibration:
       id: "SIM-A9-L1-2026-06-01-ref-factor1"
       date: "2026-06-01"
       factor: 1
-      speed_factor: 1.01084
-      min_speed_kmh: 10.0258
-      max_speed_kmh: 89.9274
+      speed_factor: 1.01074
+      min_speed_kmh: 10.0239
+      max_speed_kmh: 89.5454
       max_load_kn: 104.522
-      residual_rel: 0.03987
+      residual_rel: 0.03759
       steer_target_kn: 0
   - lane: 2
     modes:
-      - {f_hz: 109.045, zeta: 0.01659}
-      - {f_hz: 129.911, zeta: 0.02085}
-      - {f_hz: 138.738, zeta: 0.02415}
-      - {f_hz: 143.249, zeta: 0.02813}
-      - {f_hz: 98.2756, zeta: 0.0119}
-      - {f_hz: 277.308, zeta: 0.03225}
+      - {f_hz: 109.05, zeta: 0.01661}
+      - {f_hz: 129.895, zeta: 0.02073}
+      - {f_hz: 138.767, zeta: 0.02402}
+      - {f_hz: 142.925, zeta: 0.02821}
+      - {f_hz: 98.3237, zeta: 0.0118}
+      - {f_hz: 277.329, zeta: 0.03225}
     calibration:
       id: "SIM-A9-L2-2026-06-01-ref-factor1"
       date: "2026-06-01"
       factor: 1
-      speed_factor: 1.01183
-      min_speed_kmh: 10.0436
-      max_speed_kmh: 89.7235
+      speed_factor: 1.01118
+      min_speed_kmh: 10.036
+      max_speed_kmh: 89.6926
       max_load_kn: 104.522
-      residual_rel: 0.04126
+      residual_rel: 0.03886
       steer_target_kn: 0
 history:
-  - date: "2026-12-12T22:56:31Z"
+  - date: "2026-12-12T23:18:40Z"
     tool: "wim-calibrate joint"
-    summary: "hits.wcap: lane 1 6 modes from 41 decays, strongest 109.06 Hz zeta 0.0166; lane 2 6 modes from 36 decays, strongest 109.05 Hz zeta 0.0166;"
-  - date: "2026-12-12T22:56:32Z"
+    summary: "hits.wcap: lane 1 5 modes from 43 decays, strongest 109.06 Hz zeta 0.0166; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
+  - date: "2026-12-12T23:18:40Z"
     tool: "wim-calibrate reference"
-    summary: "method area, reference.wcap: lane 1 piecewise 1.0306, speed 1.0108, residual 3.99 %, 30 passes; lane 2 piecewise 1.0329, speed 1.0118, residual 4.13 %, 30 passes;"
+    summary: "method area, reference.wcap: lane 1 piecewise 1.0295, speed 1.0107, residual 3.76 %, 30 passes; lane 2 piecewise 1.0307, speed 1.0112, residual 3.89 %, 30 passes;"

@@ -152,7 +152,7 @@ static void defaults_for_absent_sections(void **state)
 	assert_int_equal(cfg.n_sources, 0);
 	/* the values the brief fixes */
 	assert_true(def.processing.method == WIM_METHOD_AREA);
-	assert_true(def.processing.detect_on_kn == 2.0 && def.processing.detect_off_kn == 1.0);
+	assert_true(def.processing.detect_on_kn == 0.8 && def.processing.detect_off_kn == 0.4);
 	assert_true(def.processing.track_single_m == 2.05 && def.processing.gap_max_mm == 400);
 	assert_float_equal(def.limits.single_axle_kn, 98.0665, 1e-9);
 	assert_float_equal(def.limits.gross_kn[5], 40 * T_KN, 1e-9);

@@ -684,28 +684,22 @@ static void real_models_nonlinear(void **state)
 }
 
 /* Models without a stationary response are reported, not averaged, and bad arguments are
- * refused with ret untouched. The tyre lag of eq. 3 acts as a negative damper k_T·T_D (5 kN·s/m
- * on a semi5 trailer axle): with a fifth of its damping semi5's linearisation has an unstable
- * 12 Hz hop, and the shipped semi5 on class B at 120 km/h drives its degressive dampers to
- * velocities where their slope d0/(1 + p_R|v|)² falls below that, and its hop runs away after
- * about a minute (if the vehicle model gets a passive tyre lag, that case will stop running
- * away and has to go). */
+ * refused with ret untouched. The tyre lag of eq. 3 acts as a negative damper k_T·T_D
+ * (2.8 kN·s/m on a semi5 trailer axle with T_D = 0.8 ms): with a twentieth of its damping semi5's
+ * linearisation has an unstable hop. (With T_D = 1.5 ms the shipped semi5 ran away on class B
+ * at 120 km/h; the lags were shortened for that reason.) */
 static void time_domain_errors(void **state)
 {
 	struct wim_veh_params p;
 	double payload[WIM_VEH_MAX_BODIES];
 	load_type("semi5", true, &p, payload);
 	for (int i = 0; i < p.n_axles; i++)
-		p.axles[i].susp_d0_ns_m *= 0.2;
+		p.axles[i].susp_d0_ns_m *= 0.05;
 	struct wim_road_params road;
 	road_class(&road, 'A');
 	struct wim_spectral_result t = { .n_wheels = -3 };
 	assert_int_equal(wim_spectral_time_domain(&p, payload, &road, 20.0, 60.0, 1, &t), -ERANGE);
 	assert_int_equal(wim_spectral_vehicle(&p, payload, &road, 20.0, 0, 0, &t, NULL), -ERANGE);
-	load_type("semi5", false, &p, payload);
-	road_class(&road, 'B');
-	assert_int_equal(wim_spectral_time_domain(&p, payload, &road, 120 / 3.6, 600.0, 1, &t), -ERANGE);
-	assert_int_equal(t.n_wheels, -3);
 	road_class(&road, 'A');
 	load_type("truck3", false, &p, payload);
 	assert_int_equal(wim_spectral_time_domain(&p, payload, &road, 0.0, 60.0, 1, &t), -EINVAL);

@@ -98,7 +98,6 @@ struct wim_processing_cfg {
 	double offset_tolerance_m;
 	double straddle_window_s; /* axles on two lanes this close in time may be one vehicle */
 	double group_spacing_m; /* axles closer than this form a group */
-	double assembly_delay_s; /* wait this long after the last axle before closing a vehicle */
 	/* channel health */
 	double stuck_s; /* no change for this long while the lane is loaded: stuck */
 	double noise_max_kn; /* idle noise above this: excessive noise */
