@@ -83,12 +83,14 @@ check("speed: p95 |e| (%)", o["speed"]["p95_abs"], None, 5.3)
 check("spacing: p95 |e| (%)", o["spacing"]["p95_abs"], None, 5.5)
 check("offset: p95 |e| (m)", o["offset"]["p95_abs"], None, 0.01)
 check("offset: within ±5 cm", o["offset"]["within"], 0.98)
-# calibrated against static: gross -0.95 ± 4.32 % B(10), single axles δ_min 12.6 %
+# calibrated against static: gross -0.83 ± 4.83 % C(15) (B(10) before the rig's tyre lags were
+# shortened: the vehicles' own dynamic load against the static one grew), single axles
+# δ_min 10.8 %
 co = cal["overall"]
 check("calibrated gross vs static: mean (%)", co["q"]["gross_static"]["mean"], -2.5, 2.5)
 check("calibrated gross vs static: sd (%)", co["q"]["gross_static"]["sd"], None, 5.5)
 check("calibrated gross: COST 323 class index", CLASSES.index(co["cost"]["gross"]["class"])
-      if co["cost"]["gross"]["class"] in CLASSES else None, None, CLASSES.index("B(10)"))
+      if co["cost"]["gross"]["class"] in CLASSES else None, None, CLASSES.index("C(15)"))
 check("calibrated single axle: δ_min (%)", co["cost"]["single"]["delta_min_pct"], None, 15.0)
 # the raw-peak baseline stays far worse (p95 78 %): the evaluation tells them apart
 check("baseline: axle vs instantaneous p95 (%)", base["overall"]["q"]["axle_inst"]["p95_abs"], 30.0)
