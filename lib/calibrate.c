@@ -481,6 +481,23 @@ void wim_cal_fit_apply(const struct wim_cal_fit *f, struct wim_calibration_cfg *
 	cal->max_speed_kmh = f->max_speed_kmh;
 }
 
+static double piecewise(const double *x, const double *y, int n, double at)
+{
+	if (at <= x[0])
+		return y[0];
+	for (int i = 1; i < n; i++)
+		if (at <= x[i])
+			return y[i - 1] + (at - x[i - 1]) / (x[i] - x[i - 1]) * (y[i] - y[i - 1]);
+	return y[n - 1];
+}
+
+double wim_speed_factor(const struct wim_calibration_cfg *c, double raw_kmh)
+{
+	if (c->n_speed_points > 0)
+		return piecewise(c->speed_pt_kmh, c->speed_factor_at, c->n_speed_points, raw_kmh);
+	return c->speed_factor > 0 ? c->speed_factor : 1.0;
+}
+
 double wim_calibration_factor(const struct wim_calibration_cfg *c, double v_kmh)
 {
 	if (c->n_points == 0)

@@ -487,6 +487,27 @@ static void parse_calibration(struct parse *ps, const struct wim_ynode *n, struc
 		}
 	}
 	cal->speed_factor = wim_y_num(y, n, "speed_factor", false, cal->speed_factor, 0.5, 2.0);
+	const struct wim_ynode *spts = wim_y_seq(y, n, "speed_points", false);
+	if (spts) {
+		if (spts->n > WIM_CFG_MAX_CAL_POINTS) {
+			wim_y_error(y, spts, "at most %d speed points", WIM_CFG_MAX_CAL_POINTS);
+			return;
+		}
+		cal->n_speed_points = 0;
+		for (size_t i = 0; i < spts->n && !y->err; i++) {
+			const struct wim_ynode *p = spts->items[i];
+			if (p->type != WIM_Y_MAP) {
+				wim_y_error(y, p, "a speed point must be a mapping {speed_kmh, factor}");
+				return;
+			}
+			cal->speed_pt_kmh[i] = wim_y_num(y, p, "speed_kmh", true, 0, 0, 300);
+			cal->speed_factor_at[i] = wim_y_num(y, p, "factor", true, 1, 0.5, 2.0);
+			if (!y->err && i > 0 && !(cal->speed_pt_kmh[i] > cal->speed_pt_kmh[i - 1]))
+				wim_y_error(y, p, "speed points must have ascending speed_kmh");
+			wim_y_check_unused(y, p);
+			cal->n_speed_points++;
+		}
+	}
 	ps->pos->cal_speed[li] = key_at(n, "max_speed_kmh");
 	cal->min_speed_kmh = wim_y_num(y, n, "min_speed_kmh", false, cal->min_speed_kmh, 0, 300);
 	cal->max_speed_kmh = wim_y_num(y, n, "max_speed_kmh", false, cal->max_speed_kmh, 1, 300);
@@ -1824,6 +1845,10 @@ char *wim_site_to_yaml(const struct wim_site *s)
 			for (int k = 0; k < c->n_points; k++)
 				put(&t, "        - {speed_kmh: %.6g, factor: %.6g}\n", c->speed_kmh[k],
 				    c->factor_at[k]);
+			put(&t, "      speed_points:%s\n", c->n_speed_points ? "" : " []");
+			for (int k = 0; k < c->n_speed_points; k++)
+				put(&t, "        - {speed_kmh: %.6g, factor: %.6g}\n", c->speed_pt_kmh[k],
+				    c->speed_factor_at[k]);
 			put(&t,
 			    "      speed_factor: %.6g\n      min_speed_kmh: %.6g\n      max_speed_kmh: %.6g\n"
 			    "      max_load_kn: %.6g\n      residual_rel: %.4g\n      steer_target_kn: "

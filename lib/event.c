@@ -459,7 +459,8 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 		double area = A[0] + A[1];
 		double tf = A[0] != 0 ? M[0] / A[0] : 0, tr = A[1] != 0 ? M[1] / A[1] : 0;
 		double dtfr = g->direction * (tr - tf);
-		double v = dtfr > 0 ? K / dtfr * (lc->cal.speed_factor > 0 ? lc->cal.speed_factor : 1.0) : 0;
+		double v = dtfr > 0 ? K / dtfr : 0;
+		v *= wim_speed_factor(&lc->cal, v * 3.6);
 		if (!(v > 0.5 && v < 75)) {
 			ax.flags |= WIM_FLAG_IMPLAUSIBLE;
 			v = fmax(v, 0);

@@ -486,6 +486,7 @@ struct lane_cal {
 	struct pass *passes;
 	double speed_factor;
 	int n_speed_refs;
+	struct wim_cal_fit speed_fit; /* speed factor over the measured speed */
 	struct wim_cal_fit fit;
 	struct wim_calibration_cfg cal;
 	double before_mean, before_sd, after_mean, after_sd; /* relative axle errors */
@@ -637,6 +638,16 @@ static void print_table(const struct lane_cal *l, const struct wim_ref_truck *t,
 		       f->f_stat, f->p_value);
 	printf(", mean %.4f; speed factor %.4f%s\n", f->factor, l->speed_factor,
 	       l->n_speed_refs ? "" : " (no reference speeds)");
+	if (l->n_speed_refs && l->speed_fit.n_bins >= 2) {
+		printf("  speed factor over speed:");
+		for (int b = 0; b < l->speed_fit.n_bins; b++)
+			printf("%s %.1f km/h %.4f (n %d, sd %.4f)", b ? ";" : "",
+			       l->speed_fit.bin_speed_kmh[b], l->speed_fit.bin_factor[b],
+			       l->speed_fit.bin_n[b], l->speed_fit.bin_sd[b]);
+		printf("\n  speed factor: %s (ANOVA F = %.2f, p = %.3g)\n",
+		       l->speed_fit.piecewise ? "piecewise over speed" : "one factor", l->speed_fit.f_stat,
+		       l->speed_fit.p_value);
+	}
 	printf("  calibrated %.1f..%.1f km/h, axle loads up to %.1f kN, residual_rel %.4f\n",
 	       l->cal.min_speed_kmh, l->cal.max_speed_kmh, l->cal.max_load_kn, l->cal.residual_rel);
 }
@@ -701,35 +712,61 @@ static int cmd_reference(const struct opts *o)
 	 * load is proportional to the speed, so the load factor must be found after it */
 	if (speeds) {
 		for (int k = 0; k < n_lc; k++) {
-			double sum = 0;
+			/* the ratio reference / measured per pass, over the measured speed: the bias of
+			 * the speed estimate changes with speed (how the tyre force varies over the
+			 * lamellae does), so it is fitted like the load factor, by speed bins */
+			struct wim_cal_obs *so = calloc((size_t)lc[k].n_passes + 1, sizeof(*so));
 			int n = 0;
+			if (!so) {
+				fail("out of memory");
+				goto free_all;
+			}
 			for (int i = 0; i < lc[k].n_passes; i++) {
 				const struct wim_vehicle_record *r = lc[k].passes[i].r;
 				const struct ref_speed *s = nearest_speed(speeds, n_speeds, r->t_ns);
-				if (s && r->speed_kmh > 0) {
-					sum += s->speed_kmh / r->speed_kmh;
-					n++;
-				}
+				if (s && r->speed_kmh > 0)
+					so[n++] = (struct wim_cal_obs){ r->speed_kmh,
+									s->speed_kmh / r->speed_kmh };
 			}
 			lc[k].n_speed_refs = n;
 			if (n < o->min_passes) {
+				free(so);
 				fail("lane %d: only %d reference passes have a reference speed in %s (at "
-				     "least %d "
-				     "needed)",
+				     "least %d needed)",
 				     lc[k].lane, n, o->speeds, o->min_passes);
 				goto free_all;
 			}
-			lc[k].speed_factor = sum / n;
-			if (!(lc[k].speed_factor >= FACTOR_MIN && lc[k].speed_factor <= FACTOR_MAX)) {
+			int e = wim_cal_fit_factor(so, n, NULL, &lc[k].speed_fit);
+			free(so);
+			if (e) {
+				fail("lane %d: the speed factor cannot be fitted: %s", lc[k].lane,
+				     wim_strerror(e));
+				goto free_all;
+			}
+			lc[k].speed_factor = lc[k].speed_fit.factor;
+			bool plausible = lc[k].speed_factor >= FACTOR_MIN && lc[k].speed_factor <= FACTOR_MAX;
+			for (int b = 0; b < lc[k].speed_fit.n_bins; b++)
+				plausible &= lc[k].speed_fit.bin_factor[b] >= FACTOR_MIN &&
+					     lc[k].speed_fit.bin_factor[b] <= FACTOR_MAX;
+			if (!plausible) {
 				fail("lane %d: implausible speed factor %.4f (outside %.1f..%.1f): are %s "
-				     "the speeds "
-				     "of these captures?",
+				     "the speeds of these captures?",
 				     lc[k].lane, lc[k].speed_factor, FACTOR_MIN, FACTOR_MAX, o->speeds);
 				goto free_all;
 			}
-			for (int i = 0; i < run->n_lanes; i++)
-				if (run->lanes[i].lane == lc[k].lane)
-					run->lanes[i].cal.speed_factor = lc[k].speed_factor;
+			for (int i = 0; i < run->n_lanes; i++) {
+				if (run->lanes[i].lane != lc[k].lane)
+					continue;
+				struct wim_calibration_cfg *c = &run->lanes[i].cal;
+				c->speed_factor = lc[k].speed_factor;
+				c->n_speed_points = 0;
+				if (lc[k].speed_fit.piecewise)
+					for (int b = 0; b < lc[k].speed_fit.n_bins; b++) {
+						c->speed_pt_kmh[b] = lc[k].speed_fit.bin_speed_kmh[b];
+						c->speed_factor_at[b] = lc[k].speed_fit.bin_factor[b];
+						c->n_speed_points++;
+					}
+			}
 		}
 		if (run_all(run, o, &rs) || match_passes(&rs, trucks, nt, lc, n_lc))
 			goto free_all;
@@ -786,6 +823,13 @@ static int cmd_reference(const struct opts *o)
 		wim_calibration_defaults(&l->cal);
 		wim_cal_fit_apply(f, &l->cal);
 		l->cal.speed_factor = l->speed_factor;
+		l->cal.n_speed_points = 0;
+		if (l->n_speed_refs && l->speed_fit.piecewise)
+			for (int b = 0; b < l->speed_fit.n_bins; b++) {
+				l->cal.speed_pt_kmh[b] = l->speed_fit.bin_speed_kmh[b];
+				l->cal.speed_factor_at[b] = l->speed_fit.bin_factor[b];
+				l->cal.n_speed_points++;
+			}
 		l->cal.steer_target_kn =
 			old && old->has_calibration ? old->cal.steer_target_kn : lcfg->cal.steer_target_kn;
 		double max_kn = 0;

@@ -68,15 +68,15 @@ check("vehicles matched (fraction)", c["matched"] / rec["truth_vehicles"], 0.97)
 check("assembled correctly (fraction)", c["ok"] / rec["truth_vehicles"], 0.95)
 check("ghost records", c["ghosts"], None, 1)
 check("heavy: TLS class right (fraction)", c["heavy_class_ok"] / c["heavy"], 0.95)
-# load factor 1 against the instantaneous tyre force: +0.04 ± 2.10 %, p95 4.77 %, 73 % within ±2 %
+# load factor 1 against the instantaneous tyre force: +0.46 ± 1.35 %, p95 3.20 %, 88 % within ±2 %
 check("axle vs instantaneous: n", o["axle_inst"]["n"], 105)
 check("axle vs instantaneous: mean (%)", o["axle_inst"]["mean"], -1.0, 1.0)
-check("axle vs instantaneous: sd (%)", o["axle_inst"]["sd"], None, 2.8)
-check("axle vs instantaneous: p95 |e| (%)", o["axle_inst"]["p95_abs"], None, 6.0)
-check("axle vs instantaneous: within ±2 %", o["axle_inst"]["within"], 0.65)
-# gross vs the sum of instantaneous forces: ± 2.14 %, p95 4.27 %
-check("gross vs instantaneous: sd (%)", o["gross_inst"]["sd"], None, 2.8)
-check("gross vs instantaneous: p95 |e| (%)", o["gross_inst"]["p95_abs"], None, 5.5)
+check("axle vs instantaneous: sd (%)", o["axle_inst"]["sd"], None, 2.0)
+check("axle vs instantaneous: p95 |e| (%)", o["axle_inst"]["p95_abs"], None, 4.5)
+check("axle vs instantaneous: within ±2 %", o["axle_inst"]["within"], 0.80)
+# gross vs the sum of instantaneous forces: ± 1.37 %, p95 2.98 %
+check("gross vs instantaneous: sd (%)", o["gross_inst"]["sd"], None, 2.0)
+check("gross vs instantaneous: p95 |e| (%)", o["gross_inst"]["p95_abs"], None, 4.2)
 # speed +0.06 %, p95 4.26 %; spacing p95 4.42 %; offset p95 0.0025 m
 check("speed: mean (%)", o["speed"]["mean"], -1.0, 1.0)
 check("speed: p95 |e| (%)", o["speed"]["p95_abs"], None, 5.3)

@@ -12,18 +12,19 @@ lanes:
     calibration:
       id: "SIM-A9-L1-2026-06-01-ref"
       date: "2026-06-01"
-      factor: 1.02953
-      points:
-        - {speed_kmh: 10.0697, factor: 1.00062}
-        - {speed_kmh: 30.4876, factor: 0.988749}
-        - {speed_kmh: 49.7737, factor: 1.03329}
-        - {speed_kmh: 69.5242, factor: 1.04889}
-        - {speed_kmh: 88.9924, factor: 1.07608}
+      factor: 1.02933
+      points: []
+      speed_points:
+        - {speed_kmh: 9.96264, factor: 1.00376}
+        - {speed_kmh: 30.1635, factor: 0.994667}
+        - {speed_kmh: 49.2447, factor: 1.0154}
+        - {speed_kmh: 68.7852, factor: 1.01768}
+        - {speed_kmh: 88.0466, factor: 1.02221}
       speed_factor: 1.01074
-      min_speed_kmh: 10.0239
-      max_speed_kmh: 89.5454
+      min_speed_kmh: 9.95455
+      max_speed_kmh: 90.5601
       max_load_kn: 104.522
-      residual_rel: 0.03759
+      residual_rel: 0.04287
       steer_target_kn: 0
   - lane: 2
     modes:
@@ -36,23 +37,24 @@ lanes:
     calibration:
       id: "SIM-A9-L2-2026-06-01-ref"
       date: "2026-06-01"
-      factor: 1.03075
-      points:
-        - {speed_kmh: 10.0683, factor: 1.00492}
-        - {speed_kmh: 30.6024, factor: 0.986856}
-        - {speed_kmh: 49.8269, factor: 1.0281}
-        - {speed_kmh: 69.3864, factor: 1.03709}
-        - {speed_kmh: 88.7647, factor: 1.09677}
+      factor: 1.03047
+      points: []
+      speed_points:
+        - {speed_kmh: 9.95696, factor: 1.00432}
+        - {speed_kmh: 30.264, factor: 0.991364}
+        - {speed_kmh: 49.2759, factor: 1.01473}
+        - {speed_kmh: 68.6191, factor: 1.02019}
+        - {speed_kmh: 87.7831, factor: 1.0253}
       speed_factor: 1.01118
-      min_speed_kmh: 10.036
-      max_speed_kmh: 89.6926
+      min_speed_kmh: 9.96793
+      max_speed_kmh: 90.9449
       max_load_kn: 104.522
-      residual_rel: 0.03886
+      residual_rel: 0.04652
       steer_target_kn: 0
 history:
-  - date: "2026-12-12T23:18:40Z"
+  - date: "2026-12-12T23:27:58Z"
     tool: "wim-calibrate joint"
     summary: "hits.wcap: lane 1 5 modes from 43 decays, strongest 109.06 Hz zeta 0.0166; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
-  - date: "2026-12-12T23:18:40Z"
+  - date: "2026-12-12T23:27:59Z"
     tool: "wim-calibrate reference"
-    summary: "method area, reference.wcap: lane 1 piecewise 1.0295, speed 1.0107, residual 3.76 %, 30 passes; lane 2 piecewise 1.0307, speed 1.0112, residual 3.89 %, 30 passes;"
+    summary: "method area, reference.wcap: lane 1 factor 1.0293, speed 1.0107, residual 4.29 %, 30 passes; lane 2 factor 1.0305, speed 1.0112, residual 4.65 %, 30 passes;"

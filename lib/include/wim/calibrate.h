@@ -124,6 +124,9 @@ void wim_cal_fit_apply(const struct wim_cal_fit *f, struct wim_calibration_cfg *
 /* The factor a calibration applies at a speed (the correction stage's rule: piecewise linear
  * between the points, constant beyond them; the single factor without points). */
 double wim_calibration_factor(const struct wim_calibration_cfg *c, double speed_kmh);
+/* The speed factor at a measured (uncorrected) speed: piecewise linear between the speed
+ * points, constant beyond them; speed_factor without points. */
+double wim_speed_factor(const struct wim_calibration_cfg *c, double raw_kmh);
 
 /* ---- statistics ---- */
 

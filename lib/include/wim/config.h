@@ -57,7 +57,10 @@ struct wim_calibration_cfg {
 	int n_points; /* piecewise-linear factor over speed */
 	double speed_kmh[WIM_CFG_MAX_CAL_POINTS];
 	double factor_at[WIM_CFG_MAX_CAL_POINTS];
-	double speed_factor; /* multiplies the measured speed */
+	double speed_factor; /* multiplies the measured speed (when there are no speed points) */
+	int n_speed_points; /* speed factor over the measured speed, piecewise linear */
+	double speed_pt_kmh[WIM_CFG_MAX_CAL_POINTS];
+	double speed_factor_at[WIM_CFG_MAX_CAL_POINTS];
 	double min_speed_kmh; /* calibrated speed range; outside: flag */
 	double max_speed_kmh;
 	double max_load_kn; /* calibrated load range; above: flag */
