@@ -30,27 +30,11 @@ static void print_modes(const struct wim_mode *m, int n, int damped)
 
 static int vehicle_modes(const char *arg, const char *payload_arg)
 {
-	char buf[1024];
-	const char *path = resolve_vehicle(arg, buf, sizeof(buf));
-	if (!path) {
-		fprintf(stderr, "wim-sim: no vehicle '%s' (not a file, not a shipped type)\n", arg);
-		return 1;
-	}
 	struct wim_veh_params p;
 	struct wim_diag d = { 0 };
-	if (wim_veh_params_load(path, &p, &d))
-		return diag_error(&d);
-	double payload[WIM_VEH_MAX_BODIES] = { 0 };
-	for (int b = 0; b < p.n_bodies; b++)
-		payload[b] = p.bodies[b].payload_min_kg;
-	if (payload_arg) {
-		char *s = strdup(payload_arg), *save = NULL;
-		int b = 0;
-		for (char *tok = strtok_r(s, ",", &save); tok && b < WIM_VEH_MAX_BODIES;
-		     tok = strtok_r(NULL, ",", &save))
-			payload[b++] = strtod(tok, NULL);
-		free(s);
-	}
+	double payload[WIM_VEH_MAX_BODIES];
+	if (load_vehicle(arg, payload_arg, 0, &p, payload))
+		return 1;
 	struct wim_veh *v;
 	if (wim_veh_create(&p, payload, &v, &d))
 		return diag_error(&d);

@@ -77,6 +77,33 @@ const char *resolve_vehicle(const char *arg, char *buf, size_t len)
 	return find_data_file(rel, buf, len);
 }
 
+int load_vehicle(const char *arg, const char *payload_arg, int loaded, struct wim_veh_params *ret,
+		 double *ret_payload)
+{
+	char buf[1024];
+	const char *path = resolve_vehicle(arg, buf, sizeof(buf));
+	if (!path) {
+		fprintf(stderr, "wim-sim: no vehicle '%s' (not a file, not a shipped type)\n", arg);
+		return 1;
+	}
+	struct wim_diag d = { 0 };
+	if (wim_veh_params_load(path, ret, &d))
+		return diag_error(&d);
+	for (int b = 0; b < WIM_VEH_MAX_BODIES; b++)
+		ret_payload[b] = b < ret->n_bodies ? (loaded ? ret->bodies[b].payload_max_kg
+							     : ret->bodies[b].payload_min_kg)
+						   : 0;
+	if (payload_arg) {
+		char *s = strdup(payload_arg), *save = NULL;
+		int b = 0;
+		for (char *tok = strtok_r(s, ",", &save); tok && b < WIM_VEH_MAX_BODIES;
+		     tok = strtok_r(NULL, ",", &save))
+			ret_payload[b++] = strtod(tok, NULL);
+		free(s);
+	}
+	return 0;
+}
+
 int main(int argc, char **argv)
 {
 	if (argc < 2) {

@@ -5,6 +5,7 @@
 #include <stdio.h>
 
 #include "wim/common.h"
+#include "wim/sim/vehicle.h"
 
 #define EXIT_USAGE 2
 
@@ -17,6 +18,10 @@ int diag_error(const struct wim_diag *d);
 const char *find_data_file(const char *rel, char *buf, size_t len);
 /* A vehicle argument: a path to a YAML file, or a name of a shipped vehicle type. */
 const char *resolve_vehicle(const char *arg, char *buf, size_t len);
+/* Load a vehicle type (name or file) and its payload per body: from "KG,KG,..." if given, else
+ * each body's minimum (loaded = 0) or maximum (loaded = 1). Prints the error; returns 0 or 1. */
+int load_vehicle(const char *arg, const char *payload_arg, int loaded, struct wim_veh_params *ret,
+		 double *ret_payload);
 
 int cmd_run(int argc, char **argv); /* traffic, reference, hits, stream */
 int cmd_modes(int argc, char **argv);
