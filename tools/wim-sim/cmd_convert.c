@@ -83,6 +83,18 @@ static int capture_to_csv(FILE *in, FILE *out, long want_stream)
 	return ferror(out) ? 1 : 0;
 }
 
+static int write_frame(struct wim_capture_writer *w, const struct wim_stream_meta *sm, int64_t t0, int n,
+		       const float *buf, const double *scale)
+{
+	struct wim_frame_header h = { .stream_id = sm->stream_id,
+				      .t0_ns = t0,
+				      .sample_rate_hz = sm->sample_rate_hz,
+				      .channel_count = (uint16_t)sm->n_channels,
+				      .samples_per_channel = (uint16_t)n,
+				      .encoding = (uint8_t)sm->encoding };
+	return wim_capture_write_values(w, &h, buf, scale);
+}
+
 static int csv_to_capture(FILE *in, FILE *out, int frame_samples)
 {
 	size_t cap = 1 << 20;
@@ -167,27 +179,13 @@ static int csv_to_capture(FILE *in, FILE *out, int frame_samples)
 			p = end;
 		}
 		if (++n == frame_samples) {
-			struct wim_frame_header h = { .stream_id = sm->stream_id,
-						      .t0_ns = t0,
-						      .sample_rate_hz = sm->sample_rate_hz,
-						      .channel_count = (uint16_t)nc,
-						      .samples_per_channel = (uint16_t)n,
-						      .encoding = (uint8_t)sm->encoding };
-			if (wim_capture_write_values(&w, &h, buf, scale))
+			if (write_frame(&w, sm, t0, n, buf, scale))
 				goto out;
 			n = 0;
 		}
 	}
-	if (n > 0) {
-		struct wim_frame_header h = { .stream_id = sm->stream_id,
-					      .t0_ns = t0,
-					      .sample_rate_hz = sm->sample_rate_hz,
-					      .channel_count = (uint16_t)nc,
-					      .samples_per_channel = (uint16_t)n,
-					      .encoding = (uint8_t)sm->encoding };
-		if (wim_capture_write_values(&w, &h, buf, scale))
-			goto out;
-	}
+	if (n > 0 && write_frame(&w, sm, t0, n, buf, scale))
+		goto out;
 	ret = 0;
 out:
 	if (writer_open && wim_capture_writer_close(&w))
