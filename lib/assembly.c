@@ -98,6 +98,40 @@ static void steer_tracking(struct pl_lane *l, const struct wim_vehicle_record *r
 		l->h.steer_drift_factor = target / median;
 }
 
+/* The load-weighted straight line v(t) through the axles' own speeds, evaluated at each axle
+ * (v[i]); two passes, the second without the axle farthest from the first line when there are
+ * four or more. A slope above 5 m/s² is scatter, not braking: the line is then flat. */
+static void speed_line(const struct pl_vehicle_open *ov, double *v)
+{
+	int far = -1;
+	for (int pass = 0; pass < 2; pass++) {
+		double sw = 0, st = 0, sv = 0, stt = 0, stv = 0;
+		for (int i = 0; i < ov->n; i++) {
+			if (i == far)
+				continue;
+			double w = fmax(ov->axles[i].load_kn, 0.1);
+			double t = (double)(ov->axles[i].t_ns - ov->axles[0].t_ns) * 1e-9;
+			sw += w;
+			st += w * t;
+			sv += w * ov->axles[i].speed_kmh;
+			stt += w * t * t;
+			stv += w * t * ov->axles[i].speed_kmh;
+		}
+		double tm = st / sw, vm = sv / sw, var = stt / sw - tm * tm;
+		double slope = ov->n - (far >= 0) >= 3 && var > 1e-6 ? (stv / sw - tm * vm) / var : 0;
+		if (fabs(slope / 3.6) > 5.0)
+			slope = 0;
+		for (int i = 0; i < ov->n; i++)
+			v[i] = vm + slope * ((double)(ov->axles[i].t_ns - ov->axles[0].t_ns) * 1e-9 - tm);
+		if (pass == 1 || ov->n < 4)
+			break;
+		far = 0;
+		for (int i = 1; i < ov->n; i++)
+			if (fabs(ov->axles[i].speed_kmh - v[i]) > fabs(ov->axles[far].speed_kmh - v[far]))
+				far = i;
+	}
+}
+
 static void emit_vehicle(struct wim_pipeline *p, struct pl_vehicle_open *ov, int lane_index)
 {
 	const struct wim_config *cfg = p->cfg;
@@ -142,6 +176,13 @@ static void emit_vehicle(struct wim_pipeline *p, struct pl_vehicle_open *ov, int
 			}
 		}
 	}
+	/* The speed along the vehicle, for its reported speed and axle spacings: a straight line
+	 * in time through the axles' own speeds, weighted by their loads (without the farthest axle
+	 * when there are four or more). It is the cruising speed, and follows a vehicle that brakes
+	 * or accelerates while it crosses. The loads above keep the mean: the line's slope is too
+	 * noisy for them (docs/accuracy.md). */
+	double vfit[WIM_RECORD_MAX_AXLES];
+	speed_line(ov, vfit);
 	struct wim_vehicle_record r;
 	memset(&r, 0, sizeof(r));
 	r.schema_version = WIM_RECORD_SCHEMA_VERSION;
@@ -161,7 +202,7 @@ static void emit_vehicle(struct wim_pipeline *p, struct pl_vehicle_open *ov, int
 		ar->lateral_offset_m = a->y_road_m - lane_centre_y(l);
 		ar->raw_peak_kn = a->peak_kn;
 		if (i > 0) {
-			double v = 0.5 * (a->speed_kmh + ov->axles[i - 1].speed_kmh) / 3.6;
+			double v = 0.5 * (vfit[i] + vfit[i - 1]) / 3.6;
 			ar->spacing_m = v * (double)(a->t_ns - ov->axles[i - 1].t_ns) * 1e-9;
 			r.length_m += ar->spacing_m;
 			if (ar->spacing_m < 0.6)
@@ -175,11 +216,15 @@ static void emit_vehicle(struct wim_pipeline *p, struct pl_vehicle_open *ov, int
 		ysum += ar->lateral_offset_m;
 	}
 	r.t_ns = r.axles[0].t_ns;
-	r.speed_kmh = vmean > 0 ? vmean : vsum / ov->n;
+	r.speed_kmh = vfit[0] > 0 ? vfit[0] : vmean > 0 ? vmean : vsum / ov->n;
 	r.lateral_offset_m = ysum / ov->n;
 	r.gvw_uncertainty_kn = sqrt(r.gvw_uncertainty_kn);
+	/* the vehicle changed its speed while crossing (the line), or one axle's own estimate is
+	 * far off the line */
+	if (fabs(vfit[ov->n - 1] - vfit[0]) > pc->speed_tolerance_rel * r.speed_kmh)
+		r.flags |= WIM_FLAG_SPEED_CHANGE;
 	for (int i = 0; i < ov->n; i++)
-		if (fabs(r.axles[i].speed_kmh - r.speed_kmh) > pc->speed_tolerance_rel * r.speed_kmh)
+		if (fabs(r.axles[i].speed_kmh - vfit[i]) > 3 * pc->speed_tolerance_rel * vfit[i])
 			r.flags |= WIM_FLAG_SPEED_CHANGE;
 	if (ov->n == 1 && r.gvw_kn < pc->ghost_max_kn)
 		r.flags |= WIM_FLAG_GHOST_SUSPECT;

@@ -715,8 +715,9 @@ static int cmd_reference(const struct opts *o)
 			/* the ratio reference / measured per pass, over the measured speed: the bias of
 			 * the speed estimate changes with speed (how the tyre force varies over the
 			 * lamellae does), so it is fitted like the load factor, by speed bins */
-			struct wim_cal_obs *so = calloc((size_t)lc[k].n_passes + 1, sizeof(*so));
-			int n = 0;
+			struct wim_cal_obs *so =
+				calloc((size_t)lc[k].n_passes * WIM_RECORD_MAX_AXLES + 1, sizeof(*so));
+			int n = 0, n_obs = 0;
 			if (!so) {
 				fail("out of memory");
 				goto free_all;
@@ -724,9 +725,17 @@ static int cmd_reference(const struct opts *o)
 			for (int i = 0; i < lc[k].n_passes; i++) {
 				const struct wim_vehicle_record *r = lc[k].passes[i].r;
 				const struct ref_speed *s = nearest_speed(speeds, n_speeds, r->t_ns);
-				if (s && r->speed_kmh > 0)
-					so[n++] = (struct wim_cal_obs){ r->speed_kmh,
-									s->speed_kmh / r->speed_kmh };
+				if (!s || !(r->speed_kmh > 0))
+					continue;
+				/* per axle: the factor is applied to each axle's own estimate, from
+				 * which the pipeline derives its load and the vehicle's speed */
+				n++;
+				for (int j = 0; j < r->n_axles; j++)
+					if (r->axles[j].speed_kmh > 0)
+						so[n_obs++] =
+							(struct wim_cal_obs){ r->axles[j].speed_kmh,
+									      s->speed_kmh /
+										      r->axles[j].speed_kmh };
 			}
 			lc[k].n_speed_refs = n;
 			if (n < o->min_passes) {
@@ -736,7 +745,7 @@ static int cmd_reference(const struct opts *o)
 				     lc[k].lane, n, o->speeds, o->min_passes);
 				goto free_all;
 			}
-			int e = wim_cal_fit_factor(so, n, NULL, &lc[k].speed_fit);
+			int e = wim_cal_fit_factor(so, n_obs, NULL, &lc[k].speed_fit);
 			free(so);
 			if (e) {
 				fail("lane %d: the speed factor cannot be fitted: %s", lc[k].lane,

@@ -5,26 +5,26 @@ lanes:
   - lane: 1
     modes:
       - {f_hz: 109.062, zeta: 0.01662}
-      - {f_hz: 129.885, zeta: 0.02101}
-      - {f_hz: 138.684, zeta: 0.02536}
+      - {f_hz: 129.885, zeta: 0.02102}
+      - {f_hz: 138.684, zeta: 0.02522}
       - {f_hz: 98.0497, zeta: 0.01434}
-      - {f_hz: 277.278, zeta: 0.03234}
+      - {f_hz: 277.28, zeta: 0.03235}
     calibration:
       id: "SIM-A9-L1-2026-06-01-ref"
       date: "2026-06-01"
-      factor: 1.02933
+      factor: 1.02895
       points: []
       speed_points:
-        - {speed_kmh: 9.96264, factor: 1.00376}
-        - {speed_kmh: 30.1635, factor: 0.994667}
-        - {speed_kmh: 49.2447, factor: 1.0154}
-        - {speed_kmh: 68.7852, factor: 1.01768}
-        - {speed_kmh: 88.0466, factor: 1.02221}
-      speed_factor: 1.01074
-      min_speed_kmh: 9.95455
-      max_speed_kmh: 90.5601
+        - {speed_kmh: 9.96831, factor: 1.00319}
+        - {speed_kmh: 30.1341, factor: 0.995676}
+        - {speed_kmh: 49.234, factor: 1.01563}
+        - {speed_kmh: 68.7101, factor: 1.01881}
+        - {speed_kmh: 88.0475, factor: 1.02223}
+      speed_factor: 1.01111
+      min_speed_kmh: 10.0094
+      max_speed_kmh: 91.2408
       max_load_kn: 104.522
-      residual_rel: 0.04287
+      residual_rel: 0.04288
       steer_target_kn: 0
   - lane: 2
     modes:
@@ -37,24 +37,24 @@ lanes:
     calibration:
       id: "SIM-A9-L2-2026-06-01-ref"
       date: "2026-06-01"
-      factor: 1.03047
+      factor: 1.03044
       points: []
       speed_points:
-        - {speed_kmh: 9.95696, factor: 1.00432}
-        - {speed_kmh: 30.264, factor: 0.991364}
-        - {speed_kmh: 49.2759, factor: 1.01473}
-        - {speed_kmh: 68.6191, factor: 1.02019}
-        - {speed_kmh: 87.7831, factor: 1.0253}
-      speed_factor: 1.01118
-      min_speed_kmh: 9.96793
-      max_speed_kmh: 90.9449
+        - {speed_kmh: 9.96527, factor: 1.00349}
+        - {speed_kmh: 30.247, factor: 0.992031}
+        - {speed_kmh: 49.2748, factor: 1.01476}
+        - {speed_kmh: 68.6061, factor: 1.02039}
+        - {speed_kmh: 87.7768, factor: 1.0254}
+      speed_factor: 1.01121
+      min_speed_kmh: 10.0176
+      max_speed_kmh: 91.5467
       max_load_kn: 104.522
-      residual_rel: 0.04652
+      residual_rel: 0.04651
       steer_target_kn: 0
 history:
-  - date: "2026-12-12T23:27:58Z"
+  - date: "2026-12-12T23:39:25Z"
     tool: "wim-calibrate joint"
     summary: "hits.wcap: lane 1 5 modes from 43 decays, strongest 109.06 Hz zeta 0.0166; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
-  - date: "2026-12-12T23:27:59Z"
+  - date: "2026-12-12T23:39:26Z"
     tool: "wim-calibrate reference"
-    summary: "method area, reference.wcap: lane 1 factor 1.0293, speed 1.0107, residual 4.29 %, 30 passes; lane 2 factor 1.0305, speed 1.0112, residual 4.65 %, 30 passes;"
+    summary: "method area, reference.wcap: lane 1 factor 1.0289, speed 1.0111, residual 4.29 %, 30 passes; lane 2 factor 1.0304, speed 1.0112, residual 4.65 %, 30 passes;"
