@@ -10,7 +10,8 @@
  * is smallest). From the corrected integrals:
  *   load  W = v · ∫S dt / b_eff,   b_eff = n_lamellae · (lamella width + gap)
  *   speed v = K / (t̄_rear − t̄_front),   K = 4 Σ x_j² / (n_lamellae · L_bar)
- * where t̄ are the first-moment times of the front and rear bearing sums, x_j the lamella
+ * where t̄ are the first-moment times of the front and rear bearing sums (of the sums divided by
+ * the tyre force fitted where the whole patch is on the joint, normalised_dt), x_j the lamella
  * positions (they move with the measured gap) and L_bar the bearing distance: both follow
  * from statics of the bars (lever rule), nothing from ground truth. The lateral load centroid
  * is Σ y_b ∫B_b / Σ ∫B_b over the bars (moment equilibrium). The wheel loads are reported as
@@ -181,6 +182,87 @@ static int find_humps(const double *ss, int n, double thr, struct hump *h, int m
 		}
 	}
 	return nh;
+}
+
+/* The speed with the tyre force's own variation over the crossing taken out. The first-moment
+ * times weight each instant by the tyre force F(t); a force that dips while the wheel is on the
+ * joint (the lamellae lie below the pavement, the wheel drops and rebounds) weights the middle
+ * lamella less than the outer ones and biases the timing by a few per cent, differently for
+ * every axle type. While the whole patch is on the joint the lane sum is F(t) itself, so F is
+ * fitted there as a quadratic in time (on the sum smoothed over one period of the dominant
+ * mode), held at its ends outside, and the front and rear moments are taken of f/F and r/F,
+ * which depend on the patch's position only. Returns the time difference in seconds, or 0 where
+ * the plateau is shorter than two periods of the dominant mode (at speed, where the force
+ * cannot change much over the crossing) or the fit is implausible. */
+static double normalised_dt(const struct pl_lane *l, double *const *sig, const double *ss, int n, int i0,
+			    int i1, double tc_s, double v_mps, double width_m, int period,
+			    const double T[2][2], const double U[2][2])
+{
+	const double patch_max_m = 0.30;
+	double half_m = 0.5 * (width_m - patch_max_m);
+	if (!(v_mps > 0) || half_m <= 0.02)
+		return 0;
+	double tcs = tc_s / l->dt, hs = half_m / v_mps / l->dt;
+	int p0 = (int)ceil(tcs - hs), p1 = (int)floor(tcs + hs);
+	if (p0 < i0)
+		p0 = i0;
+	if (p1 > i1 - 1)
+		p1 = i1 - 1;
+	if (p0 < 0 || p1 >= n || p1 - p0 < 2 * period)
+		return 0;
+	/* least squares c0 + c1 τ + c2 τ², τ = (i − tcs)/hs */
+	double m[3][4] = { { 0 } };
+	for (int i = p0; i <= p1; i++) {
+		double tau = (i - tcs) / hs, ph[3] = { 1, tau, tau * tau };
+		for (int r = 0; r < 3; r++) {
+			for (int c = 0; c < 3; c++)
+				m[r][c] += ph[r] * ph[c];
+			m[r][3] += ph[r] * ss[i];
+		}
+	}
+	for (int c = 0; c < 3; c++) { /* Gauss–Jordan, the matrix is positive definite */
+		double piv = m[c][c];
+		if (!(fabs(piv) > 1e-12))
+			return 0;
+		for (int k = c; k < 4; k++)
+			m[c][k] /= piv;
+		for (int r = 0; r < 3; r++)
+			if (r != c) {
+				double f = m[r][c];
+				for (int k = c; k < 4; k++)
+					m[r][k] -= f * m[c][k];
+			}
+	}
+	double c0 = m[0][3], c1 = m[1][3], c2 = m[2][3];
+	if (!(c0 > 0))
+		return 0;
+	/* the force over the plateau: its ends and, inside, its vertex stay within ±30 % */
+	double fv[3] = { c0 - c1 + c2, c0 + c1 + c2, c0 };
+	if (fabs(c2) > 1e-12 && fabs(c1 / (2 * c2)) < 1)
+		fv[2] = c0 - c1 * c1 / (4 * c2);
+	for (int k = 0; k < 3; k++)
+		if (!(fv[k] > 0.7 * c0 && fv[k] < 1.3 * c0))
+			return 0;
+	double A[2] = { 0, 0 }, M[2] = { 0, 0 };
+	for (int i = i0; i < i1; i++) {
+		double tau = (i - tcs) / hs;
+		tau = tau < -1 ? -1 : tau > 1 ? 1 : tau;
+		double wgt = c0 / (c0 + c1 * tau + c2 * tau * tau);
+		for (int sg = 0; sg < 2; sg++) {
+			A[sg] += wgt * sig[sg][i];
+			M[sg] += wgt * (double)i * sig[sg][i];
+		}
+	}
+	double w0 = c0 / (c0 - c1 + c2), w1 = c0 / (c0 + c1 + c2);
+	for (int sg = 0; sg < 2; sg++) {
+		A[sg] *= l->dt;
+		M[sg] *= l->dt * l->dt;
+		A[sg] += w1 * T[1][sg] - w0 * T[0][sg];
+		M[sg] += w1 * (i1 * l->dt * T[1][sg] + U[1][sg]) - w0 * (i0 * l->dt * T[0][sg] + U[0][sg]);
+	}
+	if (!(A[0] > 0 && A[1] > 0))
+		return 0;
+	return M[1] / A[1] - M[0] / A[0];
 }
 
 int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int64_t k1, uint32_t flags,
@@ -425,6 +507,14 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 		for (int sg = 0; sg < n_sig; sg++) {
 			AA[into][sg] += AA[bad][sg];
 			MM[into][sg] += MM[bad][sg];
+			/* the joined window's ends are the outer ends of the two, with their tails */
+			if (bad < into) {
+				Ts[into][sg] = Ts[bad][sg];
+				Us[into][sg] = Us[bad][sg];
+			} else {
+				Te[into][sg] = Te[bad][sg];
+				Ue[into][sg] = Ue[bad][sg];
+			}
 		}
 		if (hu[bad].peak > hu[into].peak) {
 			hu[into].peak = hu[bad].peak;
@@ -438,6 +528,10 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 		for (int a = bad; a + 1 < na; a++) {
 			memcpy(AA[a], AA[a + 1], sizeof(AA[a]));
 			memcpy(MM[a], MM[a + 1], sizeof(MM[a]));
+			memcpy(Ts[a], Ts[a + 1], sizeof(Ts[a]));
+			memcpy(Us[a], Us[a + 1], sizeof(Us[a]));
+			memcpy(Te[a], Te[a + 1], sizeof(Te[a]));
+			memcpy(Ue[a], Ue[a + 1], sizeof(Ue[a]));
 			hu[a] = hu[a + 1];
 			ws[a] = ws[a + 1];
 			we[a] = we[a + 1];
@@ -460,6 +554,16 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 		double tf = A[0] != 0 ? M[0] / A[0] : 0, tr = A[1] != 0 ? M[1] / A[1] : 0;
 		double dtfr = g->direction * (tr - tf);
 		double v = dtfr > 0 ? K / dtfr : 0;
+		if (v > 0.5 && v < 75) {
+			double tc0 = area != 0 ? (M[0] + M[1]) / area : (hu[a].c * l->dt);
+			double Tb[2][2] = { { Ts[a][0], Ts[a][1] }, { Te[a][0], Te[a][1] } };
+			double Ub[2][2] = { { Us[a][0], Us[a][1] }, { Ue[a][0], Ue[a][1] } };
+			double dn =
+				g->direction * normalised_dt(l, sig, ss, n, i0, i1, tc0, v,
+							     wim_joint_total_width_m(g, gap), box, Tb, Ub);
+			if (dn > 0)
+				v = K / dn;
+		}
 		v *= wim_speed_factor(&lc->cal, v * 3.6);
 		if (!(v > 0.5 && v < 75)) {
 			ax.flags |= WIM_FLAG_IMPLAUSIBLE;

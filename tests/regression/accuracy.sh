@@ -68,19 +68,20 @@ check("vehicles matched (fraction)", c["matched"] / rec["truth_vehicles"], 0.97)
 check("assembled correctly (fraction)", c["ok"] / rec["truth_vehicles"], 0.95)
 check("ghost records", c["ghosts"], None, 1)
 check("heavy: TLS class right (fraction)", c["heavy_class_ok"] / c["heavy"], 0.95)
-# load factor 1 against the instantaneous tyre force: +0.46 ± 1.35 %, p95 3.20 %, 88 % within ±2 %
+# load factor 1 against the instantaneous tyre force: +0.20 ± 1.12 %, p95 2.16 %, 93 % within ±2 %
+# (88 % before the timing was normalised by the tyre force)
 check("axle vs instantaneous: n", o["axle_inst"]["n"], 105)
 check("axle vs instantaneous: mean (%)", o["axle_inst"]["mean"], -1.0, 1.0)
-check("axle vs instantaneous: sd (%)", o["axle_inst"]["sd"], None, 2.0)
-check("axle vs instantaneous: p95 |e| (%)", o["axle_inst"]["p95_abs"], None, 4.5)
-check("axle vs instantaneous: within ±2 %", o["axle_inst"]["within"], 0.80)
+check("axle vs instantaneous: sd (%)", o["axle_inst"]["sd"], None, 1.6)
+check("axle vs instantaneous: p95 |e| (%)", o["axle_inst"]["p95_abs"], None, 3.2)
+check("axle vs instantaneous: within ±2 %", o["axle_inst"]["within"], 0.88)
 # gross vs the sum of instantaneous forces: ± 1.37 %, p95 2.98 %
 check("gross vs instantaneous: sd (%)", o["gross_inst"]["sd"], None, 2.0)
 check("gross vs instantaneous: p95 |e| (%)", o["gross_inst"]["p95_abs"], None, 4.2)
-# speed +0.06 %, p95 4.26 %; spacing p95 4.42 %; offset p95 0.0025 m
+# speed +0.13 %, p95 3.04 %; spacing p95 3.29 %; offset p95 0.0036 m
 check("speed: mean (%)", o["speed"]["mean"], -1.0, 1.0)
-check("speed: p95 |e| (%)", o["speed"]["p95_abs"], None, 5.3)
-check("spacing: p95 |e| (%)", o["spacing"]["p95_abs"], None, 5.5)
+check("speed: p95 |e| (%)", o["speed"]["p95_abs"], None, 4.0)
+check("spacing: p95 |e| (%)", o["spacing"]["p95_abs"], None, 4.2)
 check("offset: p95 |e| (m)", o["offset"]["p95_abs"], None, 0.01)
 check("offset: within ±5 cm", o["offset"]["within"], 0.98)
 # calibrated against static: gross -0.83 ± 4.83 % C(15) (B(10) before the rig's tyre lags were
