@@ -14,7 +14,22 @@ import sys
 import tempfile
 import threading
 import time
+import fcntl
 
+
+
+def claim_dds_domain():
+    """A DDS domain (100..219) no other test on this machine holds: an exclusive lock on
+    /tmp/wim-test-dds-<domain>.lock, released when the process ends."""
+    for i in range(120):
+        d = 100 + (os.getpid() + i) % 120
+        f = open("/tmp/wim-test-dds-%d.lock" % d, "w")
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            return d, f
+        except OSError:
+            f.close()
+    raise RuntimeError("no free DDS domain in 100..219")
 
 class TestFailure(Exception):
     pass
@@ -101,8 +116,11 @@ class Harness:
         self.wim_sim = os.path.join(self.build, "tools", "wim-sim")
         self.wim_listen = os.path.join(self.build, "tools", "wim-listen")
         self.wim_process = os.path.join(self.build, "tools", "wim-process")
-        # a DDS domain of our own: other tests on this machine use other domains
-        self.domain = 100 + (os.getpid() % 120)
+        # a DDS domain and topic prefix of our own, so that tests running in parallel (and a
+        # demo or a benchmark on the same machine) never see each other's samples: the domain
+        # is held by a lock file for the test's lifetime, the prefix is unique to this process
+        self.domain, self._domain_lock = claim_dds_domain()
+        self.dds_prefix = "t%d_" % os.getpid()
         self.env = dict(os.environ)
         self.env["CYCLONEDDS_URI"] = "file://" + os.path.join(self.root, "config", "cyclonedds.xml")
         for k in ("NOTIFY_SOCKET", "WATCHDOG_USEC", "WATCHDOG_PID", "JOURNAL_STREAM", "INVOCATION_ID"):
@@ -217,7 +235,8 @@ class Harness:
         return p
 
     def dds_listener(self, out):
-        p = self.spawn([self.wim_listen, "-d", str(self.domain), "-v"], out=out, err=out + ".err")
+        p = self.spawn([self.wim_listen, "-d", str(self.domain), "--prefix", self.dds_prefix, "-v"],
+                       out=out, err=out + ".err")
         time.sleep(0.3)
         check(p.poll() is None, "wim-listen exited: " + self.read(out + ".err"))
         return p
@@ -260,7 +279,7 @@ class Harness:
         for s in sources:
             lines.append("  - {" + ", ".join("%s: %s" % (k, v) for k, v in s.items()) + "}")
         lines.append("outputs:")
-        lines.append("  dds: {enabled: true, domain_id: %d}" % self.domain)
+        lines.append("  dds: {enabled: true, domain_id: %d, topic_prefix: %s}" % (self.domain, self.dds_prefix))
         if mqtt_port:
             lines.append("  mqtt: {enabled: true, host: 127.0.0.1, port: %d, reconnect_min_s: 0.5, "
                          "reconnect_max_s: 1%s}" % (mqtt_port, mqtt_extra))
