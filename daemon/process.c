@@ -41,6 +41,9 @@ struct wimd_process {
 	bool pushed_since_flush;
 	bool can_wait; /* every source is a replay (file, simulator at full speed) */
 	uint64_t frames, push_errors, decode_errors;
+	/* the frame being pushed: the vehicles it completes report it (latency trace) */
+	int64_t frame_rx_ns, frame_end_t_ns;
+	uint32_t frame_stream;
 	/* since start: a pipeline counts only its own, and reloads and flushes replace it */
 	_Atomic uint64_t vehicles, axles;
 	_Atomic uint64_t heartbeat;
@@ -61,6 +64,13 @@ static void on_vehicle(void *ctx, const struct wim_vehicle_record *r, const stru
 {
 	struct wimd_process *p = ctx;
 	p->vehicles++;
+	/* the latency trace (debug): which frame's arrival made this record possible, in data time
+	 * and when it was received (0 when a flush closed the vehicle) */
+	log_debug("proc",
+		  "trace: record=%s lane=%d last_axle_t_ns=%" PRId64 " frame_stream=%" PRIu32
+		  " frame_end_t_ns=%" PRId64 " frame_rx_ns=%" PRId64 " emit_ns=%" PRId64,
+		  r->record_id, r->lane, r->n_axles > 0 ? r->axles[r->n_axles - 1].t_ns : r->t_ns,
+		  p->frame_stream, p->frame_end_t_ns, p->frame_rx_ns, wimd_real_ns());
 	wimd_outputs_vehicle(p->out, r, sn, n, p->can_wait);
 }
 
@@ -175,7 +185,14 @@ static int drain_source(struct wimd_process *p, int i, int max)
 	while (n < max && (item = wimd_queue_peek(&s->queue, &len))) {
 		struct wim_frame_view v;
 		if (wim_frame_decode(item, len, &v, NULL) == WIM_DECODE_OK) {
+			p->frame_rx_ns = wimd_queue_stamp(&s->queue);
+			p->frame_stream = v.h.stream_id;
+			p->frame_end_t_ns = v.h.type == WIM_FRAME_SAMPLES && v.h.sample_rate_hz
+						    ? wim_frame_sample_t_ns(&v.h, v.h.samples_per_channel)
+						    : v.h.t0_ns;
 			int e = wim_pipeline_push(p->pipe, &v);
+			p->frame_rx_ns = p->frame_end_t_ns = 0;
+			p->frame_stream = 0;
 			if (e && p->push_errors++ == 0)
 				log_warning("proc", "pipeline rejected a frame of stream %" PRIu32 ": %s",
 					    v.h.stream_id, wim_strerror(e));

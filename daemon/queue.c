@@ -26,11 +26,14 @@ int wimd_queue_init(struct wimd_queue *q, size_t n_slots, size_t slot_size, int 
 	q->lengths = calloc(n_slots, sizeof(*q->lengths));
 	if (!q->lengths)
 		goto free_slots;
+	q->stamps = calloc(n_slots, sizeof(*q->stamps));
+	if (!q->stamps)
+		goto free_lengths;
 	if (with_eventfd) {
 		q->efd = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
 		if (q->efd < 0) {
 			e = -errno;
-			goto free_lengths;
+			goto free_stamps;
 		}
 	}
 	q->slot_size = slot_size;
@@ -42,6 +45,9 @@ int wimd_queue_init(struct wimd_queue *q, size_t n_slots, size_t slot_size, int 
 	atomic_init(&q->popped, 0);
 	return 0;
 
+free_stamps:
+	free(q->stamps);
+	q->stamps = NULL;
 free_lengths:
 	free(q->lengths);
 	q->lengths = NULL;
@@ -60,8 +66,10 @@ void wimd_queue_destroy(struct wimd_queue *q)
 	q->efd = -1;
 	free(q->slots);
 	free(q->lengths);
+	free(q->stamps);
 	q->slots = NULL;
 	q->lengths = NULL;
+	q->stamps = NULL;
 }
 
 void *wimd_queue_reserve(struct wimd_queue *q)
@@ -75,8 +83,14 @@ void *wimd_queue_reserve(struct wimd_queue *q)
 
 void wimd_queue_commit(struct wimd_queue *q, size_t len)
 {
+	wimd_queue_commit_at(q, len, 0);
+}
+
+void wimd_queue_commit_at(struct wimd_queue *q, size_t len, int64_t rx_ns)
+{
 	size_t head = atomic_load_explicit(&q->head, memory_order_relaxed);
 	q->lengths[head & (q->n_slots - 1)] = len;
+	q->stamps[head & (q->n_slots - 1)] = rx_ns;
 	atomic_store_explicit(&q->head, head + 1, memory_order_release);
 	atomic_fetch_add_explicit(&q->pushed, 1, memory_order_relaxed);
 	if (q->efd >= 0) {
@@ -120,6 +134,12 @@ void wimd_queue_release(struct wimd_queue *q)
 	size_t tail = atomic_load_explicit(&q->tail, memory_order_relaxed);
 	atomic_store_explicit(&q->tail, tail + 1, memory_order_release);
 	atomic_fetch_add_explicit(&q->popped, 1, memory_order_relaxed);
+}
+
+int64_t wimd_queue_stamp(const struct wimd_queue *q)
+{
+	size_t tail = atomic_load_explicit(&q->tail, memory_order_relaxed);
+	return q->stamps[tail & (q->n_slots - 1)];
 }
 
 size_t wimd_queue_depth(const struct wimd_queue *q)

@@ -124,7 +124,12 @@ void *wimd_source_reserve(struct wimd_source *s, bool wait)
 
 void wimd_source_commit(struct wimd_source *s, size_t len)
 {
-	wimd_queue_commit(&s->queue, len);
+	wimd_source_commit_at(s, len, wimd_real_ns());
+}
+
+void wimd_source_commit_at(struct wimd_source *s, size_t len, int64_t rx_ns)
+{
+	wimd_queue_commit_at(&s->queue, len, rx_ns);
 	atomic_fetch_add_explicit(&s->stats.frames, 1, memory_order_relaxed);
 	atomic_fetch_add_explicit(&s->stats.bytes, len, memory_order_relaxed);
 	atomic_store_explicit(&s->stats.last_frame_mono_ns, wimd_mono_ns(), memory_order_relaxed);

@@ -46,8 +46,11 @@ static inline bool wimd_source_stopping(struct wimd_source *s)
  * caller drops the frame and counts it (wimd_source_dropped). Inputs that lose nothing by
  * waiting (a file, the simulator at full speed) wait for room; NULL then means stop. */
 void *wimd_source_reserve(struct wimd_source *s, bool wait);
-/* Publish the reserved slot: len bytes of one whole validated frame. */
+/* Publish the reserved slot: len bytes of one whole validated frame, stamped with the time it
+ * was received (CLOCK_REALTIME ns; wimd_source_commit stamps it now): the processing thread
+ * reports it with every vehicle the frame completes (latency, docs/performance.md). */
 void wimd_source_commit(struct wimd_source *s, size_t len);
+void wimd_source_commit_at(struct wimd_source *s, size_t len, int64_t rx_ns);
 void wimd_source_dropped(struct wimd_source *s);
 /* Copy a frame in (reserve + copy + commit); -ENOSPC when dropped, -E2BIG if too large,
  * -ECANCELED if stopping while waiting. */

@@ -141,6 +141,7 @@ static bool receive_one(struct wimd_source *s, struct udp_priv *p, int fd)
 	ssize_t n = recvfrom(fd, buf, WIMD_SLOT_MAX, MSG_TRUNC, (struct sockaddr *)&peer, &plen);
 	if (n < 0)
 		return false;
+	int64_t rx_ns = wimd_real_ns();
 	if (!peer_allowed(p, &peer)) {
 		atomic_fetch_add_explicit(&s->stats.denied, 1, memory_order_relaxed);
 		return true;
@@ -154,7 +155,7 @@ static bool receive_one(struct wimd_source *s, struct udp_priv *p, int fd)
 	if (!slot)
 		wimd_source_dropped(s);
 	else
-		wimd_source_commit(s, (size_t)n);
+		wimd_source_commit_at(s, (size_t)n, rx_ns);
 	return true;
 }
 

@@ -4,6 +4,7 @@
  * asked for, are JSON lines with a leading "type" key. */
 #include <dds/dds.h>
 #include <getopt.h>
+#include <inttypes.h>
 #include <jansson.h>
 #include <signal.h>
 #include <stdio.h>
@@ -38,6 +39,8 @@ static void usage(FILE *f)
 		   "  -n, --count N         exit after N vehicles\n"
 		   "      --health-count N  exit after N health samples (with --health)\n"
 		   "  -t, --timeout S       exit after S seconds; status 1 if a count was not reached\n"
+		   "      --rx-time         start every line with the time it was received\n"
+		   "                        (CLOCK_REALTIME ns and a space): latency measurements\n"
 		   "  -v, --verbose         report matched writers on stderr\n"
 		   "  -h, --help\n"
 		   "Set CYCLONEDDS_URI (e.g. file://$PWD/config/cyclonedds.xml) for the network "
@@ -215,7 +218,15 @@ static void sort_by_source_time(const dds_sample_info_t *infos, int n, int *orde
 	}
 }
 
-static void drain(struct topic_reader *tr, long limit)
+static int64_t real_ns(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_REALTIME, &ts);
+	return (int64_t)ts.tv_sec * WIM_NS_PER_S + ts.tv_nsec;
+}
+
+/* rx_time: prefix each line with when the take returned it (the application's receipt) */
+static void drain(struct topic_reader *tr, long limit, int rx_time)
 {
 	static void *samples[TAKE_MAX];
 	static dds_sample_info_t infos[TAKE_MAX];
@@ -225,6 +236,7 @@ static void drain(struct topic_reader *tr, long limit)
 		dds_return_t n = dds_take(tr->reader, samples, infos, TAKE_MAX, TAKE_MAX);
 		if (n <= 0)
 			return;
+		int64_t rx_ns = real_ns();
 		sort_by_source_time(infos, n, order);
 		for (int k = 0; k < n; k++) {
 			int i = order[k];
@@ -232,6 +244,8 @@ static void drain(struct topic_reader *tr, long limit)
 				continue; /* dispose/unregister notices carry no sample */
 			if (limit > 0 && tr->seen >= limit)
 				continue;
+			if (rx_time)
+				printf("%" PRId64 " ", rx_ns);
 			tr->print(samples[i]);
 			tr->seen++;
 		}
@@ -258,7 +272,7 @@ static void take_matches(struct topic_reader *trs, int n, int verbose)
 
 int main(int argc, char **argv)
 {
-	enum { OPT_NO_VEHICLES = 256, OPT_HEALTH_COUNT };
+	enum { OPT_NO_VEHICLES = 256, OPT_HEALTH_COUNT, OPT_RX_TIME };
 	static const struct option opts[] = {
 		{ "domain", required_argument, NULL, 'd' },
 		{ "prefix", required_argument, NULL, 'p' },
@@ -268,6 +282,7 @@ int main(int argc, char **argv)
 		{ "count", required_argument, NULL, 'n' },
 		{ "health-count", required_argument, NULL, OPT_HEALTH_COUNT },
 		{ "timeout", required_argument, NULL, 't' },
+		{ "rx-time", no_argument, NULL, OPT_RX_TIME },
 		{ "verbose", no_argument, NULL, 'v' },
 		{ "help", no_argument, NULL, 'h' },
 		{ 0 },
@@ -275,7 +290,7 @@ int main(int argc, char **argv)
 	long domain = 0, count = 0, health_count = 0;
 	double timeout_s = 0;
 	const char *prefix = "wim_";
-	int want_vehicles = 1, want_axles = 0, want_health = 0, verbose = 0;
+	int want_vehicles = 1, want_axles = 0, want_health = 0, verbose = 0, rx_time = 0;
 	int c;
 	while ((c = getopt_long(argc, argv, "d:p:aHn:t:vh", opts, NULL)) != -1) {
 		char *end;
@@ -316,6 +331,9 @@ int main(int argc, char **argv)
 				fprintf(stderr, "wim-listen: bad timeout '%s' (seconds > 0)\n", optarg);
 				return 2;
 			}
+			break;
+		case OPT_RX_TIME:
+			rx_time = 1;
 			break;
 		case 'v':
 			verbose = 1;
@@ -387,7 +405,7 @@ int main(int argc, char **argv)
 	for (;;) {
 		for (int i = 0; i < 3; i++)
 			if (trs[i].reader)
-				drain(&trs[i], i == 0 ? count : i == 2 ? health_count : 0);
+				drain(&trs[i], i == 0 ? count : i == 2 ? health_count : 0, rx_time);
 		take_matches(trs, 3, verbose);
 		int done_v = !count || trs[0].seen >= count,
 		    done_h = !health_count || trs[2].seen >= health_count;

@@ -3,7 +3,9 @@
 from a capture-file source or streamed over UDP by wim-sim: every vehicle arrives through DDS
 (wim-listen), MQTT (mosquitto_sub) and in the SQLite archive, byte-identical everywhere and
 identical to wim-process on the same capture; systemd hears READY, STATUS, WATCHDOG and
-STOPPING; SIGTERM exits 0 with an intact archive."""
+STOPPING; SIGTERM exits 0 with an intact archive. Over UDP, every record's latency trace (the
+frame that completed it, when that frame arrived, when the record reached the DDS subscriber)
+is there and in causal order."""
 import os
 import sys
 
@@ -31,7 +33,7 @@ def test(h):
 
     h.mosquitto(mqtt_port)
     h.mqtt_subscriber(mqtt_port, "mqtt.jsonl")
-    h.dds_listener("dds.jsonl")
+    h.dds_listener("dds.jsonl", rx_time=MODE == "udp")
     notify = h.start_notify()
     wimd = h.start_wimd(cfg, watchdog_usec=1000000)
     log("wimd ready")
@@ -63,6 +65,20 @@ def test(h):
     same_records(archive, "the archive", mqtt, "MQTT")
     same_records(archive, "the archive", dds, "DDS")
     log("%d vehicles identical in wim-process, the archive, MQTT and DDS" % len(archive))
+    if MODE == "udp":
+        traces, rx = h.traces("wimd.log"), h.rx_times("dds.jsonl")
+        check(set(traces) == set(archive), "a latency trace for every record: %d traces, %d records" %
+              (len(traces), len(archive)))
+        by_frame = [t for t in traces.values() if t["frame_rx_ns"] > 0]
+        # the stream ends with silence: only the last vehicles wait for the flush
+        check(len(by_frame) >= len(traces) - 4, "records completed by a frame: %d of %d" % (len(by_frame), len(traces)))
+        for rid, t in traces.items():
+            if t["frame_rx_ns"] == 0:
+                continue
+            check(t["frame_end_t_ns"] > t["last_axle_t_ns"], "%s: completed by data after its last axle" % rid)
+            check(t["frame_rx_ns"] <= t["emit_ns"] <= rx[rid], "%s: received, emitted, then on DDS: %s, rx %d" %
+                  (rid, t, rx[rid]))
+        log("latency traces: %d records completed by a frame, in causal order" % len(by_frame))
 
 
 if __name__ == "__main__":

@@ -216,8 +216,10 @@ class Harness:
         self.wait_for(synced, 10, "mosquitto_sub to subscribe", poll=0.2)
         return p
 
-    def dds_listener(self, out):
-        p = self.spawn([self.wim_listen, "-d", str(self.domain), "-v"], out=out, err=out + ".err")
+    def dds_listener(self, out, rx_time=False):
+        """wim-listen writing vehicles to out; rx_time: each line starts with its receive time."""
+        p = self.spawn([self.wim_listen, "-d", str(self.domain), "-v"] + (["--rx-time"] if rx_time else []),
+                       out=out, err=out + ".err")
         time.sleep(0.3)
         check(p.poll() is None, "wim-listen exited: " + self.read(out + ".err"))
         return p
@@ -246,17 +248,18 @@ class Harness:
 
     # ---- configurations ----
 
-    def station_and_lanes(self):
-        """config/demo.yaml's station and lanes: the channel map of the rig's streams."""
-        with open(os.path.join(self.root, "config", "demo.yaml")) as f:
+    def station_and_lanes(self, station=None):
+        """config/demo.yaml's station and lanes (the channel map of the rig's streams), or those
+        of another station file in config/ (everything from station: on, up to sources: if any)."""
+        with open(os.path.join(self.root, "config", station or "demo.yaml")) as f:
             text = f.read()
         start = text.index("station:")
-        end = text.index("\nsources:")
-        return text[start:end].rstrip() + "\n"
+        end = text.find("\nsources:")
+        return text[start:end if end >= 0 else len(text)].rstrip() + "\n"
 
     def write_config(self, name, sources, mqtt_port=None, archive="archive.sqlite", extra="", level="debug",
-                     status_s=1.0, mqtt_extra="", archive_extra=""):
-        lines = [self.station_and_lanes(), "sources:"]
+                     status_s=1.0, mqtt_extra="", archive_extra="", station=None):
+        lines = [self.station_and_lanes(station), "sources:"]
         for s in sources:
             lines.append("  - {" + ", ".join("%s: %s" % (k, v) for k, v in s.items()) + "}")
         lines.append("outputs:")
@@ -307,7 +310,37 @@ class Harness:
         return out.strip()
 
     def lines_by_id(self, name, what):
-        return records_by_id([l for l in self.read(name).splitlines() if l.startswith("{")], what)
+        return records_by_id([strip_rx(l) for l in self.read(name).splitlines() if strip_rx(l).startswith("{")],
+                             what)
+
+    def rx_times(self, name):
+        """{record_id: receive time in ns} of a wim-listen --rx-time output (the first receipt)."""
+        rx = {}
+        for line in self.read(name).splitlines():
+            head, _, rest = line.partition(" ")
+            if head.isdigit() and rest.startswith("{") and '"record_id"' in rest:
+                rid = json.loads(rest)["record_id"]
+                rx.setdefault(rid, int(head))
+        return rx
+
+    def traces(self, log_name):
+        """{record_id: {key: int}} from wimd's debug trace lines (daemon/process.c on_vehicle): the
+        frame whose arrival completed each record, its data time and when it was received."""
+        out = {}
+        for line in self.read(log_name).splitlines():
+            i = line.find("[proc] trace: ")
+            if i < 0:
+                continue
+            kv = dict(f.split("=", 1) for f in line[i + len("[proc] trace: "):].split())
+            rid = kv.pop("record")
+            out[rid] = {k: int(v) for k, v in kv.items()}
+        return out
+
+
+def strip_rx(line):
+    """A wim-listen --rx-time line without its leading receive time."""
+    head, _, rest = line.partition(" ")
+    return rest if head.isdigit() else line
 
 
 def records_by_id(lines, what, allow_duplicates=True):

@@ -1,5 +1,6 @@
 /* test_queue.c: the SPSC queue between wimd's threads: order, bounds (a full queue drops and
- * counts, never blocks), oversize items, wrap-around, the eventfd wake-up, and a two-thread
+ * counts, never blocks), oversize items, wrap-around, the eventfd wake-up, receive stamps
+ * travelling with their items, and a two-thread
  * run in which every item arrives intact and in order or is counted as dropped. */
 #include <errno.h>
 #include <poll.h>
@@ -76,6 +77,29 @@ static void test_eventfd_wakes(void **state)
 	wimd_queue_destroy(&q);
 }
 
+static void test_stamps(void **state)
+{
+	/* each slot carries its producer's receive time to the consumer; plain commits carry 0 */
+	struct wimd_queue q;
+	assert_int_equal(wimd_queue_init(&q, 4, 4, 0), 0);
+	for (int round = 0; round < 3; round++) {
+		for (int i = 0; i < 3; i++) {
+			assert_non_null(wimd_queue_reserve(&q));
+			wimd_queue_commit_at(&q, 4, INT64_C(1000000000000) * (round + 1) + i);
+		}
+		assert_int_equal(wimd_queue_push(&q, "abc", 4), 0);
+		for (int i = 0; i < 3; i++) {
+			assert_non_null(wimd_queue_peek(&q, NULL));
+			assert_int_equal(wimd_queue_stamp(&q), INT64_C(1000000000000) * (round + 1) + i);
+			wimd_queue_release(&q);
+		}
+		assert_non_null(wimd_queue_peek(&q, NULL));
+		assert_int_equal(wimd_queue_stamp(&q), 0);
+		wimd_queue_release(&q);
+	}
+	wimd_queue_destroy(&q);
+}
+
 #define N_ITEMS 200000u
 #define ITEM_WORDS 16
 
@@ -140,6 +164,7 @@ int main(void)
 		cmocka_unit_test(test_init_rejects_bad_sizes),
 		cmocka_unit_test(test_order_full_and_wrap),
 		cmocka_unit_test(test_eventfd_wakes),
+		cmocka_unit_test(test_stamps),
 		cmocka_unit_test(test_two_threads),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);

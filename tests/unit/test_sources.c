@@ -1,8 +1,9 @@
 /* test_sources.c: wimd's sources against real sockets and files: the file source delivers the
  * capture frame for frame (and, looping, with times and sequence numbers shifted), the UDP
- * source accepts one frame per datagram, rejects garbage and denies senders outside its list,
- * the TCP source splits a byte stream with bad bytes in it and reconnects when the peer goes,
- * and the simulator source starts with the metadata frame and continues without gaps. */
+ * source accepts one frame per datagram (stamped with its receive time), rejects garbage and
+ * denies senders outside its list, the TCP source splits a byte stream with bad bytes in it and
+ * reconnects when the peer goes, and the simulator source starts with the metadata frame and
+ * continues without gaps. */
 #include <arpa/inet.h>
 #include <errno.h>
 #include <netinet/in.h>
@@ -244,6 +245,7 @@ static void test_udp_source(void **state)
 	int port = free_port(SOCK_DGRAM);
 	struct wimd_source *s = start_udp(port, "127.0.0.0/8");
 	uint8_t buf[4096];
+	int64_t sent0_ns = wimd_real_ns();
 	for (uint32_t k = 0; k < 10; k++) {
 		size_t len = make_frame(k, buf, sizeof(buf));
 		send_udp(port, buf, len);
@@ -258,6 +260,14 @@ static void test_udp_source(void **state)
 			send_udp(port, two, 2 * len);
 		}
 	}
+	/* every frame carries the time the source received it: after we sent it, before we look */
+	for (int i = 0; i < 500 && wimd_queue_depth(&s->queue) < 10; i++)
+		usleep(2000);
+	int64_t seen_ns = wimd_real_ns();
+	assert_int_equal(wimd_queue_depth(&s->queue), 10);
+	assert_non_null(wimd_queue_peek(&s->queue, NULL));
+	int64_t rx_ns = wimd_queue_stamp(&s->queue);
+	assert_true(rx_ns >= sent0_ns && rx_ns <= seen_ns);
 	struct wim_frame_header h[10];
 	assert_int_equal(collect(s, h, 10, 5, true), 10);
 	for (uint32_t k = 0; k < 10; k++)
