@@ -1224,6 +1224,7 @@ int wimd_archive_open_opts(const struct wim_archive_cfg *cfg, const struct wimd_
 		set_err(err, errlen, "archive: cannot start the writer thread: %s", strerror(-r));
 		goto free_archive;
 	}
+	pthread_setname_np(a->thread, "archive"); /* top -H, the benchmarks' per-thread CPU */
 	a->thread_started = true;
 	if (config_text)
 		wimd_archive_log_config(a, config_path, config_text);

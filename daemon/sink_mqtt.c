@@ -692,6 +692,7 @@ static int mqtt_start(struct wimd_sink *s)
 		log_error("mqtt", "thread: %s", strerror(r));
 		return -r;
 	}
+	pthread_setname_np(m->thread, "mqtt");
 	m->thread_started = true;
 	log_info("mqtt", "publishing to %s:%d as %s, topics %s/%s/<lane>/vehicle", m->cfg.host, m->cfg.port,
 		 m->client_id, m->topic_prefix, m->station);
