@@ -21,6 +21,11 @@
 #define TAG "[db]"
 /* zlib level for snippets: float32 noise barely compresses, so a fast level loses little */
 #define SNIPPET_ZLIB_LEVEL 1
+/* WAL pages after which the writer checkpoints: once nothing waits to be committed, and at
+ * the latest at the larger count (SQLite's automatic checkpoint, 1000 pages, would do it inside
+ * the COMMIT of the record that crosses it, before that record is published) */
+#define WAL_CHECKPOINT_IDLE_PAGES 1000
+#define WAL_CHECKPOINT_MAX_PAGES 4000
 /* other items (health, events, acknowledgements) allowed per batch besides batch_max records */
 #define BATCH_EXTRA_ITEMS 256
 /* retention deletes this many vehicles per transaction at most, so batches interleave */
@@ -128,6 +133,7 @@ struct wimd_archive {
 	sqlite3 *db; /* the writer's */
 	struct stmts st;
 	bool incremental_vacuum;
+	int wal_pages; /* frames in the WAL after the last commit (the WAL hook; writer only) */
 
 	pthread_t thread;
 	bool thread_started;
@@ -876,6 +882,28 @@ static void account(struct wimd_archive *a, struct item *batch, bool given_up)
 	}
 }
 
+/* Replaces SQLite's automatic checkpoint: only remembers how large the WAL has grown. */
+static int wal_hook(void *ctx, sqlite3 *db, const char *name, int n_pages)
+{
+	(void)db;
+	(void)name;
+	((struct wimd_archive *)ctx)->wal_pages = n_pages;
+	return SQLITE_OK;
+}
+
+/* After a batch was published: copy the WAL into the database when it is large enough and
+ * nothing waits (or it is very large), so the checkpoint's writes and syncs delay no record on
+ * its way to the publishers. PASSIVE: readers (wim-query) are never waited for. */
+static void checkpoint_if_due(struct wimd_archive *a, bool idle)
+{
+	if (a->wal_pages < (idle ? WAL_CHECKPOINT_IDLE_PAGES : WAL_CHECKPOINT_MAX_PAGES))
+		return;
+	int log_frames = 0, done_frames = 0;
+	sqlite3_wal_checkpoint_v2(a->db, NULL, SQLITE_CHECKPOINT_PASSIVE, &log_frames, &done_frames);
+	/* all copied: the next commit starts the WAL again from its beginning */
+	a->wal_pages = done_frames < log_frames ? log_frames : 0;
+}
+
 static void *writer_main(void *arg)
 {
 	struct wimd_archive *a = arg;
@@ -1025,6 +1053,10 @@ static void *writer_main(void *arg)
 			batch = batch_tail = NULL;
 			batch_records = 0;
 			pthread_mutex_lock(&a->lock);
+			bool idle = a->q.head == NULL;
+			pthread_mutex_unlock(&a->lock);
+			checkpoint_if_due(a, idle);
+			pthread_mutex_lock(&a->lock);
 		} else {
 			failures++;
 			retry_ns = retry_ns ? retry_ns * 2 : retry_min_ns;
@@ -1117,6 +1149,8 @@ static int open_db(struct wimd_archive *a, char *err, size_t errlen)
 		set_err(err, errlen, "%s: %s", path, sqlite3_errmsg(a->db));
 		return -EIO;
 	}
+	/* the writer checkpoints after publishing (checkpoint_if_due), not inside a COMMIT */
+	sqlite3_wal_hook(a->db, wal_hook, a);
 	int ret = migrate(a->db, path, err, errlen);
 	if (ret)
 		return ret;

@@ -1,6 +1,7 @@
 /* test_archive.c: the SQLite archive of wimd on real files: rows as submitted, commit order and
- * batching, migrations, retention, disk full and recovery, never-blocking submit, the outbox,
- * snippets bit-exact. Helper modes for the integration test and the throughput measurement:
+ * batching, checkpoints after publishing, migrations, retention, disk full and recovery,
+ * never-blocking submit, the outbox, snippets bit-exact. Helper modes for the integration test
+ * and the throughput measurement:
  *   test_archive --make-archive PATH     a deterministic archive for tests/integration/test_query.sh
  *   test_archive --bench N [DIR]         records/s with snippets (N records, archive in DIR) */
 #include <dirent.h>
@@ -410,6 +411,87 @@ static void batch_commit(void **state)
 	assert_int_equal(submit_n(a, 100, 3, t0 + 1000 * WIM_NS_PER_S, WIM_NS_PER_S, 100, false), 3);
 	WAIT_FOR(a, S->committed == 3, 3000);
 	assert_int_equal(stats_of(a).transactions, 1);
+	wimd_archive_close(a);
+}
+
+/* ---- checkpoints: after publishing, never inside the COMMIT before it ---- */
+
+/* In WAL mode only a checkpoint writes the database file itself: its size at each committed
+ * callback shows whether the checkpoint ran before that record was published. */
+struct ckpt_log {
+	int n;
+	off_t db_size[32];
+};
+
+static void on_committed_size(void *ctx, const struct wim_vehicle_record *r, const char *json)
+{
+	(void)r;
+	(void)json;
+	struct ckpt_log *l = ctx;
+	struct stat st;
+	if (l->n < 32)
+		l->db_size[l->n] = stat(dbpath, &st) == 0 ? st.st_size : -1;
+	l->n++;
+}
+
+static void checkpoint_after_publishing(void **state)
+{
+	struct wim_archive_cfg c;
+	cfg_init(&c, 1, 0.001);
+	struct wimd_archive *a = open_ok(&c, NULL, NULL);
+	struct ckpt_log *l = calloc(1, sizeof(*l));
+	wimd_archive_set_committed_cb(a, on_committed_size, l);
+	int64_t t0 = INT64_C(1780300800) * WIM_NS_PER_S;
+	/* one record at a time, about 230 pages each (1 MB of noise barely compresses): the WAL
+	 * passes 1000 pages with the fourth or fifth */
+	const int n = 8;
+	for (int i = 0; i < n; i++) {
+		assert_int_equal(submit_n(a, i, 1, t0 + i * WIM_NS_PER_S, WIM_NS_PER_S, 36000, true), 1);
+		WAIT_FOR(a, S->committed == (uint64_t)i + 1, 5000);
+		sleep_ms(20);
+	}
+	assert_int_equal(l->n, n);
+	wimd_archive_close(a);
+	sqlite3 *db = db_open();
+	int64_t page = q_int(db, "PRAGMA page_size");
+	/* the first callback that sees the database file grown, and what was committed before it */
+	int first = -1;
+	for (int i = 0; i < n && first < 0; i++)
+		if (l->db_size[i] > 2 * 1024 * 1024)
+			first = i;
+	assert_true(first > 0);
+	int64_t before = q_int(db, "SELECT sum(length(data)) FROM snippets WHERE id <= %d", first);
+	sqlite3_close(db);
+	/* SQLite's automatic checkpoint runs inside the COMMIT that takes the WAL past 1000 pages,
+	 * so that record's callback would already see the file grown, with less than 1000 pages
+	 * committed before it. Here the checkpoint follows the callback. */
+	assert_true(before >= 900 * page);
+	assert_true(l->db_size[first - 1] < 2 * 1024 * 1024);
+	free(l);
+}
+
+/* under a sustained load the writer is never idle: the WAL is checkpointed all the same */
+static void checkpoint_under_load(void **state)
+{
+	struct wim_archive_cfg c;
+	cfg_init(&c, 2, 0.001);
+	struct wimd_archive *a = open_ok(&c, NULL, NULL);
+	int64_t t0 = INT64_C(1780300800) * WIM_NS_PER_S;
+	int ok = 0;
+	for (int i = 0; i < 60; i++) {
+		ok += submit_n(a, i, 1, t0 + i * WIM_NS_PER_S, WIM_NS_PER_S, 36000, true);
+		if (i % 10 == 9)
+			assert_int_equal(wimd_archive_sync(a, 10), 0);
+	}
+	assert_int_equal(ok, 60);
+	char wal[256];
+	snprintf(wal, sizeof(wal), "%s-wal", dbpath);
+	struct stat st_db, st_wal;
+	assert_int_equal(stat(dbpath, &st_db), 0);
+	assert_int_equal(stat(wal, &st_wal), 0);
+	/* about 55 MB committed: most of it is in the database file, the WAL stays near its cap */
+	assert_true(st_db.st_size > 30 * 1024 * 1024);
+	assert_true(st_wal.st_size < 24 * 1024 * 1024);
 	wimd_archive_close(a);
 }
 
@@ -1179,6 +1261,8 @@ int main(int argc, char **argv)
 		cmocka_unit_test_setup_teardown(rows_as_submitted, setup_dir, teardown_dir),
 		cmocka_unit_test_setup_teardown(committed_callback_order, setup_dir, teardown_dir),
 		cmocka_unit_test_setup_teardown(batch_commit, setup_dir, teardown_dir),
+		cmocka_unit_test_setup_teardown(checkpoint_after_publishing, setup_dir, teardown_dir),
+		cmocka_unit_test_setup_teardown(checkpoint_under_load, setup_dir, teardown_dir),
 		cmocka_unit_test_setup_teardown(migration_from_v1, setup_dir, teardown_dir),
 		cmocka_unit_test_setup_teardown(migration_failure_rolls_back, setup_dir, teardown_dir),
 		cmocka_unit_test_setup_teardown(migration_refuses_newer, setup_dir, teardown_dir),
