@@ -7,6 +7,7 @@
 #include <getopt.h>
 #include <inttypes.h>
 #include <limits.h>
+#include <malloc.h>
 #include <poll.h>
 #include <signal.h>
 #include <stdio.h>
@@ -505,6 +506,12 @@ int main(int argc, char **argv)
 		{ "help", no_argument, NULL, 'h' },
 		{ 0 },
 	};
+	/* Resident memory must stay flat for years: blocks of 256 KiB and more (a slow vehicle's
+	 * raw snippet, the archive's compression buffers) are mapped and unmapped on their own
+	 * instead of glibc raising its threshold and keeping them in the heap, and the threads
+	 * share two arenas instead of one 64 MiB arena each. */
+	mallopt(M_MMAP_THRESHOLD, 256 * 1024);
+	mallopt(M_ARENA_MAX, 2);
 	struct daemon *d = calloc(1, sizeof(*d));
 	if (!d)
 		return EXIT_FAILURE;

@@ -7,7 +7,7 @@
 #include "wim/pipeline.h"
 
 #define PL_MAX_SLOTS (2 * WIM_MAX_BARS + 1) /* bearings then the gap sensor */
-#define PL_RING_S 4.0 /* history kept per lane beyond the longest event */
+#define PL_RING_S 0.5 /* history kept per lane beyond the longest event */
 #define PL_MAX_EVENT_AXLES 24
 #define PL_MAX_PENDING 256 /* axles waiting for straddle merging and assembly */
 #define PL_BAD_SENSOR 1 /* a channel value was unusable and replaced by 0 */
