@@ -205,7 +205,7 @@ archive:                       # SQLite (WAL), one writer thread
   max_size_mb: 20000           # delete the oldest records above this size, 0 = no limit (default)
   snippets: true               # keep the raw signal of every vehicle (compressed), default true
   batch_max: 64                # records per transaction, 1..100000, default 64
-  batch_max_s: 0.5             # longest wait before a commit, 0.001..60 s, default 0.5
+  batch_max_s: 0.002           # longest wait before a commit, 0.001..60 s, default 0.002
 
 logging:
   level: info                  # err | warning | notice | info | debug, or 3..7 (syslog priority); default 6 (info)
