@@ -15,8 +15,10 @@
 
 /* The schema this code writes (and migrates older archives to). */
 #define WIMD_ARCHIVE_SCHEMA_VERSION 2
-/* snippets.encoding of the samples blob: zlib (compress2) of little-endian float32, interleaved */
-#define WIMD_ARCHIVE_SNIPPET_ENCODING "zlib-f32le"
+/* snippets.encoding of the samples blob: a zstd frame of little-endian float32, interleaved;
+ * earlier versions of wimd wrote zlib (compress2) streams, which are still read */
+#define WIMD_ARCHIVE_SNIPPET_ENCODING "zstd-f32le"
+#define WIMD_ARCHIVE_SNIPPET_ENCODING_ZLIB "zlib-f32le"
 
 struct sqlite3;
 struct wimd_archive;

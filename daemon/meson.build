@@ -6,7 +6,7 @@ sqlite_dep = dependency('sqlite3')
 mosquitto_dep = dependency('libmosquitto', required : get_option('daemon'))
 systemd_dep = dependency('libsystemd', required : get_option('daemon'))
 
-wimd_deps = [wim_dep, thread_dep, zlib_dep, jansson_dep]
+wimd_deps = [wim_dep, thread_dep, zlib_dep, zstd_dep, jansson_dep]
 wimd_deps += [sqlite_dep]
 wimd_deps += [systemd_dep]
 

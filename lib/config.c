@@ -314,7 +314,8 @@ void wim_config_defaults(struct wim_config *c)
 	c->archive.max_size_mb = 0.0;
 	c->archive.snippets = true;
 	c->archive.batch_max = 64;
-	c->archive.batch_max_s = 0.002; /* groups what one frame closes; a commit costs no fsync (WAL, synchronous NORMAL) */
+	/* groups what one frame closes; a commit costs no fsync (WAL, synchronous NORMAL) */
+	c->archive.batch_max_s = 0.002;
 
 	c->logging.level = 6;
 	c->logging.target = WIM_LOG_AUTO;

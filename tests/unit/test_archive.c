@@ -20,6 +20,7 @@
 #include <unistd.h>
 #include <cmocka.h>
 #include <sqlite3.h>
+#include <zlib.h>
 
 #include "archive.h"
 #include "log.h"
@@ -1068,8 +1069,36 @@ static void snippet_round_trip(void **state)
 		2);
 	assert_int_equal(wimd_archive_read_snippets(db, "nope", &d, &n), -ENOENT);
 	sqlite3_close(db);
-	/* a damaged blob is detected */
+	/* archives of earlier versions hold zlib streams of the same bytes: still read bit-exact */
 	db = db_open();
+	{
+		size_t raw_len = 3 * 17 * sizeof(float);
+		uLongf zlen = compressBound((uLong)raw_len);
+		unsigned char *z = malloc(zlen);
+		assert_int_equal(compress2(z, &zlen, (const Bytef *)s2, (uLong)raw_len, 1), Z_OK);
+		sqlite3_stmt *st;
+		assert_int_equal(sqlite3_prepare_v2(
+					 db,
+					 "UPDATE snippets SET encoding = '" WIMD_ARCHIVE_SNIPPET_ENCODING_ZLIB
+					 "', data = ?1 WHERE stream_id = 2",
+					 -1, &st, NULL),
+				 SQLITE_OK);
+		sqlite3_bind_blob(st, 1, z, (int)zlen, SQLITE_TRANSIENT);
+		assert_int_equal(sqlite3_step(st), SQLITE_DONE);
+		sqlite3_finalize(st);
+		free(z);
+		assert_int_equal(wimd_archive_read_snippets(db, r.record_id, &d, &n), 0);
+		assert_int_equal(n, 2);
+		assert_memory_equal(d[1].sn.samples, s2, raw_len);
+		assert_memory_equal(d[0].sn.samples, s1, (size_t)NCH * NS * sizeof(float));
+		wimd_archive_snippets_free(d, n);
+		/* an encoding nobody wrote is refused, not guessed */
+		exec_ok(db, "UPDATE snippets SET encoding = 'lz4-f32le' WHERE stream_id = 2");
+		assert_int_equal(wimd_archive_read_snippets(db, r.record_id, &d, &n), -EPROTO);
+		exec_ok(db, "UPDATE snippets SET encoding = '" WIMD_ARCHIVE_SNIPPET_ENCODING_ZLIB
+			    "' WHERE stream_id = 2");
+	}
+	/* a damaged blob is detected */
 	exec_ok(db, "UPDATE snippets SET crc32 = (crc32 + 1) % 4294967296 WHERE stream_id = 2");
 	assert_int_equal(wimd_archive_read_snippets(db, r.record_id, &d, &n), -EBADMSG);
 	sqlite3_close(db);
@@ -1228,7 +1257,8 @@ static int bench(int n, const char *dir)
 				sleep_ms(1); /* the bench measures the writer, not drops */
 			struct wimd_archive_stats st;
 			wimd_archive_get_stats(a, &st);
-			if (st.backlog >= 100)
+			/* 32 snippets of 205 kB stay below the archive's memory bound: none dropped */
+			if (st.backlog >= 32)
 				wimd_archive_sync(a, 10);
 		}
 		wimd_archive_sync(a, 60);
