@@ -297,20 +297,31 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 	/* a bearing that does not move while the lane is loaded is dead or stuck, even before
 	 * its status has had time to say so */
 	{
+		/* plain comparisons: the values are finite (a NaN sample is stored as 0) */
 		double smin = INFINITY, smax = -INFINITY;
 		for (int i = 0; i < n; i++) {
-			smin = fmin(smin, S[i]);
-			smax = fmax(smax, S[i]);
+			smin = S[i] < smin ? S[i] : smin;
+			smax = S[i] > smax ? S[i] : smax;
 		}
-		for (int b = 0; b < l->n_bearings && smax - smin > 10 * pc->detect_on_kn; b++) {
-			double cmin = INFINITY, cmax = -INFINITY;
-			for (int i = 0; i < n; i++) {
-				float v = l->cond[pl_ring_pos(l, k0 + i) * (size_t)l->n_slots + (size_t)b];
-				cmin = fmin(cmin, v);
-				cmax = fmax(cmax, v);
+		if (smax - smin > 10 * pc->detect_on_kn) {
+			float cmin[PL_MAX_SLOTS], cmax[PL_MAX_SLOTS];
+			for (int b = 0; b < l->n_bearings; b++) {
+				cmin[b] = INFINITY;
+				cmax[b] = -INFINITY;
 			}
-			if (cmax - cmin < 0.01 * (smax - smin))
-				flags |= WIM_FLAG_SENSOR_FAULT;
+			size_t pos = pl_ring_pos(l, k0);
+			for (int i = 0; i < n; i++) {
+				const float *c = l->cond + pos * (size_t)l->n_slots;
+				for (int b = 0; b < l->n_bearings; b++) {
+					cmin[b] = c[b] < cmin[b] ? c[b] : cmin[b];
+					cmax[b] = c[b] > cmax[b] ? c[b] : cmax[b];
+				}
+				if (++pos == l->ring_n)
+					pos = 0;
+			}
+			for (int b = 0; b < l->n_bearings; b++)
+				if (cmax[b] - cmin[b] < 0.01 * (smax - smin))
+					flags |= WIM_FLAG_SENSOR_FAULT;
 		}
 	}
 	/* smoothing over one period of the dominant mode cancels its ringing */

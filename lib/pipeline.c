@@ -217,7 +217,7 @@ static void channel_fault(struct pl_channel *c, enum wim_channel_status s)
 static void lane_sample(struct wim_pipeline *p, struct pl_lane *l, const double *values, int data_ok)
 {
 	const struct wim_processing_cfg *pc = &p->cfg->processing;
-	size_t pos = pl_ring_pos(l, l->k);
+	size_t pos = l->ring_pos;
 	float *cond = l->cond + pos * (size_t)l->n_slots, *raw = l->raw + pos * (size_t)l->n_slots;
 	double sum = 0;
 	int bad = data_ok ? 0 : PL_BAD_DATA_GAP;
@@ -225,25 +225,26 @@ static void lane_sample(struct wim_pipeline *p, struct pl_lane *l, const double 
 	for (int s = 0; s < l->n_bearings; s++) {
 		struct pl_channel *c = &p->ch[l->ch[s]];
 		double v = values[s];
-		raw[s] = (float)v;
-		if (!isfinite(v)) {
-			channel_fault(c, data_ok ? WIM_CH_NAN : WIM_CH_MISSING);
-			cond[s] = 0;
-			bad |= data_ok ? PL_BAD_SENSOR : 0;
-			continue;
-		}
-		if (fabs(v) >= c->range_kn) {
+		float fv = (float)v;
+		raw[s] = fv;
+		/* one comparison for the common case; NaN and saturation are told apart after it */
+		if (!(fabs(v) < c->range_kn)) {
+			if (!isfinite(v)) {
+				channel_fault(c, data_ok ? WIM_CH_NAN : WIM_CH_MISSING);
+				cond[s] = 0;
+				bad |= data_ok ? PL_BAD_SENSOR : 0;
+				continue;
+			}
 			channel_fault(c, WIM_CH_SATURATED);
 			l->ev_flags |= WIM_FLAG_SATURATED;
 		}
-		if ((float)v == c->last_value)
-			c->same_run++;
-		else
-			c->same_run = 0;
-		c->last_value = (float)v;
 		/* real channels are never constant for seconds: noise alone moves them */
-		if (c->same_run > (uint64_t)(pc->stuck_s * l->rate_hz)) {
-			channel_fault(c, c->last_value == 0 ? WIM_CH_DEAD : WIM_CH_STUCK);
+		if (fv == c->last_value) {
+			if (++c->same_run > l->stuck_n)
+				channel_fault(c, fv == 0 ? WIM_CH_DEAD : WIM_CH_STUCK);
+		} else {
+			c->same_run = 0;
+			c->last_value = fv;
 		}
 		if (idle) {
 			double alpha = l->zero_alpha;
@@ -316,11 +317,12 @@ static void lane_sample(struct wim_pipeline *p, struct pl_lane *l, const double 
 		}
 	}
 	l->k++;
+	if (++l->ring_pos == l->ring_n)
+		l->ring_pos = 0;
 	if (l->in_event) {
-		int64_t quiet = (int64_t)(fmax(pc->ringing_s, pc->post_s) * l->rate_hz);
-		if (l->k - l->ev_last_above_k > quiet)
+		if (l->k - l->ev_last_above_k > l->quiet_k)
 			close_event(p, l, 0);
-		else if (l->k - l->ev_start_k > (int64_t)(pc->max_event_s * l->rate_hz))
+		else if (l->k - l->ev_start_k > l->max_event_k)
 			close_event(p, l, 1);
 	}
 }
@@ -337,6 +339,9 @@ static void lane_frame_params(struct wim_pipeline *p, struct pl_lane *l)
 	l->thr_off_kn = fmax(pc->detect_off_kn, 0.5 * pc->detect_sigma * l->noise_sum_kn);
 	l->zero_alpha = l->dt / pc->zero_tau_s;
 	l->zero_n = (uint64_t)(pc->zero_tau_s / l->dt);
+	l->quiet_k = (int64_t)(fmax(pc->ringing_s, pc->post_s) * l->rate_hz);
+	l->max_event_k = (int64_t)(pc->max_event_s * l->rate_hz);
+	l->stuck_n = (uint64_t)(pc->stuck_s * l->rate_hz);
 	for (int s = 0; s < l->n_bearings; s++) {
 		struct pl_channel *c = &p->ch[l->ch[s]];
 		if ((c->status == WIM_CH_NOISY || c->status == WIM_CH_OK) && c->n_idle > 1000)

@@ -86,6 +86,7 @@ struct pl_lane {
 	int timeline_ok;
 	/* rings of conditioned (zero removed, kN/mm) and raw engineering values */
 	size_t ring_n;
+	size_t ring_pos; /* k % ring_n, kept as k advances (no division per sample) */
 	float *cond;
 	float *raw;
 	uint8_t *bad; /* per sample: a bad channel value was replaced */
@@ -94,6 +95,10 @@ struct pl_lane {
 	double thr_on_kn, thr_off_kn; /* per frame */
 	double zero_alpha; /* EWMA weight of the zero tracking */
 	uint64_t zero_n; /* samples until the EWMA replaces the running mean */
+	/* per-sample limits in samples, from the processing configuration at each frame */
+	int64_t quiet_k; /* an event closes after this many quiet samples */
+	int64_t max_event_k; /* and is cut at this length */
+	uint64_t stuck_n; /* an unchanged value for longer is a stuck channel */
 	int in_event;
 	int64_t ev_start_k, ev_last_above_k, ev_quiet_until_k;
 	uint32_t ev_flags;
