@@ -378,30 +378,52 @@ static int lane_of_y(const struct wim_pipeline *p, double y, int fallback)
 #define CAR_LIGHT_KN 12.0 /* lighter than any axle of a truck, bus or truck trailer */
 #define SLOW_TRAFFIC_KMH 50.0 /* below it, loads separate vehicles the spacing cannot */
 
+/* An axle's own speed is trusted when its hump lasted as long as the joint's loaded width
+ * takes at that speed: a tyre force that varies strongly over the crossing (a hopping wheel)
+ * both shortens the hump and biases the moments, by up to 50 % */
+#define DUR_RATIO_MIN 0.97
+#define DUR_RATIO_MAX 1.15
+/* an axle whose speed is not trusted must follow the vehicle's track this closely instead */
+#define UNTRUSTED_OFFSET_M 0.1
+
+static int speed_trusted(const struct pl_axle *a)
+{
+	return a->dur_ratio >= DUR_RATIO_MIN && a->dur_ratio <= DUR_RATIO_MAX;
+}
+
 static int fits(const struct wim_pipeline *p, const struct pl_vehicle_open *ov, const struct pl_axle *a)
 {
 	const struct wim_processing_cfg *pc = &p->cfg->processing;
 	if (!ov->active || ov->n >= WIM_RECORD_MAX_AXLES)
 		return 0;
 	const struct pl_axle *last = &ov->axles[ov->n - 1];
-	/* the vehicle's speed so far, load-weighted: a light axle's own estimate is the least sure */
-	double heaviest = 0, wsum = 0, vw = 0;
+	/* the vehicle's speed so far, load-weighted over its trusted axles (all if none is): a
+	 * light axle's own estimate is the least sure */
+	double heaviest = 0, wsum = 0, vw = 0, wsum_t = 0, vw_t = 0;
 	for (int i = 0; i < ov->n; i++) {
 		double w = fmax(ov->axles[i].load_kn, 0.1);
 		heaviest = fmax(heaviest, ov->axles[i].load_kn);
 		wsum += w;
 		vw += w * ov->axles[i].speed_kmh;
+		if (speed_trusted(&ov->axles[i])) {
+			wsum_t += w;
+			vw_t += w * ov->axles[i].speed_kmh;
+		}
 	}
-	double v_kmh = vw / wsum, v = v_kmh / 3.6;
+	double v_kmh = wsum_t > 0 ? vw_t / wsum_t : vw / wsum, v = v_kmh / 3.6;
 	double spacing = v * (double)(a->t_ns - last->t_ns) * 1e-9;
 	if (spacing > pc->max_axle_spacing_m)
 		return 0;
 	/* speed may change between axles (braking: flagged later) and single axles' estimates
-	 * scatter, but not like another vehicle's; a light axle's speed is not trusted for it */
-	if (a->load_kn > 0.35 * heaviest &&
-	    fabs(a->speed_kmh - v_kmh) > 4 * pc->speed_tolerance_rel * fmax(v_kmh, 1))
+	 * scatter, but not like another vehicle's; a light axle's speed is not trusted for it,
+	 * nor one whose force varied over the crossing: that one must keep the track */
+	double dy = fabs(a->y_road_m - last->y_road_m);
+	double vtol = (speed_trusted(a) && wsum_t > 0 && a->load_kn > 0.7 * heaviest ? 3 : 4) *
+		      pc->speed_tolerance_rel;
+	if (a->load_kn > 0.35 * heaviest && (speed_trusted(a) || dy > UNTRUSTED_OFFSET_M) &&
+	    fabs(a->speed_kmh - v_kmh) > vtol * fmax(v_kmh, 1))
 		return 0;
-	if (fabs(a->y_road_m - last->y_road_m) > pc->offset_tolerance_m)
+	if (dy > pc->offset_tolerance_m)
 		return 0;
 	/* nothing follows a trailer's tridem */
 	int group = 1;

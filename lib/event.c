@@ -576,6 +576,13 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 		for (int i = hu[a].lo; i < hu[a].hi; i++)
 			peak = fmax(peak, S[i]);
 		ax.peak_kn = peak;
+		{
+			int wh = 0;
+			for (int i = hu[a].lo; i < hu[a].hi; i++)
+				wh += ss[i] > 0.5 * hu[a].peak;
+			double loaded_m = g->n_lamellae * g->lamella_width_m + (g->n_lamellae - 1) * gap;
+			ax.dur_ratio = loaded_m > 0 ? wh * l->dt * v / loaded_m : 0;
+		}
 		double w_area = v > 0 ? v * area / b_eff : 0;
 		double w_method = w_area;
 		switch (pc->method) {

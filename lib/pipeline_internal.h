@@ -45,6 +45,10 @@ struct pl_axle {
 	int lanes_mask;
 	int64_t t_ns;
 	double speed_kmh;
+	/* the hump's half-height duration times the axle's speed over the joint's loaded width:
+	 * about 1.05 when the tyre force is steady over the crossing; far off it, the force
+	 * varied (a hopping wheel) and the speed from the moments is not to be trusted */
+	double dur_ratio;
 	double load_kn; /* calibrated */
 	double load_uncal_kn;
 	double area_kns; /* corrected ∫S dt (kN·s); load = v · area / b_eff for the area method */
