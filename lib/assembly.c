@@ -98,16 +98,31 @@ static void steer_tracking(struct pl_lane *l, const struct wim_vehicle_record *r
 		l->h.steer_drift_factor = target / median;
 }
 
+/* An axle's own speed is trusted when its hump lasted as long as the joint's loaded width
+ * takes at that speed: a tyre force that varies strongly over the crossing (a hopping wheel)
+ * both shortens the hump and biases the moments, by up to 50 % */
+#define DUR_RATIO_MIN 0.97
+#define DUR_RATIO_MAX 1.15
+/* an axle whose speed is not trusted must follow the vehicle's track this closely instead */
+#define UNTRUSTED_OFFSET_M 0.1
+
+static int speed_trusted(const struct pl_axle *a)
+{
+	return a->dur_ratio >= DUR_RATIO_MIN && a->dur_ratio <= DUR_RATIO_MAX;
+}
+
 /* The load-weighted straight line v(t) through the axles' own speeds, evaluated at each axle
  * (v[i]); two passes, the second without the axle farthest from the first line when there are
  * four or more. A slope above 5 m/s² is scatter, not braking: the line is then flat. */
-static void speed_line(const struct pl_vehicle_open *ov, double *v)
+static void speed_line(const struct pl_vehicle_open *ov, const bool *use, double *v)
 {
-	int far = -1;
+	int far = -1, n_use = 0;
+	for (int i = 0; i < ov->n; i++)
+		n_use += use[i];
 	for (int pass = 0; pass < 2; pass++) {
 		double sw = 0, st = 0, sv = 0, stt = 0, stv = 0;
 		for (int i = 0; i < ov->n; i++) {
-			if (i == far)
+			if (i == far || !use[i])
 				continue;
 			double w = fmax(ov->axles[i].load_kn, 0.1);
 			double t = (double)(ov->axles[i].t_ns - ov->axles[0].t_ns) * 1e-9;
@@ -118,16 +133,17 @@ static void speed_line(const struct pl_vehicle_open *ov, double *v)
 			stv += w * t * ov->axles[i].speed_kmh;
 		}
 		double tm = st / sw, vm = sv / sw, var = stt / sw - tm * tm;
-		double slope = ov->n - (far >= 0) >= 3 && var > 1e-6 ? (stv / sw - tm * vm) / var : 0;
+		double slope = n_use - (far >= 0) >= 3 && var > 1e-6 ? (stv / sw - tm * vm) / var : 0;
 		if (fabs(slope / 3.6) > 5.0)
 			slope = 0;
 		for (int i = 0; i < ov->n; i++)
 			v[i] = vm + slope * ((double)(ov->axles[i].t_ns - ov->axles[0].t_ns) * 1e-9 - tm);
-		if (pass == 1 || ov->n < 4)
+		if (pass == 1 || n_use < 4)
 			break;
-		far = 0;
-		for (int i = 1; i < ov->n; i++)
-			if (fabs(ov->axles[i].speed_kmh - v[i]) > fabs(ov->axles[far].speed_kmh - v[far]))
+		far = -1;
+		for (int i = 0; i < ov->n; i++)
+			if (use[i] && (far < 0 || fabs(ov->axles[i].speed_kmh - v[i]) >
+							  fabs(ov->axles[far].speed_kmh - v[far])))
 				far = i;
 	}
 }
@@ -180,9 +196,16 @@ static void emit_vehicle(struct wim_pipeline *p, struct pl_vehicle_open *ov, int
 	 * in time through the axles' own speeds, weighted by their loads (without the farthest axle
 	 * when there are four or more). It is the cruising speed, and follows a vehicle that brakes
 	 * or accelerates while it crosses. The loads above keep the mean: the line's slope is too
-	 * noisy for them (docs/accuracy.md). */
+	 * noisy for them (docs/accuracy.md). Only axles with a trusted speed enter the line (all
+	 * if none has one): a hopping trailer tridem reads 10-60 % fast. */
+	bool use[WIM_RECORD_MAX_AXLES];
+	int n_use = 0;
+	for (int i = 0; i < ov->n; i++)
+		n_use += use[i] = speed_trusted(&ov->axles[i]);
+	for (int i = 0; i < ov->n && n_use == 0; i++)
+		use[i] = true;
 	double vfit[WIM_RECORD_MAX_AXLES];
-	speed_line(ov, vfit);
+	speed_line(ov, use, vfit);
 	struct wim_vehicle_record r;
 	memset(&r, 0, sizeof(r));
 	r.schema_version = WIM_RECORD_SCHEMA_VERSION;
@@ -377,19 +400,6 @@ static int lane_of_y(const struct wim_pipeline *p, double y, int fallback)
 #define HEAVY_AXLE_KN 40.0 /* an axle no light vehicle or its trailer carries */
 #define CAR_LIGHT_KN 12.0 /* lighter than any axle of a truck, bus or truck trailer */
 #define SLOW_TRAFFIC_KMH 50.0 /* below it, loads separate vehicles the spacing cannot */
-
-/* An axle's own speed is trusted when its hump lasted as long as the joint's loaded width
- * takes at that speed: a tyre force that varies strongly over the crossing (a hopping wheel)
- * both shortens the hump and biases the moments, by up to 50 % */
-#define DUR_RATIO_MIN 0.97
-#define DUR_RATIO_MAX 1.15
-/* an axle whose speed is not trusted must follow the vehicle's track this closely instead */
-#define UNTRUSTED_OFFSET_M 0.1
-
-static int speed_trusted(const struct pl_axle *a)
-{
-	return a->dur_ratio >= DUR_RATIO_MIN && a->dur_ratio <= DUR_RATIO_MAX;
-}
 
 static int fits(const struct wim_pipeline *p, const struct pl_vehicle_open *ov, const struct pl_axle *a)
 {
