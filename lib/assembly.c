@@ -111,9 +111,31 @@ static int speed_trusted(const struct pl_axle *a)
 	return a->dur_ratio >= DUR_RATIO_MIN && a->dur_ratio <= DUR_RATIO_MAX;
 }
 
-/* The load-weighted straight line v(t) through the axles' own speeds, evaluated at each axle
- * (v[i]); two passes, the second without the axle farthest from the first line when there are
- * four or more. A slope above 5 m/s² is scatter, not braking: the line is then flat. */
+/* An axle's own speed scatters by ~0.9 % when its tyre force is steady over the crossing and
+ * by ~1.5 % more for every 10 % the force varies (the rig, both road classes: hopping and
+ * pitching axles, whose moments the varying force weights unevenly) */
+#define SPEED_SD0_REL 0.009
+#define SPEED_SD_PER_VAR 0.15
+/* a fitted slope smaller than this many of its own standard errors is scatter, not braking */
+#define SLOPE_SIGNIFICANT 3.0
+
+static double speed_sd_rel(const struct pl_axle *a)
+{
+	return hypot(SPEED_SD0_REL, SPEED_SD_PER_VAR * a->force_var);
+}
+
+/* an axle's weight in the vehicle's speed: its load over the variance of its own speed */
+static double speed_weight(const struct pl_axle *a)
+{
+	double sd = speed_sd_rel(a);
+	return fmax(a->load_kn, 0.1) / (sd * sd);
+}
+
+/* The weighted straight line v(t) through the axles' own speeds (speed_weight: load over the
+ * variance expected from the force's variation), evaluated at each axle (v[i]); two passes, the
+ * second without the axle farthest from the first line when there are four or more. A slope
+ * within SLOPE_SIGNIFICANT standard errors (from the axles' expected scatter) or above 5 m/s²
+ * is scatter, not braking: the line is then flat. */
 static void speed_line(const struct pl_vehicle_open *ov, const bool *use, double *v)
 {
 	int far = -1, n_use = 0;
@@ -124,7 +146,7 @@ static void speed_line(const struct pl_vehicle_open *ov, const bool *use, double
 		for (int i = 0; i < ov->n; i++) {
 			if (i == far || !use[i])
 				continue;
-			double w = fmax(ov->axles[i].load_kn, 0.1);
+			double w = speed_weight(&ov->axles[i]);
 			double t = (double)(ov->axles[i].t_ns - ov->axles[0].t_ns) * 1e-9;
 			sw += w;
 			st += w * t;
@@ -134,7 +156,20 @@ static void speed_line(const struct pl_vehicle_open *ov, const bool *use, double
 		}
 		double tm = st / sw, vm = sv / sw, var = stt / sw - tm * tm;
 		double slope = n_use - (far >= 0) >= 3 && var > 1e-6 ? (stv / sw - tm * vm) / var : 0;
-		if (fabs(slope / 3.6) > 5.0)
+		/* the slope's own scatter from the axles' expected speed errors: a slope within it
+		 * is scatter, not a change of speed */
+		double num = 0, den = 0;
+		for (int i = 0; i < ov->n; i++) {
+			if (i == far || !use[i])
+				continue;
+			double w = speed_weight(&ov->axles[i]);
+			double dt = (double)(ov->axles[i].t_ns - ov->axles[0].t_ns) * 1e-9 - tm;
+			double sd = vm * speed_sd_rel(&ov->axles[i]);
+			num += w * w * dt * dt * sd * sd;
+			den += w * dt * dt;
+		}
+		if (fabs(slope / 3.6) > 5.0 || !(den > 0) ||
+		    fabs(slope) < SLOPE_SIGNIFICANT * sqrt(num) / den)
 			slope = 0;
 		for (int i = 0; i < ov->n; i++)
 			v[i] = vm + slope * ((double)(ov->axles[i].t_ns - ov->axles[0].t_ns) * 1e-9 - tm);

@@ -564,6 +564,25 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 			if (dn > 0)
 				v = K / dn;
 		}
+		if (v > 0.5 && v < 75) {
+			/* how much the tyre force varied while the whole patch (up to 0.30 m, as in
+			 * normalised_dt) was on the joint: what disturbs this axle's speed, so it sets
+			 * the axle's weight in the vehicle's speed (assembly.c) */
+			double tcs = (area != 0 ? (M[0] + M[1]) / area : hu[a].c * l->dt) / l->dt;
+			double hs = 0.5 * (wim_joint_total_width_m(g, gap) - 0.30) / v / l->dt;
+			double fmin_kn = INFINITY, fmax_kn = -INFINITY, fsum = 0;
+			int cnt = 0;
+			for (int i = (int)ceil(tcs - hs); i <= (int)floor(tcs + hs); i++)
+				if (i >= 0 && i < n) {
+					fmin_kn = fmin(fmin_kn, ss[i]);
+					fmax_kn = fmax(fmax_kn, ss[i]);
+					fsum += ss[i];
+					cnt++;
+				}
+			ax.force_var = cnt > 0 && fsum > 0 ? (fmax_kn - fmin_kn) / (fsum / cnt) : 1.0;
+		} else {
+			ax.force_var = 1.0;
+		}
 		v *= wim_speed_factor(&lc->cal, v * 3.6);
 		if (!(v > 0.5 && v < 75)) {
 			ax.flags |= WIM_FLAG_IMPLAUSIBLE;

@@ -49,6 +49,9 @@ struct pl_axle {
 	 * about 1.05 when the tyre force is steady over the crossing; far off it, the force
 	 * varied (a hopping wheel) and the speed from the moments is not to be trusted */
 	double dur_ratio;
+	/* (max − min) / mean of the smoothed lane sum while the whole patch is on the joint: how
+	 * much the tyre force varied over the crossing, which is what disturbs the axle's speed */
+	double force_var;
 	double load_kn; /* calibrated */
 	double load_uncal_kn;
 	double area_kns; /* corrected ∫S dt (kN·s); load = v · area / b_eff for the area method */

@@ -78,10 +78,11 @@ check("axle vs instantaneous: within ±2 %", o["axle_inst"]["within"], 0.88)
 # gross vs the sum of instantaneous forces: ± 1.37 %, p95 2.98 %
 check("gross vs instantaneous: sd (%)", o["gross_inst"]["sd"], None, 2.0)
 check("gross vs instantaneous: p95 |e| (%)", o["gross_inst"]["p95_abs"], None, 4.2)
-# speed +0.13 %, p95 3.04 %; spacing p95 3.29 %; offset p95 0.0036 m
+# speed +0.11 %, p95 3.06 %; spacing p95 1.86 % (3.29 % before the vehicle's speed line was
+# weighted by the axles' force variation and kept flat within its scatter); offset p95 0.0036 m
 check("speed: mean (%)", o["speed"]["mean"], -1.0, 1.0)
 check("speed: p95 |e| (%)", o["speed"]["p95_abs"], None, 4.0)
-check("spacing: p95 |e| (%)", o["spacing"]["p95_abs"], None, 4.2)
+check("spacing: p95 |e| (%)", o["spacing"]["p95_abs"], None, 2.6)
 check("offset: p95 |e| (m)", o["offset"]["p95_abs"], None, 0.01)
 check("offset: within ±5 cm", o["offset"]["within"], 0.98)
 # calibrated against static: gross -0.83 ± 4.83 % C(15) (B(10) before the rig's tyre lags were
