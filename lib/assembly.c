@@ -118,6 +118,9 @@ static int speed_trusted(const struct pl_axle *a)
 #define SPEED_SD_PER_VAR 0.15
 /* a fitted slope smaller than this many of its own standard errors is scatter, not braking */
 #define SLOPE_SIGNIFICANT 3.0
+/* a vehicle is steady when no axle is off its mean by more than this many of the axle's own
+ * expected scatter (or speed_tolerance_rel) */
+#define STEADY_K 3.0
 
 static double speed_sd_rel(const struct pl_axle *a)
 {
@@ -191,15 +194,17 @@ static void emit_vehicle(struct wim_pipeline *p, struct pl_vehicle_open *ov, int
 	double vmean = 0;
 	/* The vehicle's speed is better known than one axle's: each axle's own estimate is
 	 * disturbed by how its tyre force varies over the lamellae and, for light axles, by the
-	 * joint's ringing. Use the load-weighted mean of the axles (without the farthest one when
-	 * there are four or more) and re-derive the area loads from it. */
+	 * joint's ringing. Use the mean of the axles weighted by load over expected variance
+	 * (speed_weight; without the farthest one when there are four or more) and re-derive the
+	 * area loads from it, unless an axle is off it by more than its own scatter allows (a
+	 * vehicle that changed its speed). */
 	int far = -1;
 	for (int pass = 0; pass < 2; pass++) {
 		double wsum = 0, vw = 0;
 		for (int i = 0; i < ov->n; i++) {
 			if (i == far)
 				continue;
-			double w = fmax(ov->axles[i].load_kn, 0.1);
+			double w = speed_weight(&ov->axles[i]);
 			wsum += w;
 			vw += w * ov->axles[i].speed_kmh;
 		}
@@ -213,7 +218,8 @@ static void emit_vehicle(struct wim_pipeline *p, struct pl_vehicle_open *ov, int
 	}
 	bool steady = true;
 	for (int i = 0; i < ov->n; i++)
-		steady &= fabs(ov->axles[i].speed_kmh - vmean) <= pc->speed_tolerance_rel * vmean;
+		steady &= fabs(ov->axles[i].speed_kmh - vmean) <=
+			  fmax(pc->speed_tolerance_rel, STEADY_K * speed_sd_rel(&ov->axles[i])) * vmean;
 	for (int i = 0; i < ov->n && steady && vmean > 0; i++) {
 		struct pl_axle *a = &ov->axles[i];
 		if (a->b_eff_m > 0 && !a->partner_event && !(a->flags & WIM_FLAG_IMPLAUSIBLE)) {
