@@ -98,18 +98,58 @@ static void steer_tracking(struct pl_lane *l, const struct wim_vehicle_record *r
 		l->h.steer_drift_factor = target / median;
 }
 
-/* The load-weighted straight line v(t) through the axles' own speeds, evaluated at each axle
- * (v[i]); two passes, the second without the axle farthest from the first line when there are
- * four or more. A slope above 5 m/s² is scatter, not braking: the line is then flat. */
-static void speed_line(const struct pl_vehicle_open *ov, double *v)
+/* An axle's own speed is trusted when its hump lasted as long as the joint's loaded width
+ * takes at that speed: a tyre force that varies strongly over the crossing (a hopping wheel)
+ * both shortens the hump and biases the moments, by up to 50 % */
+#define DUR_RATIO_MIN 0.97
+#define DUR_RATIO_MAX 1.15
+/* an axle whose speed is not trusted must follow the vehicle's track this closely instead */
+#define UNTRUSTED_OFFSET_M 0.1
+
+static int speed_trusted(const struct pl_axle *a)
 {
-	int far = -1;
+	return a->dur_ratio >= DUR_RATIO_MIN && a->dur_ratio <= DUR_RATIO_MAX;
+}
+
+/* An axle's own speed scatters by ~0.9 % when its tyre force is steady over the crossing and
+ * by ~1.5 % more for every 10 % the force varies (the rig, both road classes: hopping and
+ * pitching axles, whose moments the varying force weights unevenly) */
+#define SPEED_SD0_REL 0.009
+#define SPEED_SD_PER_VAR 0.15
+/* a fitted slope smaller than this many of its own standard errors is scatter, not braking */
+#define SLOPE_SIGNIFICANT 3.0
+/* a vehicle is steady when no axle is off its mean by more than this many of the axle's own
+ * expected scatter (or speed_tolerance_rel) */
+#define STEADY_K 3.0
+
+static double speed_sd_rel(const struct pl_axle *a)
+{
+	return hypot(SPEED_SD0_REL, SPEED_SD_PER_VAR * a->force_var);
+}
+
+/* an axle's weight in the vehicle's speed: its load over the variance of its own speed */
+static double speed_weight(const struct pl_axle *a)
+{
+	double sd = speed_sd_rel(a);
+	return fmax(a->load_kn, 0.1) / (sd * sd);
+}
+
+/* The weighted straight line v(t) through the axles' own speeds (speed_weight: load over the
+ * variance expected from the force's variation), evaluated at each axle (v[i]); two passes, the
+ * second without the axle farthest from the first line when there are four or more. A slope
+ * within SLOPE_SIGNIFICANT standard errors (from the axles' expected scatter) or above 5 m/s²
+ * is scatter, not braking: the line is then flat. */
+static void speed_line(const struct pl_vehicle_open *ov, const bool *use, double *v)
+{
+	int far = -1, n_use = 0;
+	for (int i = 0; i < ov->n; i++)
+		n_use += use[i];
 	for (int pass = 0; pass < 2; pass++) {
 		double sw = 0, st = 0, sv = 0, stt = 0, stv = 0;
 		for (int i = 0; i < ov->n; i++) {
-			if (i == far)
+			if (i == far || !use[i])
 				continue;
-			double w = fmax(ov->axles[i].load_kn, 0.1);
+			double w = speed_weight(&ov->axles[i]);
 			double t = (double)(ov->axles[i].t_ns - ov->axles[0].t_ns) * 1e-9;
 			sw += w;
 			st += w * t;
@@ -118,16 +158,30 @@ static void speed_line(const struct pl_vehicle_open *ov, double *v)
 			stv += w * t * ov->axles[i].speed_kmh;
 		}
 		double tm = st / sw, vm = sv / sw, var = stt / sw - tm * tm;
-		double slope = ov->n - (far >= 0) >= 3 && var > 1e-6 ? (stv / sw - tm * vm) / var : 0;
-		if (fabs(slope / 3.6) > 5.0)
+		double slope = n_use - (far >= 0) >= 3 && var > 1e-6 ? (stv / sw - tm * vm) / var : 0;
+		/* the slope's own scatter from the axles' expected speed errors: a slope within it
+		 * is scatter, not a change of speed */
+		double num = 0, den = 0;
+		for (int i = 0; i < ov->n; i++) {
+			if (i == far || !use[i])
+				continue;
+			double w = speed_weight(&ov->axles[i]);
+			double dt = (double)(ov->axles[i].t_ns - ov->axles[0].t_ns) * 1e-9 - tm;
+			double sd = vm * speed_sd_rel(&ov->axles[i]);
+			num += w * w * dt * dt * sd * sd;
+			den += w * dt * dt;
+		}
+		if (fabs(slope / 3.6) > 5.0 || !(den > 0) ||
+		    fabs(slope) < SLOPE_SIGNIFICANT * sqrt(num) / den)
 			slope = 0;
 		for (int i = 0; i < ov->n; i++)
 			v[i] = vm + slope * ((double)(ov->axles[i].t_ns - ov->axles[0].t_ns) * 1e-9 - tm);
-		if (pass == 1 || ov->n < 4)
+		if (pass == 1 || n_use < 4)
 			break;
-		far = 0;
-		for (int i = 1; i < ov->n; i++)
-			if (fabs(ov->axles[i].speed_kmh - v[i]) > fabs(ov->axles[far].speed_kmh - v[far]))
+		far = -1;
+		for (int i = 0; i < ov->n; i++)
+			if (use[i] && (far < 0 || fabs(ov->axles[i].speed_kmh - v[i]) >
+							  fabs(ov->axles[far].speed_kmh - v[far])))
 				far = i;
 	}
 }
@@ -140,15 +194,17 @@ static void emit_vehicle(struct wim_pipeline *p, struct pl_vehicle_open *ov, int
 	double vmean = 0;
 	/* The vehicle's speed is better known than one axle's: each axle's own estimate is
 	 * disturbed by how its tyre force varies over the lamellae and, for light axles, by the
-	 * joint's ringing. Use the load-weighted mean of the axles (without the farthest one when
-	 * there are four or more) and re-derive the area loads from it. */
+	 * joint's ringing. Use the mean of the axles weighted by load over expected variance
+	 * (speed_weight; without the farthest one when there are four or more) and re-derive the
+	 * area loads from it, unless an axle is off it by more than its own scatter allows (a
+	 * vehicle that changed its speed). */
 	int far = -1;
 	for (int pass = 0; pass < 2; pass++) {
 		double wsum = 0, vw = 0;
 		for (int i = 0; i < ov->n; i++) {
 			if (i == far)
 				continue;
-			double w = fmax(ov->axles[i].load_kn, 0.1);
+			double w = speed_weight(&ov->axles[i]);
 			wsum += w;
 			vw += w * ov->axles[i].speed_kmh;
 		}
@@ -162,7 +218,8 @@ static void emit_vehicle(struct wim_pipeline *p, struct pl_vehicle_open *ov, int
 	}
 	bool steady = true;
 	for (int i = 0; i < ov->n; i++)
-		steady &= fabs(ov->axles[i].speed_kmh - vmean) <= pc->speed_tolerance_rel * vmean;
+		steady &= fabs(ov->axles[i].speed_kmh - vmean) <=
+			  fmax(pc->speed_tolerance_rel, STEADY_K * speed_sd_rel(&ov->axles[i])) * vmean;
 	for (int i = 0; i < ov->n && steady && vmean > 0; i++) {
 		struct pl_axle *a = &ov->axles[i];
 		if (a->b_eff_m > 0 && !a->partner_event && !(a->flags & WIM_FLAG_IMPLAUSIBLE)) {
@@ -180,9 +237,16 @@ static void emit_vehicle(struct wim_pipeline *p, struct pl_vehicle_open *ov, int
 	 * in time through the axles' own speeds, weighted by their loads (without the farthest axle
 	 * when there are four or more). It is the cruising speed, and follows a vehicle that brakes
 	 * or accelerates while it crosses. The loads above keep the mean: the line's slope is too
-	 * noisy for them (docs/accuracy.md). */
+	 * noisy for them (docs/accuracy.md). Only axles with a trusted speed enter the line (all
+	 * if none has one): a hopping trailer tridem reads 10-60 % fast. */
+	bool use[WIM_RECORD_MAX_AXLES];
+	int n_use = 0;
+	for (int i = 0; i < ov->n; i++)
+		n_use += use[i] = speed_trusted(&ov->axles[i]);
+	for (int i = 0; i < ov->n && n_use == 0; i++)
+		use[i] = true;
 	double vfit[WIM_RECORD_MAX_AXLES];
-	speed_line(ov, vfit);
+	speed_line(ov, use, vfit);
 	struct wim_vehicle_record r;
 	memset(&r, 0, sizeof(r));
 	r.schema_version = WIM_RECORD_SCHEMA_VERSION;
@@ -384,24 +448,33 @@ static int fits(const struct wim_pipeline *p, const struct pl_vehicle_open *ov, 
 	if (!ov->active || ov->n >= WIM_RECORD_MAX_AXLES)
 		return 0;
 	const struct pl_axle *last = &ov->axles[ov->n - 1];
-	/* the vehicle's speed so far, load-weighted: a light axle's own estimate is the least sure */
-	double heaviest = 0, wsum = 0, vw = 0;
+	/* the vehicle's speed so far, load-weighted over its trusted axles (all if none is): a
+	 * light axle's own estimate is the least sure */
+	double heaviest = 0, wsum = 0, vw = 0, wsum_t = 0, vw_t = 0;
 	for (int i = 0; i < ov->n; i++) {
 		double w = fmax(ov->axles[i].load_kn, 0.1);
 		heaviest = fmax(heaviest, ov->axles[i].load_kn);
 		wsum += w;
 		vw += w * ov->axles[i].speed_kmh;
+		if (speed_trusted(&ov->axles[i])) {
+			wsum_t += w;
+			vw_t += w * ov->axles[i].speed_kmh;
+		}
 	}
-	double v_kmh = vw / wsum, v = v_kmh / 3.6;
+	double v_kmh = wsum_t > 0 ? vw_t / wsum_t : vw / wsum, v = v_kmh / 3.6;
 	double spacing = v * (double)(a->t_ns - last->t_ns) * 1e-9;
 	if (spacing > pc->max_axle_spacing_m)
 		return 0;
 	/* speed may change between axles (braking: flagged later) and single axles' estimates
-	 * scatter, but not like another vehicle's; a light axle's speed is not trusted for it */
-	if (a->load_kn > 0.35 * heaviest &&
-	    fabs(a->speed_kmh - v_kmh) > 4 * pc->speed_tolerance_rel * fmax(v_kmh, 1))
+	 * scatter, but not like another vehicle's; a light axle's speed is not trusted for it,
+	 * nor one whose force varied over the crossing: that one must keep the track */
+	double dy = fabs(a->y_road_m - last->y_road_m);
+	double vtol = (speed_trusted(a) && wsum_t > 0 && a->load_kn > 0.7 * heaviest ? 3 : 4) *
+		      pc->speed_tolerance_rel;
+	if (a->load_kn > 0.35 * heaviest && (speed_trusted(a) || dy > UNTRUSTED_OFFSET_M) &&
+	    fabs(a->speed_kmh - v_kmh) > vtol * fmax(v_kmh, 1))
 		return 0;
-	if (fabs(a->y_road_m - last->y_road_m) > pc->offset_tolerance_m)
+	if (dy > pc->offset_tolerance_m)
 		return 0;
 	/* nothing follows a trailer's tridem */
 	int group = 1;
