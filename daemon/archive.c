@@ -21,8 +21,8 @@
 
 #define TAG "[db]"
 /* zstd level for snippets: on the rig's quantised float32 level 3 stores 42 % of the raw bytes
- * at 140 MB/s, where zlib level 1 stored 43 % at 70 MB/s; the compression is on every
- * record's way to the publishers (a record is published after its commit) */
+ * at 140 MB/s, where zlib level 1 stored 43 % at 70 MB/s. Snippets are compressed after their
+ * records are published, but before the next batch's records, so speed still counts. */
 #define SNIPPET_ZSTD_LEVEL 3
 /* WAL pages after which the writer checkpoints: once nothing waits to be committed, and at
  * the latest at the larger count (SQLite's automatic checkpoint, 1000 pages, would do it inside
@@ -481,8 +481,9 @@ static void finalize_all(struct stmts *st)
 
 /* ---- writing one batch ---- */
 
-/* Work done outside the lock and outside the transaction: JSON and compression. */
-static int item_prepare(struct wimd_archive *a, struct item *it, size_t *ret_freed)
+/* Work done outside the lock and outside the transaction: the JSON before the record's
+ * transaction, the compression of its snippets (with_snippets) before theirs. */
+static int item_prepare(struct wimd_archive *a, struct item *it, bool with_snippets, size_t *ret_freed)
 {
 	if (it->kind != IT_VEHICLE)
 		return 0;
@@ -491,7 +492,7 @@ static int item_prepare(struct wimd_archive *a, struct item *it, size_t *ret_fre
 		if (!it->json)
 			return -ENOMEM;
 	}
-	for (int i = 0; i < it->n_sn; i++) {
+	for (int i = 0; with_snippets && i < it->n_sn; i++) {
 		struct snip *s = &it->sn[i];
 		if (s->blob)
 			continue;
@@ -573,21 +574,6 @@ static int write_vehicle(struct wimd_archive *a, struct item *it, const char *ar
 		sqlite3_bind_double(s, 9, ax->speed_kmh);
 		sqlite3_bind_double(s, 10, ax->lateral_offset_m);
 		sqlite3_bind_int(s, 11, ax->group);
-		if ((rc = step_done(s)) != SQLITE_OK)
-			return rc;
-	}
-	for (int i = 0; i < it->n_sn; i++) {
-		const struct snip *sp = &it->sn[i];
-		s = st->snippet;
-		bind_text(s, 1, r->record_id);
-		sqlite3_bind_int64(s, 2, sp->sn.stream_id);
-		sqlite3_bind_int64(s, 3, sp->sn.t0_ns);
-		sqlite3_bind_int64(s, 4, sp->sn.sample_rate_hz);
-		sqlite3_bind_int(s, 5, sp->sn.n_channels);
-		sqlite3_bind_int(s, 6, sp->sn.n_samples);
-		sqlite3_bind_text(s, 7, WIMD_ARCHIVE_SNIPPET_ENCODING, -1, SQLITE_STATIC);
-		sqlite3_bind_blob64(s, 8, sp->blob, sp->blob_len, SQLITE_STATIC);
-		sqlite3_bind_int64(s, 9, sp->crc);
 		if ((rc = step_done(s)) != SQLITE_OK)
 			return rc;
 	}
@@ -714,6 +700,56 @@ static int write_batch(struct wimd_archive *a, struct item *batch, char *ret_msg
 		}
 		if ((rc = step_done(a->st.release)) != SQLITE_OK)
 			goto rollback;
+	}
+	rc = sqlite3_exec(a->db, "COMMIT", NULL, NULL, NULL);
+	if (rc != SQLITE_OK)
+		goto rollback;
+	return SQLITE_OK;
+rollback:
+	snprintf(ret_msg, msg_len, "%s", sqlite3_errmsg(a->db));
+	if (!sqlite3_get_autocommit(a->db))
+		sqlite3_exec(a->db, "ROLLBACK", NULL, NULL, NULL);
+	return rc;
+}
+
+/* The snippets of the batch's newly inserted records, in a transaction after theirs: the
+ * compression is then off the records' way to the publishers. A snippet SQLite refuses is
+ * counted and left out; a transient error makes the batch's snippets wait for a retry. */
+static int write_snippets(struct wimd_archive *a, struct item *batch, char *ret_msg, size_t msg_len)
+{
+	bool any = false;
+	for (struct item *it = batch; it && !any; it = it->next)
+		any = it->kind == IT_VEHICLE && it->inserted && it->n_sn > 0;
+	if (!any)
+		return SQLITE_OK;
+	int rc = sqlite3_exec(a->db, "BEGIN IMMEDIATE", NULL, NULL, NULL);
+	if (rc != SQLITE_OK)
+		goto rollback;
+	for (struct item *it = batch; it; it = it->next) {
+		if (it->kind != IT_VEHICLE || !it->inserted)
+			continue;
+		for (int i = 0; i < it->n_sn; i++) {
+			const struct snip *sp = &it->sn[i];
+			sqlite3_stmt *s = a->st.snippet;
+			bind_text(s, 1, it->rec->record_id);
+			sqlite3_bind_int64(s, 2, sp->sn.stream_id);
+			sqlite3_bind_int64(s, 3, sp->sn.t0_ns);
+			sqlite3_bind_int64(s, 4, sp->sn.sample_rate_hz);
+			sqlite3_bind_int(s, 5, sp->sn.n_channels);
+			sqlite3_bind_int(s, 6, sp->sn.n_samples);
+			sqlite3_bind_text(s, 7, WIMD_ARCHIVE_SNIPPET_ENCODING, -1, SQLITE_STATIC);
+			sqlite3_bind_blob64(s, 8, sp->blob, sp->blob_len, SQLITE_STATIC);
+			sqlite3_bind_int64(s, 9, sp->crc);
+			if ((rc = step_done(s)) == SQLITE_OK)
+				continue;
+			if (sql_transient(rc))
+				goto rollback;
+			log_error(TAG, "snippet of record %s rejected: %s", it->rec->record_id,
+				  sqlite3_errmsg(a->db));
+			pthread_mutex_lock(&a->lock);
+			a->stats.snippets_dropped++;
+			pthread_mutex_unlock(&a->lock);
+		}
 	}
 	rc = sqlite3_exec(a->db, "COMMIT", NULL, NULL, NULL);
 	if (rc != SQLITE_OK)
@@ -919,6 +955,7 @@ static void *writer_main(void *arg)
 	const int64_t retry_max_ns = (int64_t)(a->opts.retry_max_s * 1e9);
 	struct item *batch = NULL, *batch_tail = NULL;
 	int batch_records = 0;
+	bool records_done = false; /* the batch's records are committed and published */
 	int64_t retry_ns = 0, retry_at = 0, close_deadline = 0, next_log_drop = 0;
 	int64_t next_maint = mono_ns() + (maint_ns < WIM_NS_PER_S ? maint_ns : WIM_NS_PER_S);
 	uint64_t failures = 0, dropped_logged = 0;
@@ -949,21 +986,47 @@ static void *writer_main(void *arg)
 
 		/* at shutdown, a database that keeps failing costs at most close_timeout_s */
 		if (a->stop && batch && now >= close_deadline) {
-			uint64_t n = (uint64_t)batch_records + (uint64_t)a->q.n_records;
-			log_error(TAG,
-				  "closing with a failing database: %" PRIu64 " records not archived (lost)",
-				  n);
+			struct item *lost = batch, *lost_tail = batch_tail;
+			if (records_done) {
+				/* committed and published already: only their snippets are lost */
+				uint64_t n_sn = 0;
+				for (struct item *it = batch; it; it = it->next)
+					if (it->kind == IT_VEHICLE && it->inserted)
+						n_sn += (uint64_t)it->n_sn;
+				log_error(TAG,
+					  "closing with a failing database: the snippets of %d records not "
+					  "archived (lost)",
+					  batch_records);
+				a->stats.snippets_dropped += n_sn;
+				account(a, batch, false);
+				pthread_mutex_unlock(&a->lock);
+				for (struct item *it = batch, *nx; it; it = nx) {
+					nx = it->next;
+					item_free(it);
+				}
+				pthread_mutex_lock(&a->lock);
+				lost = lost_tail = NULL;
+				records_done = false;
+			}
+			uint64_t n = (uint64_t)(lost ? batch_records : 0) + (uint64_t)a->q.n_records;
+			if (n)
+				log_error(TAG,
+					  "closing with a failing database: %" PRIu64
+					  " records not archived (lost)",
+					  n);
 			struct item *rest;
 			while ((rest = fifo_pop(&a->q))) {
 				rest->next = NULL;
-				if (batch_tail)
-					batch_tail->next = rest;
-				batch_tail = rest;
+				if (lost_tail)
+					lost_tail->next = rest;
+				else
+					lost = rest;
+				lost_tail = rest;
 			}
-			account(a, batch, true);
+			account(a, lost, true);
 			pthread_cond_broadcast(&a->done);
 			pthread_mutex_unlock(&a->lock);
-			for (struct item *it = batch, *nx; it; it = nx) {
+			for (struct item *it = lost, *nx; it; it = nx) {
 				nx = it->next;
 				item_free(it);
 			}
@@ -1026,11 +1089,32 @@ static void *writer_main(void *arg)
 		pthread_mutex_unlock(&a->lock);
 
 		size_t freed = 0;
-		int prep = 0;
+		int prep = 0, rc = SQLITE_OK;
 		char msg[sizeof(a->stats.last_error)] = "out of memory";
-		for (struct item *it = batch; it && !prep; it = it->next)
-			prep = item_prepare(a, it, &freed);
-		int rc = prep ? SQLITE_NOMEM : write_batch(a, batch, msg, sizeof(msg));
+		/* the records first, published as soon as they are committed; then their snippets
+		 * are compressed and committed in a second transaction: a crash in between loses
+		 * those snippets, never a record */
+		if (!records_done) {
+			for (struct item *it = batch; it && !prep; it = it->next)
+				prep = item_prepare(a, it, false, &freed);
+			rc = prep ? SQLITE_NOMEM : write_batch(a, batch, msg, sizeof(msg));
+			if (rc == SQLITE_OK) {
+				records_done = true;
+				pthread_mutex_lock(&a->lock);
+				wimd_archive_committed_fn cb = a->cb;
+				void *cb_ctx = a->cb_ctx;
+				pthread_mutex_unlock(&a->lock);
+				for (struct item *it = batch; it && cb; it = it->next)
+					if (it->kind == IT_VEHICLE && it->inserted)
+						cb(cb_ctx, it->rec, it->json);
+			}
+		}
+		if (records_done) {
+			for (struct item *it = batch; it && !prep; it = it->next)
+				if (it->kind == IT_VEHICLE && it->inserted)
+					prep = item_prepare(a, it, true, &freed);
+			rc = prep ? SQLITE_NOMEM : write_snippets(a, batch, msg, sizeof(msg));
+		}
 
 		if (rc == SQLITE_OK) {
 			if (failures)
@@ -1038,13 +1122,7 @@ static void *writer_main(void *arg)
 					   failures);
 			failures = 0;
 			retry_ns = 0;
-			pthread_mutex_lock(&a->lock);
-			wimd_archive_committed_fn cb = a->cb;
-			void *cb_ctx = a->cb_ctx;
-			pthread_mutex_unlock(&a->lock);
-			for (struct item *it = batch; it && cb; it = it->next)
-				if (it->kind == IT_VEHICLE && it->inserted)
-					cb(cb_ctx, it->rec, it->json);
+			records_done = false;
 			pthread_mutex_lock(&a->lock);
 			a->bytes -= freed;
 			account(a, batch, false);
@@ -1071,9 +1149,10 @@ static void *writer_main(void *arg)
 			/* log the first failures and then about once per back-off maximum */
 			if (failures <= 3 || retry_ns < retry_max_ns || failures % 8 == 0)
 				log_error(TAG,
-					  "transaction of %d records failed (%s), keeping them in memory, "
+					  "transaction of %d records%s failed (%s), keeping them in memory, "
 					  "retry in %.2f s",
-					  batch_records, msg, (double)retry_ns / 1e9);
+					  batch_records, records_done ? "' snippets" : "", msg,
+					  (double)retry_ns / 1e9);
 			pthread_mutex_lock(&a->lock);
 			a->bytes -= freed;
 			a->stats.errors++;

@@ -386,6 +386,86 @@ static void committed_callback_order(void **state)
 	free(l);
 }
 
+/* ---- snippets after their records: compression off the way to the publishers ---- */
+
+struct snip_log {
+	int n;
+	int snippets_at_publish; /* the record's snippet rows visible when it was published */
+	int vehicles_at_publish;
+	sqlite3 *lock_db; /* if set: takes the write lock at the first record (a busy database) */
+};
+
+static void on_committed_snip(void *ctx, const struct wim_vehicle_record *r, const char *json)
+{
+	(void)json;
+	struct snip_log *l = ctx;
+	l->n++;
+	sqlite3 *db = NULL;
+	if (sqlite3_open_v2(dbpath, &db, SQLITE_OPEN_READONLY, NULL) == SQLITE_OK) {
+		l->vehicles_at_publish +=
+			(int)q_int(db, "SELECT count(*) FROM vehicles WHERE record_id = '%s'", r->record_id);
+		l->snippets_at_publish +=
+			(int)q_int(db, "SELECT count(*) FROM snippets WHERE record_id = '%s'", r->record_id);
+	}
+	sqlite3_close(db);
+	if (l->lock_db && l->n == 1)
+		exec_ok(l->lock_db, "BEGIN IMMEDIATE");
+}
+
+static void snippets_after_records(void **state)
+{
+	struct wim_archive_cfg c;
+	cfg_init(&c, 10, 0.01);
+	struct wimd_archive_opts o;
+	wimd_archive_opts_default(&o);
+	o.busy_timeout_ms = 50;
+	o.retry_min_s = 0.01;
+	o.retry_max_s = 0.05;
+	struct wimd_archive *a = open_ok(&c, &o, NULL);
+	struct snip_log *l = calloc(1, sizeof(*l));
+	wimd_archive_set_committed_cb(a, on_committed_snip, l);
+	int64_t t0 = INT64_C(1780300800) * WIM_NS_PER_S;
+	/* published when the record is committed, before its snippet is */
+	assert_int_equal(submit_n(a, 0, 5, t0, WIM_NS_PER_S, 2000, false), 5);
+	assert_int_equal(wimd_archive_sync(a, 5), 0);
+	assert_int_equal(l->n, 5);
+	assert_int_equal(l->vehicles_at_publish, 5);
+	assert_int_equal(l->snippets_at_publish, 0);
+	sqlite3 *db = db_open();
+	assert_int_equal(q_int(db, "SELECT count(*) FROM snippets"), 5);
+
+	/* the database busy between the two transactions: the snippets wait and are retried,
+	 * the records are published once */
+	l->lock_db = db;
+	l->n = 0;
+	assert_int_equal(submit_n(a, 10, 3, t0 + 100 * WIM_NS_PER_S, WIM_NS_PER_S, 2000, false), 3);
+	WAIT_FOR(a, S->failing, 3000);
+	assert_true(l->n >= 1);
+	exec_ok(db, "COMMIT");
+	l->lock_db = NULL;
+	assert_int_equal(wimd_archive_sync(a, 5), 0);
+	assert_int_equal(l->n, 3);
+	assert_int_equal(q_int(db, "SELECT count(*) FROM snippets"), 8);
+	struct wimd_archive_stats st = stats_of(a);
+	assert_false(st.failing);
+	assert_int_equal(st.committed, 8);
+	assert_int_equal(st.snippets_dropped, 0);
+
+	/* a snippet SQLite refuses is counted and left out; its record stays */
+	exec_ok(db,
+		"CREATE TRIGGER no_snippets BEFORE INSERT ON snippets BEGIN SELECT RAISE(ABORT, 'no'); END");
+	assert_int_equal(submit_n(a, 20, 2, t0 + 200 * WIM_NS_PER_S, WIM_NS_PER_S, 2000, false), 2);
+	assert_int_equal(wimd_archive_sync(a, 5), 0);
+	st = stats_of(a);
+	assert_int_equal(st.committed, 10);
+	assert_int_equal(st.snippets_dropped, 2);
+	assert_int_equal(q_int(db, "SELECT count(*) FROM vehicles"), 10);
+	assert_int_equal(q_int(db, "SELECT count(*) FROM snippets"), 8);
+	sqlite3_close(db);
+	wimd_archive_close(a);
+	free(l);
+}
+
 /* ---- batches: batch_max records or batch_max_s ---- */
 
 static void batch_commit(void **state)
@@ -1290,6 +1370,7 @@ int main(int argc, char **argv)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test_setup_teardown(rows_as_submitted, setup_dir, teardown_dir),
 		cmocka_unit_test_setup_teardown(committed_callback_order, setup_dir, teardown_dir),
+		cmocka_unit_test_setup_teardown(snippets_after_records, setup_dir, teardown_dir),
 		cmocka_unit_test_setup_teardown(batch_commit, setup_dir, teardown_dir),
 		cmocka_unit_test_setup_teardown(checkpoint_after_publishing, setup_dir, teardown_dir),
 		cmocka_unit_test_setup_teardown(checkpoint_under_load, setup_dir, teardown_dir),
