@@ -158,8 +158,10 @@ static int lane_start(struct wim_pipeline *p, struct pl_lane *l, uint32_t rate_h
 	l->rate_hz = rate_hz;
 	l->dt = 1.0 / rate_hz;
 	if (!l->cond) {
-		l->ring_n = (size_t)((pc->max_event_s + pc->pre_s + pc->post_s + pc->ringing_s + PL_RING_S) *
-				     rate_hz);
+		/* an event's window starts pre_s before its first sample above the threshold and
+		 * is cut max_event_s after that start, so its pre- and post-samples are within
+		 * max_event_s; the margin covers the last frame's samples */
+		l->ring_n = (size_t)((pc->max_event_s + PL_RING_S) * rate_hz);
 		l->cond = calloc(l->ring_n * (size_t)l->n_slots, sizeof(float));
 		l->raw = calloc(l->ring_n * (size_t)l->n_slots, sizeof(float));
 		l->bad = calloc(l->ring_n, 1);
