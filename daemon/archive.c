@@ -667,6 +667,20 @@ static const char *kind_name(enum item_kind k)
 	return names[k];
 }
 
+/* Ends the writer's transaction: COMMIT if rc is SQLITE_OK, else (or if the COMMIT fails) the
+ * error message and a ROLLBACK. Returns SQLITE_OK or the error. */
+static int txn_finish(struct wimd_archive *a, int rc, char *ret_msg, size_t msg_len)
+{
+	if (rc == SQLITE_OK)
+		rc = sqlite3_exec(a->db, "COMMIT", NULL, NULL, NULL);
+	if (rc == SQLITE_OK)
+		return SQLITE_OK;
+	snprintf(ret_msg, msg_len, "%s", sqlite3_errmsg(a->db));
+	if (!sqlite3_get_autocommit(a->db))
+		sqlite3_exec(a->db, "ROLLBACK", NULL, NULL, NULL);
+	return rc;
+}
+
 /* One transaction; every item in its own savepoint so that one bad record is rejected alone.
  * Returns SQLITE_OK, or the error that makes the whole batch wait for a retry. */
 static int write_batch(struct wimd_archive *a, struct item *batch, char *ret_msg, size_t msg_len)
@@ -674,10 +688,8 @@ static int write_batch(struct wimd_archive *a, struct item *batch, char *ret_msg
 	char archived_at[40];
 	iso_now(archived_at, sizeof(archived_at));
 	int rc = sqlite3_exec(a->db, "BEGIN IMMEDIATE", NULL, NULL, NULL);
-	if (rc != SQLITE_OK) {
-		snprintf(ret_msg, msg_len, "%s", sqlite3_errmsg(a->db));
-		return rc;
-	}
+	if (rc != SQLITE_OK)
+		return txn_finish(a, rc, ret_msg, msg_len);
 	for (struct item *it = batch; it; it = it->next) {
 		it->inserted = it->duplicate = false;
 		if (it->rejected)
@@ -701,15 +713,9 @@ static int write_batch(struct wimd_archive *a, struct item *batch, char *ret_msg
 		if ((rc = step_done(a->st.release)) != SQLITE_OK)
 			goto rollback;
 	}
-	rc = sqlite3_exec(a->db, "COMMIT", NULL, NULL, NULL);
-	if (rc != SQLITE_OK)
-		goto rollback;
-	return SQLITE_OK;
+	return txn_finish(a, SQLITE_OK, ret_msg, msg_len);
 rollback:
-	snprintf(ret_msg, msg_len, "%s", sqlite3_errmsg(a->db));
-	if (!sqlite3_get_autocommit(a->db))
-		sqlite3_exec(a->db, "ROLLBACK", NULL, NULL, NULL);
-	return rc;
+	return txn_finish(a, rc, ret_msg, msg_len);
 }
 
 /* The snippets of the batch's newly inserted records, in a transaction after theirs: the
@@ -751,15 +757,9 @@ static int write_snippets(struct wimd_archive *a, struct item *batch, char *ret_
 			pthread_mutex_unlock(&a->lock);
 		}
 	}
-	rc = sqlite3_exec(a->db, "COMMIT", NULL, NULL, NULL);
-	if (rc != SQLITE_OK)
-		goto rollback;
-	return SQLITE_OK;
+	return txn_finish(a, SQLITE_OK, ret_msg, msg_len);
 rollback:
-	snprintf(ret_msg, msg_len, "%s", sqlite3_errmsg(a->db));
-	if (!sqlite3_get_autocommit(a->db))
-		sqlite3_exec(a->db, "ROLLBACK", NULL, NULL, NULL);
-	return rc;
+	return txn_finish(a, rc, ret_msg, msg_len);
 }
 
 /* ---- retention ---- */

@@ -22,7 +22,7 @@ import sys
 import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "integration"))
-from wimd_harness import Harness, check  # noqa: E402
+from wimd_harness import Harness, bench_scenario, check  # noqa: E402
 
 
 def mem_kb(pid):
@@ -64,10 +64,7 @@ def main():
     h = Harness("bench-day", args.build, root)
     ok = False
     try:
-        scen = os.path.join(root, "config", "scenarios", "bench-4lane.yaml" if args.four_lanes else "traffic.yaml")
-        text = open(scen).read()
-        rate_hz = int(re.search(r"(?m)^sample_rate_hz:\s*(\d+)", text).group(1))
-        frame = int(re.search(r"(?m)^frame_samples:\s*(\d+)", text).group(1))
+        scen, rate_hz, frame = bench_scenario(root, args.four_lanes)
         n_lanes = 4 if args.four_lanes else 2
         frames_per_h = n_lanes * 3600 * rate_hz // frame
         if args.sim:

@@ -24,7 +24,7 @@ import sys
 import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "integration"))
-from wimd_harness import Harness, check  # noqa: E402
+from wimd_harness import Harness, bench_scenario, check  # noqa: E402
 
 
 def pct(xs, p):
@@ -68,10 +68,8 @@ def main():
     h = Harness("bench-latency", args.build, root)
     ok = False
     try:
-        scen = os.path.join(root, "config", "scenarios", "bench-4lane.yaml" if args.four_lanes else "traffic.yaml")
-        text = open(scen).read()
-        rate_hz = int(re.search(r"(?m)^sample_rate_hz:\s*(\d+)", text).group(1))
-        frame = args.frame_samples or int(re.search(r"(?m)^frame_samples:\s*(\d+)", text).group(1))
+        scen, rate_hz, frame = bench_scenario(root, args.four_lanes)
+        frame = args.frame_samples or frame
         if args.frame_samples:
             scen = scenario_copy(h, scen, args.frame_samples)
         port, udp = h.free_port(), h.free_port(2)

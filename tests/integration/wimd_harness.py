@@ -6,6 +6,7 @@ wim-listen, MQTT through mosquitto_sub, the archive through sqlite3)."""
 
 import json
 import os
+import re
 import shutil
 import signal
 import socket
@@ -16,6 +17,16 @@ import threading
 import time
 import fcntl
 
+
+
+def bench_scenario(root, four_lanes):
+    """(path, sample_rate_hz, frame_samples) of the benchmarks' traffic scenario: the rig's two
+    lanes (config/scenarios/traffic.yaml) or the 4-lane real-time target (bench-4lane.yaml)."""
+    path = os.path.join(root, "config", "scenarios", "bench-4lane.yaml" if four_lanes else "traffic.yaml")
+    text = open(path).read()
+    rate_hz = int(re.search(r"(?m)^sample_rate_hz:\s*(\d+)", text).group(1))
+    frame = int(re.search(r"(?m)^frame_samples:\s*(\d+)", text).group(1))
+    return path, rate_hz, frame
 
 
 def claim_dds_domain():
