@@ -20,7 +20,7 @@
 #include "sink_mqtt.h"
 
 /* Records waiting for the archive's writer before a replay waits for its commits. */
-#define WIMD_REPLAY_BACKLOG 8
+#define WIMD_REPLAY_BACKLOG 4
 
 struct locked_sink {
 	struct wimd_sink *s;
