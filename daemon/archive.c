@@ -264,6 +264,15 @@ static void item_free(struct item *it)
 	free(it);
 }
 
+/* a list of items linked by next */
+static void items_free(struct item *list)
+{
+	for (struct item *it = list, *nx; it; it = nx) {
+		nx = it->next;
+		item_free(it);
+	}
+}
+
 static void fifo_push(struct fifo *f, struct item *it)
 {
 	it->next = NULL;
@@ -1000,10 +1009,7 @@ static void *writer_main(void *arg)
 				a->stats.snippets_dropped += n_sn;
 				account(a, batch, false);
 				pthread_mutex_unlock(&a->lock);
-				for (struct item *it = batch, *nx; it; it = nx) {
-					nx = it->next;
-					item_free(it);
-				}
+				items_free(batch);
 				pthread_mutex_lock(&a->lock);
 				lost = lost_tail = NULL;
 				records_done = false;
@@ -1026,10 +1032,7 @@ static void *writer_main(void *arg)
 			account(a, lost, true);
 			pthread_cond_broadcast(&a->done);
 			pthread_mutex_unlock(&a->lock);
-			for (struct item *it = lost, *nx; it; it = nx) {
-				nx = it->next;
-				item_free(it);
-			}
+			items_free(lost);
 			pthread_mutex_lock(&a->lock);
 			batch = batch_tail = NULL;
 			batch_records = 0;
@@ -1130,10 +1133,7 @@ static void *writer_main(void *arg)
 			a->stats.failing = false;
 			pthread_cond_broadcast(&a->done);
 			pthread_mutex_unlock(&a->lock);
-			for (struct item *it = batch, *nx; it; it = nx) {
-				nx = it->next;
-				item_free(it);
-			}
+			items_free(batch);
 			batch = batch_tail = NULL;
 			batch_records = 0;
 			pthread_mutex_lock(&a->lock);
