@@ -140,10 +140,10 @@ int main(int argc, char **argv)
 	struct wimd_dds_stats st;
 	for (int waited = 0; wait_s > 0; waited += 20) {
 		wimd_sink_dds_get_stats(s, &st);
-		if (st.vehicle_readers > 0)
+		if (st.vehicle_readers > 0 && st.axle_readers > 0)
 			break;
 		if (waited > wait_s * 1000) {
-			fprintf(stderr, "dds_pub: no vehicle reader matched within %.1f s\n", wait_s);
+			fprintf(stderr, "dds_pub: no vehicle and axle reader matched within %.1f s\n", wait_s);
 			return 1;
 		}
 		sleep_ms(20);

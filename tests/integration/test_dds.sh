@@ -62,7 +62,10 @@ n_axles=$(wc -l <"$work/axles.jsonl")
 want_axles=$(grep -o '"t_ns":[0-9]*,"load_kn"' "$work/expected.jsonl" | wc -l)
 echo "vehicles: $n byte-identical; axle events: $n_axles of $want_axles (best effort)"
 [ "$n_axles" -ge 1 ] || fail "no axle event arrived"
-grep -q '"station":"TEST","lane":1,"seq":0,' "$work/axles.jsonl" || fail "first axle event missing or malformed"
+# best effort: any of them may be lost while discovery settles, but every one that arrives is whole
+bad=$(grep -cvE '^\{"type":"axle_event","schema_version":1,"station":"TEST","lane":[12],"seq":[0-9]+,"t_ns":[0-9]+,"time":"[^"]+","load_kn":[-0-9.e]+,' \
+	"$work/axles.jsonl" || true)
+[ "$bad" -eq 0 ] || fail "$bad malformed axle events: $(head -n 3 "$work/axles.jsonl")"
 
 # --- health and vehicles, to subscribers joining after they were written (transient-local)
 "$dds_pub" --domain "$domain" --prefix "$prefix" --count 6 --expect "$work/expected2.jsonl" --health --linger 20 \
