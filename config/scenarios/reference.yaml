@@ -14,7 +14,7 @@ lanes:
   - lane: 1
   - lane: 2
 runs:
-  - {type: ref_truck3, lane: 1, speeds_kmh: [10, 30, 50, 70, 90], passes: 3, offset_sd_m: 0.15}
-  - {type: ref_semi5, lane: 1, speeds_kmh: [10, 30, 50, 70, 90], passes: 3, offset_sd_m: 0.15}
-  - {type: ref_truck3, lane: 2, speeds_kmh: [10, 30, 50, 70, 90], passes: 3, offset_sd_m: 0.15}
-  - {type: ref_semi5, lane: 2, speeds_kmh: [10, 30, 50, 70, 90], passes: 3, offset_sd_m: 0.15}
+  - {type: ref_truck3, lane: 1, speeds_kmh: [10, 30, 50, 70, 90, 110, 130], passes: 5, offset_sd_m: 0.15}
+  - {type: ref_semi5, lane: 1, speeds_kmh: [10, 30, 50, 70, 90, 110, 130], passes: 5, offset_sd_m: 0.15}
+  - {type: ref_truck3, lane: 2, speeds_kmh: [10, 30, 50, 70, 90, 110, 130], passes: 5, offset_sd_m: 0.15}
+  - {type: ref_semi5, lane: 2, speeds_kmh: [10, 30, 50, 70, 90, 110, 130], passes: 5, offset_sd_m: 0.15}

@@ -14,16 +14,18 @@ lanes:
       date: "2026-06-01"
       factor: 1
       speed_points:
-        - {speed_kmh: 10.0524, factor: 0.994807}
-        - {speed_kmh: 29.896, factor: 1.00352}
-        - {speed_kmh: 49.3084, factor: 1.01406}
-        - {speed_kmh: 68.7101, factor: 1.01881}
-        - {speed_kmh: 88.0475, factor: 1.02223}
-      speed_factor: 1.01069
-      min_speed_kmh: 9.95198
-      max_speed_kmh: 90.6845
+        - {speed_kmh: 10.0706, factor: 0.993003}
+        - {speed_kmh: 29.9179, factor: 1.0028}
+        - {speed_kmh: 49.2144, factor: 1.01598}
+        - {speed_kmh: 68.5338, factor: 1.02145}
+        - {speed_kmh: 88.3397, factor: 1.01882}
+        - {speed_kmh: 108.081, factor: 1.01784}
+        - {speed_kmh: 128.609, factor: 1.01125}
+      speed_factor: 1.01159
+      min_speed_kmh: 9.96949
+      max_speed_kmh: 133.005
       max_load_kn: 104.522
-      residual_rel: 0.04221
+      residual_rel: 0.05064
       steer_target_kn: 0
   - lane: 2
     modes:
@@ -38,21 +40,23 @@ lanes:
       date: "2026-06-01"
       factor: 1
       speed_points:
-        - {speed_kmh: 10.0608, factor: 0.993976}
-        - {speed_kmh: 29.9008, factor: 1.00336}
-        - {speed_kmh: 49.2678, factor: 1.01489}
-        - {speed_kmh: 68.606, factor: 1.02039}
-        - {speed_kmh: 87.7757, factor: 1.02541}
-      speed_factor: 1.01161
-      min_speed_kmh: 9.95126
-      max_speed_kmh: 91.0247
+        - {speed_kmh: 10.0491, factor: 0.995126}
+        - {speed_kmh: 29.9185, factor: 1.00277}
+        - {speed_kmh: 49.2925, factor: 1.01442}
+        - {speed_kmh: 68.3728, factor: 1.02386}
+        - {speed_kmh: 88.0887, factor: 1.02178}
+        - {speed_kmh: 107.76, factor: 1.02087}
+        - {speed_kmh: 127.781, factor: 1.0175}
+      speed_factor: 1.01376
+      min_speed_kmh: 9.95379
+      max_speed_kmh: 132.187
       max_load_kn: 104.522
-      residual_rel: 0.04515
+      residual_rel: 0.04896
       steer_target_kn: 0
 history:
-  - date: "2026-12-13T01:51:45Z"
+  - date: "2026-12-13T03:41:16Z"
     tool: "wim-calibrate joint"
     summary: "hits.wcap: lane 1 5 modes from 43 decays, strongest 109.06 Hz zeta 0.0166; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
-  - date: "2026-12-13T01:51:46Z"
+  - date: "2026-12-13T03:41:18Z"
     tool: "wim-calibrate reference"
-    summary: "method area, reference.wcap: lane 1 factor 1.0292, speed 1.0107, residual 4.22 %, 30 passes; lane 2 factor 1.0297, speed 1.0116, residual 4.52 %, 30 passes;"
+    summary: "method area, reference.wcap: lane 1 piecewise 1.0422, speed 1.0116, residual 5.06 %, 70 passes; lane 2 piecewise 1.0467, speed 1.0138, residual 4.90 %, 70 passes;"
