@@ -216,23 +216,6 @@ static void emit_vehicle(struct wim_pipeline *p, struct pl_vehicle_open *ov, int
 			if (fabs(ov->axles[i].speed_kmh - vmean) > fabs(ov->axles[far].speed_kmh - vmean))
 				far = i;
 	}
-	bool steady = true;
-	for (int i = 0; i < ov->n; i++)
-		steady &= fabs(ov->axles[i].speed_kmh - vmean) <=
-			  fmax(pc->speed_tolerance_rel, STEADY_K * speed_sd_rel(&ov->axles[i])) * vmean;
-	for (int i = 0; i < ov->n && steady && vmean > 0; i++) {
-		struct pl_axle *a = &ov->axles[i];
-		if (a->b_eff_m > 0 && !a->partner_event && !(a->flags & WIM_FLAG_IMPLAUSIBLE)) {
-			double scale = vmean / a->speed_kmh;
-			if (isfinite(scale) && scale > 0) {
-				a->load_kn *= scale;
-				a->load_uncal_kn *= scale;
-				a->uncertainty_kn *= scale;
-				a->left_kn *= scale;
-				a->right_kn *= scale;
-			}
-		}
-	}
 	/* The speed along the vehicle, for its reported speed and axle spacings: a straight line
 	 * in time through the axles' own speeds, weighted by their loads (without the farthest axle
 	 * when there are four or more). It is the cruising speed, and follows a vehicle that brakes
@@ -243,10 +226,31 @@ static void emit_vehicle(struct wim_pipeline *p, struct pl_vehicle_open *ov, int
 	int n_use = 0;
 	for (int i = 0; i < ov->n; i++)
 		n_use += use[i] = speed_trusted(&ov->axles[i]);
+	int n_trusted = n_use;
 	for (int i = 0; i < ov->n && n_use == 0; i++)
 		use[i] = true;
 	double vfit[WIM_RECORD_MAX_AXLES];
 	speed_line(ov, use, vfit);
+	/* the loads from the line's speed at each axle, when the line rests on trusted axles and
+	 * the vehicle is steady or the line itself follows the change */
+	bool steady = true;
+	for (int i = 0; i < ov->n; i++)
+		steady &= fabs(ov->axles[i].speed_kmh - vmean) <=
+			  fmax(pc->speed_tolerance_rel, STEADY_K * speed_sd_rel(&ov->axles[i])) * vmean;
+	for (int i = 0; i < ov->n && (steady || n_trusted > 0); i++) {
+		struct pl_axle *a = &ov->axles[i];
+		double vref = n_trusted > 0 ? vfit[i] : vmean;
+		if (vref > 0 && a->b_eff_m > 0 && !a->partner_event && !(a->flags & WIM_FLAG_IMPLAUSIBLE)) {
+			double scale = vref / a->speed_kmh;
+			if (isfinite(scale) && scale > 0) {
+				a->load_kn *= scale;
+				a->load_uncal_kn *= scale;
+				a->uncertainty_kn *= scale;
+				a->left_kn *= scale;
+				a->right_kn *= scale;
+			}
+		}
+	}
 	struct wim_vehicle_record r;
 	memset(&r, 0, sizeof(r));
 	r.schema_version = WIM_RECORD_SCHEMA_VERSION;

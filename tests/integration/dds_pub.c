@@ -143,7 +143,8 @@ int main(int argc, char **argv)
 		if (st.vehicle_readers > 0 && st.axle_readers > 0)
 			break;
 		if (waited > wait_s * 1000) {
-			fprintf(stderr, "dds_pub: no vehicle and axle reader matched within %.1f s\n", wait_s);
+			fprintf(stderr, "dds_pub: no vehicle and axle reader matched within %.1f s\n",
+				wait_s);
 			return 1;
 		}
 		sleep_ms(20);
