@@ -194,10 +194,9 @@ static void emit_vehicle(struct wim_pipeline *p, struct pl_vehicle_open *ov, int
 	double vmean = 0;
 	/* The vehicle's speed is better known than one axle's: each axle's own estimate is
 	 * disturbed by how its tyre force varies over the lamellae and, for light axles, by the
-	 * joint's ringing. Use the mean of the axles weighted by load over expected variance
-	 * (speed_weight; without the farthest one when there are four or more) and re-derive the
-	 * area loads from it, unless an axle is off it by more than its own scatter allows (a
-	 * vehicle that changed its speed). */
+	 * joint's ringing. vmean: the mean of all axles weighted by load over expected variance
+	 * (speed_weight; without the farthest one when there are four or more), for the loads of
+	 * a steady vehicle none of whose axles has a trusted speed. */
 	int far = -1;
 	for (int pass = 0; pass < 2; pass++) {
 		double wsum = 0, vw = 0;
@@ -219,9 +218,9 @@ static void emit_vehicle(struct wim_pipeline *p, struct pl_vehicle_open *ov, int
 	/* The speed along the vehicle, for its reported speed and axle spacings: a straight line
 	 * in time through the axles' own speeds, weighted by their loads (without the farthest axle
 	 * when there are four or more). It is the cruising speed, and follows a vehicle that brakes
-	 * or accelerates while it crosses. The loads above keep the mean: the line's slope is too
-	 * noisy for them (docs/accuracy.md). Only axles with a trusted speed enter the line (all
-	 * if none has one): a hopping trailer tridem reads 10-60 % fast. */
+	 * or accelerates while it crosses (its slope only when significant, so it is the weighted
+	 * mean otherwise). Only axles with a trusted speed enter the line (all if none has one): a
+	 * hopping trailer tridem reads 10-60 % fast. */
 	bool use[WIM_RECORD_MAX_AXLES];
 	int n_use = 0;
 	for (int i = 0; i < ov->n; i++)
@@ -231,8 +230,11 @@ static void emit_vehicle(struct wim_pipeline *p, struct pl_vehicle_open *ov, int
 		use[i] = true;
 	double vfit[WIM_RECORD_MAX_AXLES];
 	speed_line(ov, use, vfit);
-	/* the loads from the line's speed at each axle, when the line rests on trusted axles and
-	 * the vehicle is steady or the line itself follows the change */
+	/* The area loads re-derived with the line's speed at each axle whenever trusted axles
+	 * carry the line, steady or not: an axle that reads fast is one whose tyre force varied,
+	 * and its own speed would carry that error into its load (road B: the axle load's sd
+	 * against the tyre force 4.7 % -> 1.2 % at 60-90 km/h). Without a trusted axle, only a
+	 * steady vehicle's loads take the weighted mean. */
 	bool steady = true;
 	for (int i = 0; i < ov->n; i++)
 		steady &= fabs(ov->axles[i].speed_kmh - vmean) <=
