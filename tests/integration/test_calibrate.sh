@@ -130,7 +130,7 @@ for r in recs:
     t = min(truth, key=lambda t: abs(t["t_ns"] - r["t_ns"]))
     assert abs(t["t_ns"] - r["t_ns"]) < 5e8
     err.append(r["gvw_kn"] / t["gvw_kn"] - 1)
-assert len(err) == len(truth) == 60, (len(err), len(truth))
+assert len(err) == len(truth) == 140, (len(err), len(truth))
 mean = statistics.mean(err)
 print("calibrated gross error on the reference runs: mean %+.2f %%, sd %.2f %% (%d passes)"
       % (100 * mean, 100 * statistics.stdev(err), len(err)))
