@@ -9,6 +9,7 @@ unit_tests = [
   'joint',
   'road',
   'spectral',
+  'spectral_joint',
   'vehicle',
   'rig',
   'config',

@@ -2,9 +2,12 @@
  * vehicle model on a random road, S_FF(f) = H(f) S_zz(f) H(f)^H, and their integrals (eq. 8).
  * The road matrix is used in its factored form (a shared part with PSD ρG, a private part per
  * track with (1 − ρ)G), so only two right-hand sides are solved per frequency. Also its
- * time-domain reference: the real vehicle model stepped over a synthesised road. */
+ * time-domain reference: the real vehicle model stepped over a synthesised road. And the
+ * deterministic load of the joint's own height profile (lamellae below the pavement, gaps
+ * bridged by the tyre) through the same linear model, by FFT. */
 #include "wim/sim/spectral.h"
 
+#include <fftw3.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -402,6 +405,258 @@ int wim_spectral_time_domain(const struct wim_veh_params *p, const double *paylo
 	r = 0;
 free_road:
 	wim_road_profile_free(&prof);
+free_veh:
+	wim_veh_free(veh);
+	return r;
+}
+
+/* ---- the joint's own height profile ---- */
+
+#define JOINT_DX_M 4e-3 /* grid step along the road */
+#define JOINT_MARGIN_M 0.05 /* beyond the patch's reach, the profile is flat pavement */
+#define JOINT_MAX_LOG2 22
+
+static double flat_pavement(void *ctx, double x_m)
+{
+	(void)ctx;
+	(void)x_m;
+	return 0.0;
+}
+
+void wim_spectral_joint_height(const struct wim_joint_surface *s, double drop_m, double length_m, double x_m,
+			       double *ret_z_m, double *ret_share)
+{
+	double lam_z[WIM_MAX_LAMELLAE];
+	for (int j = 0; j < s->n_lamellae; j++)
+		lam_z[j] = -drop_m;
+	struct wim_patch pt;
+	/* the rig evaluates the patch in joint coordinates: direction · x */
+	wim_contact_patch(s, s->direction * x_m, length_m, flat_pavement, NULL, lam_z, &pt);
+	double share = 0;
+	for (int j = 0; j < s->n_lamellae; j++)
+		share += pt.share_lamella[j];
+	*ret_z_m = pt.z_mean_m;
+	if (ret_share)
+		*ret_share = share;
+}
+
+/* The modal form of the model: λ, B̃ = V⁻¹ B (B0 and B1), C̃ = C V, so that H(f) costs
+ * O(nx·(nu + ny)) per frequency instead of a complex solve. */
+struct modal {
+	int nx, nu, ny;
+	double complex *lambda, *b0, *b1, *c; /* nx; nx × nu; nx × nu (or NULL); ny × nx */
+};
+
+static void modal_free(struct modal *m)
+{
+	free(m->lambda);
+	free(m->b0);
+	free(m->b1);
+	free(m->c);
+}
+
+static int modal_form(const struct wim_veh_ss *ss, struct modal *ret)
+{
+	int nx = ss->nx, nu = ss->nu, ny = ss->ny, r = -ENOMEM;
+	struct modal m = { .nx = nx, .nu = nu, .ny = ny };
+	double complex *V = malloc(sizeof(*V) * (size_t)nx * nx);
+	double complex *Vi = malloc(sizeof(*Vi) * (size_t)nx * nx);
+	m.lambda = malloc(sizeof(*m.lambda) * (size_t)nx);
+	m.b0 = calloc((size_t)nx * nu, sizeof(*m.b0));
+	m.b1 = ss->B1 ? calloc((size_t)nx * nu, sizeof(*m.b1)) : NULL;
+	m.c = calloc((size_t)ny * nx, sizeof(*m.c));
+	if (!V || !Vi || !m.lambda || !m.b0 || (ss->B1 && !m.b1) || !m.c)
+		goto free_work;
+	if ((r = wim_la_eig(nx, ss->A, m.lambda, V)) || (r = wim_la_zinv(nx, V, Vi)))
+		goto free_work;
+	for (int i = 0; i < nx; i++)
+		for (int j = 0; j < nu; j++)
+			for (int q = 0; q < nx; q++) {
+				m.b0[(size_t)i * nu + j] +=
+					Vi[(size_t)i * nx + q] * ss->B0[(size_t)q * nu + j];
+				if (m.b1)
+					m.b1[(size_t)i * nu + j] +=
+						Vi[(size_t)i * nx + q] * ss->B1[(size_t)q * nu + j];
+			}
+	for (int p = 0; p < ny; p++)
+		for (int i = 0; i < nx; i++)
+			for (int q = 0; q < nx; q++)
+				m.c[(size_t)p * nx + i] += ss->C[(size_t)p * nx + q] * V[(size_t)q * nx + i];
+	*ret = m;
+	m = (struct modal){ 0 };
+	r = 0;
+free_work:
+	modal_free(&m);
+	free(V);
+	free(Vi);
+	return r;
+}
+
+int wim_spectral_joint(const struct wim_veh_params *p, const double *payload_kg,
+		       const struct wim_joint_geometry *g, double speed_m_s,
+		       struct wim_spectral_joint_result *ret)
+{
+	if (!p || !g || !ret || !(speed_m_s > 0) || !isfinite(speed_m_s) || g->n_lamellae < 1 ||
+	    g->n_lamellae > WIM_MAX_LAMELLAE || !isfinite(g->lamella_drop_mm))
+		return -EINVAL;
+	struct wim_veh *veh;
+	int r = wim_veh_create(p, payload_kg, &veh, NULL);
+	if (r)
+		return r;
+	struct wim_veh_ss ss = { 0 };
+	struct modal m = { 0 };
+	double *buf = NULL, *u = NULL, *w = NULL;
+	fftw_complex *spec = NULL, *U = NULL, *Y = NULL;
+	fftw_plan fwd = NULL, inv = NULL;
+	if ((r = wim_veh_state_space(veh, &ss)))
+		goto free_veh;
+	const int na = wim_veh_n_axles(veh), nu = ss.nu, nx = ss.nx;
+	if (nu != 2 * na || ss.ny != nu) {
+		r = -EINVAL;
+		goto free_ss;
+	}
+	if ((r = modal_form(&ss, &m)))
+		goto free_ss;
+	double rate = INFINITY;
+	for (int k = 0; k < nx; k++)
+		rate = fmin(rate, -creal(m.lambda[k]));
+	if (!(rate > 0)) {
+		r = -ERANGE;
+		goto free_modal;
+	}
+
+	struct wim_spectral_joint_result res = { .n_axles = na };
+	double pos[WIM_VEH_MAX_AXLES], st[2][WIM_VEH_MAX_AXLES], len[2][WIM_VEH_MAX_AXLES], len_max = 0;
+	wim_veh_static_wheel_loads(veh, st[0], st[1]);
+	for (int i = 0; i < na; i++) {
+		const struct wim_veh_axle_params *ap = &p->axles[i];
+		int tps = ap->tyres_per_side < 1 ? 1 : (ap->tyres_per_side > 2 ? 2 : ap->tyres_per_side);
+		pos[i] = wim_veh_axle_pos_m(veh, i);
+		res.axle_static_n[i] = st[0][i] + st[1][i];
+		for (int s = 0; s < 2; s++) {
+			len[s][i] = wim_contact_length_m(st[s][i] / tps, ap->tyre_radius_m, ap->tyre_k1_n_m);
+			len_max = fmax(len_max, len[s][i]);
+		}
+	}
+	struct wim_joint_surface surf;
+	wim_joint_surface_at(g, g->gap_nominal_m, &surf);
+	const double v = speed_m_s, reach = -surf.deck_end_x_m + 0.5 * len_max + JOINT_MARGIN_M;
+	const double dt = JOINT_DX_M / v;
+	/* from the first axle a reach before the joint's centre to the last a reach beyond it,
+	 * then zeros until the response has decayed, so that the circular convolution of the FFT
+	 * is the linear one on the crossing */
+	double t_cross = (2 * reach + pos[na - 1]) / v, t_total = t_cross + TD_SETTLE_TAU / rate;
+	long N = 2;
+	while ((double)N * dt < t_total && N < (1L << JOINT_MAX_LOG2))
+		N *= 2;
+	if ((double)N * dt < t_total) {
+		r = -E2BIG;
+		goto free_modal;
+	}
+	long nh = N / 2 + 1;
+	r = -ENOMEM;
+	buf = fftw_alloc_real((size_t)N);
+	spec = fftw_alloc_complex((size_t)nh);
+	U = fftw_alloc_complex((size_t)nh * nu);
+	Y = fftw_alloc_complex((size_t)nh * nu);
+	long n_cross = (long)ceil(t_cross / dt) + 1;
+	u = calloc((size_t)n_cross * nu, sizeof(double));
+	w = calloc((size_t)n_cross * nu, sizeof(double));
+	if (!buf || !spec || !U || !Y || !u || !w)
+		goto free_fft;
+	fwd = fftw_plan_dft_r2c_1d((int)N, buf, spec, FFTW_ESTIMATE);
+	inv = fftw_plan_dft_c2r_1d((int)N, spec, buf, FFTW_ESTIMATE);
+	if (!fwd || !inv)
+		goto free_fft;
+
+	/* the inputs: heights and lamella shares under every wheel (u[n·nu + j]) */
+	const double drop_m = g->lamella_drop_mm * 1e-3;
+	for (long n = 0; n < n_cross; n++) {
+		double xf = -reach + v * dt * (double)n;
+		for (int i = 0; i < na; i++) {
+			double x = xf - pos[i];
+			if (!(fabs(x) < reach))
+				continue;
+			for (int s = 0; s < 2; s++)
+				wim_spectral_joint_height(&surf, drop_m, len[s][i], x, &u[n * nu + 2 * i + s],
+							  &w[n * nu + 2 * i + s]);
+		}
+	}
+	for (int j = 0; j < nu; j++) {
+		memset(buf, 0, sizeof(double) * (size_t)N);
+		for (long n = 0; n < n_cross; n++)
+			buf[n] = u[n * nu + j];
+		fftw_execute(fwd);
+		memcpy(&U[(size_t)j * nh], spec, sizeof(fftw_complex) * (size_t)nh);
+	}
+	/* Y(f) = H(f) U(f) per frequency, in modal coordinates */
+	double complex q[2 * WIM_VEH_MAX_DOF + WIM_VEH_MAX_AXLES];
+	if (nx > (int)WIM_ARRAY_SIZE(q)) {
+		r = -EINVAL;
+		goto free_fft;
+	}
+	for (long k = 0; k < nh; k++) {
+		double om = 2.0 * M_PI * (double)k / ((double)N * dt);
+		double complex uk[2 * WIM_VEH_MAX_AXLES];
+		for (int j = 0; j < nu; j++)
+			uk[j] = U[(size_t)j * nh + k]; /* <complex.h> before <fftw3.h>: double complex */
+		for (int i = 0; i < nx; i++) {
+			double complex b = 0;
+			for (int j = 0; j < nu; j++)
+				b += (m.b0[(size_t)i * nu + j] +
+				      (m.b1 ? I * om * m.b1[(size_t)i * nu + j] : 0)) *
+				     uk[j];
+			q[i] = b / (I * om - m.lambda[i]);
+		}
+		for (int o = 0; o < nu; o++) {
+			double complex y = 0;
+			for (int i = 0; i < nx; i++)
+				y += m.c[(size_t)o * nx + i] * q[i];
+			for (int j = 0; j < nu; j++)
+				y += (ss.D0[(size_t)o * nu + j] +
+				      (ss.D1 ? I * om * ss.D1[(size_t)o * nu + j] : 0)) *
+				     uk[j];
+			Y[(size_t)o * nh + k] = y;
+		}
+	}
+	/* back to time; the truth's weighted mean per wheel while its tyre is on the lamellae */
+	double gross_mean = 0, gross_static = 0;
+	for (int o = 0; o < nu; o++) {
+		memcpy(spec, &Y[(size_t)o * nh], sizeof(fftw_complex) * (size_t)nh);
+		fftw_execute(inv);
+		double sw = 0, swf = 0;
+		for (long n = 0; n < n_cross; n++) {
+			double wn = w[n * nu + o];
+			sw += wn;
+			swf += wn * buf[n] / (double)N;
+		}
+		res.axle_mean_n[o / 2] += sw > 0 ? swf / sw : 0;
+	}
+	for (int i = 0; i < na; i++) {
+		res.axle_rel[i] = res.axle_mean_n[i] / res.axle_static_n[i];
+		gross_mean += res.axle_mean_n[i];
+		gross_static += res.axle_static_n[i];
+	}
+	res.gross_rel = gross_mean / gross_static;
+	res.dt_s = dt;
+	res.n_fft = N;
+	*ret = res;
+	r = 0;
+free_fft:
+	if (fwd)
+		fftw_destroy_plan(fwd);
+	if (inv)
+		fftw_destroy_plan(inv);
+	fftw_free(buf);
+	fftw_free(spec);
+	fftw_free(U);
+	fftw_free(Y);
+	free(u);
+	free(w);
+free_modal:
+	modal_free(&m);
+free_ss:
+	wim_veh_ss_free(&ss);
 free_veh:
 	wim_veh_free(veh);
 	return r;

@@ -9,6 +9,8 @@
 #include <complex.h>
 #include <stdint.h>
 
+#include "wim/meta.h"
+#include "wim/sim/contact.h"
 #include "wim/sim/road.h"
 #include "wim/sim/vehicle.h"
 
@@ -88,5 +90,41 @@ int wim_spectral_time_domain(const struct wim_veh_params *p, const double *paylo
 /* Frequency response matrix H(f) = C (jωI − A)⁻¹ (B0 + jωB1) + D0 + jωD1 of the model at f:
  * ny × nu complex, row-major, N/m. */
 int wim_spectral_frf(const struct wim_veh_ss *ss, double f_hz, double complex *ret_H);
+
+/* ---- the joint's own height profile (deterministic part of the dynamic load) ---- */
+
+/* Effective height a tyre of (static) patch length length_m sees with its centre at x_m over
+ * a static joint (no deflection) on flat pavement, as the rig's contact model does: the
+ * lamella tops lie drop_m below the pavement, points over a gap carry nothing, the height is
+ * the pressure-weighted mean of the supported points. x_m is along the direction of travel
+ * (0 at the joint's centre); s from wim_joint_surface_at. ret_share: the fraction of the tyre
+ * load on the lamellae, the weight of the rig's ground truth (mean_kn); may be NULL. */
+void wim_spectral_joint_height(const struct wim_joint_surface *s, double drop_m, double length_m, double x_m,
+			       double *ret_z_m, double *ret_share);
+
+struct wim_spectral_joint_result {
+	int n_axles;
+	/* d_k: mean of the dynamic axle force while axle k is on the joint, weighted as the rig's
+	 * truth mean_kn (each side by its load share on the lamellae), over the static axle load;
+	 * signed */
+	double axle_rel[WIM_VEH_MAX_AXLES];
+	double axle_mean_n[WIM_VEH_MAX_AXLES]; /* that mean (N), left + right */
+	double axle_static_n[WIM_VEH_MAX_AXLES];
+	double gross_rel; /* Σ of the axles' means over the gross static load */
+	double dt_s; /* time step of the FFT grid */
+	long n_fft; /* its length (zero-padded for the response to decay) */
+};
+
+/* The deterministic dynamic load that the joint's own height profile causes, by the linear
+ * model of the spectral method: the vehicle's linearisation (wim_veh_state_space), the profile
+ * of wim_spectral_joint_height for each tyre's static patch length under every axle, left and
+ * right alike, axle i a_i/v later, transformed with FFTW, multiplied by H(f) (evaluated in
+ * modal form, equal to wim_spectral_frf) and transformed back on a window that ends 8 time
+ * constants of the slowest mode after the last axle has left the joint. The joint at its
+ * nominal gap. Allocates per call. -EINVAL for bad arguments, -ERANGE for a linearisation that
+ * does not decay, -E2BIG for a window of more than 2^22 points. */
+int wim_spectral_joint(const struct wim_veh_params *p, const double *payload_kg,
+		       const struct wim_joint_geometry *g, double speed_m_s,
+		       struct wim_spectral_joint_result *ret);
 
 #endif
