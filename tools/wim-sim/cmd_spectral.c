@@ -1,26 +1,55 @@
 /* cmd_spectral.c: wim-sim spectral: the spectral method of seed 000 for a vehicle on an
  * ISO 8608 road: standard deviation of every wheel and axle force, relative to the static
  * load. This is the dynamic-load floor that no weighing at a single location can beat.
- * --time-domain adds the reference of the real (nonlinear) model stepped over a road. */
+ * --time-domain adds the reference of the real (nonlinear) model stepped over a road. The last
+ * column, joint/st, is the deterministic part at the joint: the mean dynamic load while the
+ * axle is on the joint that the joint's own height profile causes (wim_spectral_joint). */
 #include <getopt.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "tool.h"
+#include "wim/sim/joint.h"
 #include "wim/sim/spectral.h"
 
 static const char usage_spec[] =
 	"usage: wim-sim spectral --vehicle NAME|FILE [--road-class C] [--speeds KMH,...] [--payload KG,...]\n"
 	"                        [--input-mode each|left|right] [--correlation R] [--psd FILE.csv]\n"
-	"                        [--time-domain SECONDS [--seed N]]\n"
+	"                        [--time-domain SECONDS [--seed N]] [--joint FILE]\n"
 	"  prints per axle the standard deviation of the dynamic load and its ratio to the static load;\n"
 	"  --time-domain also runs the real vehicle model over SECONDS of a synthesised road (after\n"
-	"  settling) and prints its sigma and the ratio spectral / time domain\n";
+	"  settling) and prints its sigma and the ratio spectral / time domain; the last column,\n"
+	"  joint/st, is the signed mean dynamic load on the joint caused by the joint's own height\n"
+	"  profile, over the static load (FILE: joint parameters, default joints/default.yaml)\n";
+
+/* The joint's geometry from a joint parameter file (the keys of config/joints/default.yaml). */
+static int load_joint(const char *file, struct wim_joint_geometry *ret)
+{
+	char buf[1024];
+	struct wim_joint_params p;
+	wim_joint_params_default(&p);
+	struct wim_diag d = { 0 };
+	if (!file && !(file = find_data_file("joints/default.yaml", buf, sizeof(buf)))) {
+		*ret = p.geom; /* the same values, compiled in */
+		return 0;
+	}
+	struct wim_ydoc *doc;
+	if (wim_ydoc_load_file(file, &doc, &d))
+		return diag_error(&d);
+	struct wim_yctx c;
+	wim_yctx_init(&c, doc, &d);
+	int e = wim_joint_params_parse(&c, wim_ydoc_root(doc), &p);
+	wim_ydoc_free(doc);
+	if (e || wim_joint_params_check(&p, &d))
+		return diag_error(&d);
+	*ret = p.geom;
+	return 0;
+}
 
 int cmd_spectral(int argc, char **argv)
 {
-	const char *vehicle = NULL, *payload_arg = NULL, *psd_path = NULL;
+	const char *vehicle = NULL, *payload_arg = NULL, *psd_path = NULL, *joint_path = NULL;
 	double td_s = 0;
 	unsigned long long seed = 1;
 	char speeds_arg[256] = "30,60,90,120";
@@ -36,6 +65,7 @@ int cmd_spectral(int argc, char **argv)
 					      { "psd", required_argument, 0, 'P' },
 					      { "time-domain", required_argument, 0, 't' },
 					      { "seed", required_argument, 0, 'S' },
+					      { "joint", required_argument, 0, 'j' },
 					      { "help", no_argument, 0, 'h' },
 					      { 0, 0, 0, 0 } };
 	optind = 1;
@@ -85,6 +115,9 @@ int cmd_spectral(int argc, char **argv)
 			if (*end || !*optarg)
 				return usage_error(usage_spec, "--seed needs an integer");
 			break;
+		case 'j':
+			joint_path = optarg;
+			break;
 		case 'h':
 			fputs(usage_spec, stdout);
 			return 0;
@@ -105,6 +138,9 @@ int cmd_spectral(int argc, char **argv)
 			return usage_error(usage_spec, "--speeds: '%s' is not a speed in 1..200 km/h", tok);
 		n_speeds++;
 	}
+	struct wim_joint_geometry joint;
+	if (load_joint(joint_path, &joint))
+		return 1;
 	struct wim_veh_params p;
 	struct wim_diag d = { 0 };
 	double payload[WIM_VEH_MAX_BODIES];
@@ -124,8 +160,10 @@ int cmd_spectral(int argc, char **argv)
 		perror(psd_path);
 		return 1;
 	}
-	printf("# %s, road Gd(n0) = %.3g m^3 (waviness %.1f), %s tracks; sigma of the dynamic load\n", p.name,
-	       road.gd_n0_m3, road.waviness,
+	printf("# %s, joint: %d lamellae %.0f mm below the pavement, gaps %.0f mm; road Gd(n0) = %.3g m^3 "
+	       "(waviness %.1f), %s tracks; sigma of the dynamic load\n",
+	       p.name, joint.n_lamellae, joint.lamella_drop_mm, joint.gap_nominal_m * 1e3, road.gd_n0_m3,
+	       road.waviness,
 	       road.input_mode == WIM_ROAD_EACH_OWN
 		       ? "own"
 		       : (road.input_mode == WIM_ROAD_LEFT_BOTH ? "left" : "right"));
@@ -135,7 +173,7 @@ int cmd_spectral(int argc, char **argv)
 	printf("%9s %5s %10s %10s %9s", "speed_kmh", "axle", "static_kn", "sigma_kn", "sigma/st");
 	if (td_s > 0)
 		printf(" %10s %9s", "td_sig_kn", "spec/td");
-	putchar('\n');
+	printf(" %9s\n", "joint/st");
 	int ret = 0;
 	for (int k = 0; k < n_speeds; k++) {
 		struct wim_spectral_result res, td;
@@ -166,6 +204,14 @@ int cmd_spectral(int argc, char **argv)
 			free(abuf);
 			break;
 		}
+		struct wim_spectral_joint_result jr;
+		if ((e = wim_spectral_joint(&p, payload, &joint, v_m_s, &jr))) {
+			fprintf(stderr, "wim-sim: joint profile term failed: %s\n", wim_strerror(e));
+			ret = 1;
+			free(fbuf);
+			free(abuf);
+			break;
+		}
 		for (int i = 0; i <= na; i++) {
 			bool g = i == na;
 			double st = (g ? gross : sl[i] + sr[i]) * 1e-3,
@@ -179,7 +225,7 @@ int cmd_spectral(int argc, char **argv)
 				double t = (g ? td.gross_sigma_n : td.axle_sigma_n[i]) * 1e-3;
 				printf(" %10.3f %9.3f", t, sig / t);
 			}
-			putchar('\n');
+			printf(" %+9.4f\n", g ? jr.gross_rel : jr.axle_rel[i]);
 		}
 		if (psd_out) {
 			if (k == 0) {
