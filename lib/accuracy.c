@@ -773,6 +773,16 @@ int wim_acc_floor_from_json(const char *text, size_t len, struct wim_acc_floor *
 				WIM_VEH_MAX_AXLES);
 			goto free_points;
 		}
+		json_t *aj = json_object_get(p, "axle_joint_rel"),
+		       *gj = json_object_get(p, "gross_joint_rel");
+		if ((aj || gj) && !(json_is_array(aj) && json_array_size(aj) == json_array_size(ar) &&
+				    json_is_number(gj))) {
+			wim_diag_set(d, e, NULL, 0, 0,
+				     "floor: points[%zu]: axle_joint_rel (as long as axle_rel) and "
+				     "gross_joint_rel go together",
+				     i);
+			goto free_points;
+		}
 		snprintf(fp->vehicle, sizeof(fp->vehicle), "%s", json_string_value(v));
 		fp->speed_kmh = json_number_value(sp);
 		fp->gross_rel = json_number_value(g);
@@ -782,9 +792,20 @@ int wim_acc_floor_from_json(const char *text, size_t len, struct wim_acc_floor *
 		int bad = !(fp->speed_kmh > 0) || !(fp->gross_rel >= 0);
 		for (int a = 0; a < fp->n_axles; a++)
 			bad |= !(fp->axle_rel[a] >= 0 && fp->axle_rel[a] < 10);
+		if ((fp->has_joint = aj != NULL)) {
+			fp->gross_joint_rel = json_number_value(gj);
+			bad |= !(fabs(fp->gross_joint_rel) < 10);
+			for (int a = 0; a < fp->n_axles; a++) {
+				json_t *x = json_array_get(aj, (size_t)a);
+				fp->axle_joint_rel[a] = json_is_number(x) ? json_number_value(x) : NAN;
+				bad |= !(fabs(fp->axle_joint_rel[a]) < 10);
+			}
+		}
 		if (bad) {
 			wim_diag_set(d, e, NULL, 0, 0,
-				     "floor: points[%zu]: speed must be > 0, ratios in [0, 10)", i);
+				     "floor: points[%zu]: speed must be > 0, ratios in [0, 10) (joint terms "
+				     "in (-10, 10))",
+				     i);
 			goto free_points;
 		}
 	}
@@ -800,14 +821,18 @@ free_root:
 	return e;
 }
 
-static double point_rel(const struct wim_acc_floor_point *p, int axle)
+static double point_rel(const struct wim_acc_floor_point *p, int axle, bool joint)
 {
+	if (joint && !p->has_joint)
+		return NAN;
 	if (axle < 0)
-		return p->gross_rel;
-	return axle < p->n_axles ? p->axle_rel[axle] : NAN;
+		return joint ? p->gross_joint_rel : p->gross_rel;
+	if (axle >= p->n_axles)
+		return NAN;
+	return joint ? p->axle_joint_rel[axle] : p->axle_rel[axle];
 }
 
-double wim_acc_floor_rel(const struct wim_acc_floor *f, const char *vehicle, int axle, double v)
+static double floor_interp(const struct wim_acc_floor *f, const char *vehicle, int axle, double v, bool joint)
 {
 	if (!f || !vehicle)
 		return NAN;
@@ -822,14 +847,24 @@ double wim_acc_floor_rel(const struct wim_acc_floor *f, const char *vehicle, int
 	if (lo < 0)
 		return NAN;
 	if (v <= f->points[lo].speed_kmh)
-		return point_rel(&f->points[lo], axle);
+		return point_rel(&f->points[lo], axle, joint);
 	for (int i = lo + 1; i <= hi; i++)
 		if (v <= f->points[i].speed_kmh) {
 			const struct wim_acc_floor_point *a = &f->points[i - 1], *b = &f->points[i];
 			double w = (v - a->speed_kmh) / (b->speed_kmh - a->speed_kmh);
-			return (1 - w) * point_rel(a, axle) + w * point_rel(b, axle);
+			return (1 - w) * point_rel(a, axle, joint) + w * point_rel(b, axle, joint);
 		}
-	return point_rel(&f->points[hi], axle);
+	return point_rel(&f->points[hi], axle, joint);
+}
+
+double wim_acc_floor_rel(const struct wim_acc_floor *f, const char *vehicle, int axle, double v)
+{
+	return floor_interp(f, vehicle, axle, v, false);
+}
+
+double wim_acc_floor_joint_rel(const struct wim_acc_floor *f, const char *vehicle, int axle, double v)
+{
+	return floor_interp(f, vehicle, axle, v, true);
 }
 
 /* ---------------------------------------------------------------- statistics */
@@ -879,7 +914,7 @@ const char *wim_acc_truth_status_str(enum wim_acc_truth_status s)
 }
 
 struct sample {
-	double err, floor;
+	double err, floor, joint; /* joint: the joint-profile term, % (NAN: none) */
 	int q, band;
 };
 
@@ -888,7 +923,7 @@ struct samples {
 	size_t n, cap;
 };
 
-static int add_sample(struct samples *v, int q, int band, double err, double floor)
+static int add_sample_joint(struct samples *v, int q, int band, double err, double floor, double joint)
 {
 	if (!isfinite(err))
 		return 0;
@@ -900,8 +935,13 @@ static int add_sample(struct samples *v, int q, int band, double err, double flo
 		v->s = ns;
 		v->cap = cap;
 	}
-	v->s[v->n++] = (struct sample){ err, floor, q, band };
+	v->s[v->n++] = (struct sample){ err, floor, joint, q, band };
 	return 0;
+}
+
+static int add_sample(struct samples *v, int q, int band, double err, double floor)
+{
+	return add_sample_joint(v, q, band, err, floor, NAN);
 }
 
 static int cmp_double(const void *a, const void *b)
@@ -947,8 +987,8 @@ static double tolerance_of(const struct wim_acc_options *o, int q)
 static void fill_stat(const struct samples *v, int q, int band, const struct wim_acc_options *o, double *work,
 		      struct wim_acc_stat *st)
 {
-	int n = 0, nf = 0, in = 0;
-	double sum = 0, fsum2 = 0, tol = tolerance_of(o, q);
+	int n = 0, nf = 0, nj = 0, in = 0;
+	double sum = 0, fsum2 = 0, jsum = 0, jsum2 = 0, tol = tolerance_of(o, q);
 	for (size_t i = 0; i < v->n; i++) {
 		const struct sample *s = &v->s[i];
 		if (s->q != q || (band >= 0 && s->band != band))
@@ -959,14 +999,27 @@ static void fill_stat(const struct samples *v, int q, int band, const struct wim
 		if (isfinite(s->floor)) {
 			fsum2 += s->floor * s->floor;
 			nf++;
+			if (isfinite(s->joint)) {
+				jsum += s->joint;
+				jsum2 += s->joint * s->joint;
+				nj++;
+			}
 		}
 	}
 	memset(st, 0, sizeof(*st));
 	st->n = n;
 	st->mean = st->sd = st->p95_abs = st->within = st->floor_sd = NAN;
+	st->floor_road_sd = st->floor_joint_sd = st->floor_joint_mean = NAN;
 	st->n_floor = nf;
-	if (nf)
-		st->floor_sd = sqrt(fsum2 / nf);
+	if (nf) {
+		/* the joint term is deterministic per type, axle and speed: what varies over the
+		 * band's items is what a calibration per speed cannot take out */
+		double jmean = nj ? jsum / nj : 0, jvar = nj ? fmax(jsum2 / nj - jmean * jmean, 0) : 0;
+		st->floor_road_sd = sqrt(fsum2 / nf);
+		st->floor_joint_sd = sqrt(jvar);
+		st->floor_joint_mean = nj ? jmean : NAN;
+		st->floor_sd = sqrt(fsum2 / nf + jvar);
+	}
 	if (!n)
 		return;
 	st->mean = sum / n;
@@ -1013,12 +1066,17 @@ static void fill_band(const struct samples *v, int band, const struct wim_acc_op
 			wim_cost_evaluate((enum wim_cost_criterion)c, 0, NAN, NAN, o->plan, o->env,
 					  o->initial_verification, &b->cost_ideal[c]);
 		}
-		if (c <= WIM_COST_AXLE_OF_GROUP && st->n_floor >= 2)
+		if (c <= WIM_COST_AXLE_OF_GROUP && st->n_floor >= 2) {
 			wim_cost_evaluate((enum wim_cost_criterion)c, st->n_floor, 0, st->floor_sd, o->plan,
 					  o->env, o->initial_verification, &b->cost_floor[c]);
-		else
+			wim_cost_evaluate((enum wim_cost_criterion)c, st->n_floor, 0, st->floor_road_sd,
+					  o->plan, o->env, o->initial_verification, &b->cost_floor_road[c]);
+		} else {
 			wim_cost_evaluate((enum wim_cost_criterion)c, 0, NAN, NAN, o->plan, o->env,
 					  o->initial_verification, &b->cost_floor[c]);
+			wim_cost_evaluate((enum wim_cost_criterion)c, 0, NAN, NAN, o->plan, o->env,
+					  o->initial_verification, &b->cost_floor_road[c]);
+		}
 	}
 }
 
@@ -1055,23 +1113,24 @@ static int vehicle_errors(const struct wim_truth_vehicle *t, const struct wim_ve
 	for (int a = 0; a < n; a++) {
 		const struct wim_truth_axle *ta = &t->axles[a];
 		const struct wim_axle_record *ra = &r->axles[a];
-		double fa = wim_acc_floor_rel(fl, t->vehicle, a, t->speed_kmh) * 100;
+		double fa = wim_acc_floor_rel(fl, t->vehicle, a, t->speed_kmh) * 100,
+		       ja = wim_acc_floor_joint_rel(fl, t->vehicle, a, t->speed_kmh) * 100;
 		double e_inst = rel_pct(ra->load_kn, ta->mean_kn),
 		       e_static = rel_pct(ra->load_kn, ta->static_kn);
 		int gs = group_size[group_first[a]];
 		double e_ideal = rel_pct(ta->mean_kn, ta->static_kn);
 		if (ta->static_kn >= o->min_load_kn) {
 			if ((e = add_sample(v, WIM_ACC_AXLE_INST, band, e_inst, NAN)) ||
-			    (e = add_sample(v, WIM_ACC_AXLE_STATIC, band, e_static, fa)) ||
-			    (e = add_sample(v, WIM_ACC_IDEAL_AXLE_STATIC, band, e_ideal, fa)))
+			    (e = add_sample_joint(v, WIM_ACC_AXLE_STATIC, band, e_static, fa, ja)) ||
+			    (e = add_sample_joint(v, WIM_ACC_IDEAL_AXLE_STATIC, band, e_ideal, fa, ja)))
 				return e;
 		}
 		if (ta->static_kn > o->cost_min_axle_kn &&
-		    ((e = add_sample(v, gs == 1 ? WIM_ACC_SINGLE_STATIC : WIM_ACC_AXLE_OF_GROUP_STATIC, band,
-				     e_static, fa)) ||
-		     (e = add_sample(
+		    ((e = add_sample_joint(v, gs == 1 ? WIM_ACC_SINGLE_STATIC : WIM_ACC_AXLE_OF_GROUP_STATIC,
+					   band, e_static, fa, ja)) ||
+		     (e = add_sample_joint(
 			      v, gs == 1 ? WIM_ACC_IDEAL_SINGLE_STATIC : WIM_ACC_IDEAL_AXLE_OF_GROUP_STATIC,
-			      band, e_ideal, fa))))
+			      band, e_ideal, fa, ja))))
 			return e;
 		if (a > 0 &&
 		    (e = add_sample(v, WIM_ACC_SPACING, band, rel_pct(ra->spacing_m, ta->spacing_m), NAN)))
@@ -1111,7 +1170,7 @@ static int vehicle_errors(const struct wim_truth_vehicle *t, const struct wim_ve
 	for (int a = 0; a < n; a++) {
 		if (group_first[a] != a || group_size[a] < 2)
 			continue;
-		double st = 0, ld = 0, inst = 0, var = 0;
+		double st = 0, ld = 0, inst = 0, var = 0, jsum = 0;
 		int floor_ok = 1;
 		for (int k = a; k < a + group_size[a]; k++) {
 			st += t->axles[k].static_kn;
@@ -1120,19 +1179,24 @@ static int vehicle_errors(const struct wim_truth_vehicle *t, const struct wim_ve
 			double f = wim_acc_floor_rel(fl, t->vehicle, k, t->speed_kmh) * t->axles[k].static_kn;
 			floor_ok &= isfinite(f);
 			var += f * f; /* root-sum-square: the spectral output has no cross-spectra of axles */
+			jsum += wim_acc_floor_joint_rel(fl, t->vehicle, k, t->speed_kmh) *
+				t->axles[k].static_kn;
 		}
-		double fgrp = floor_ok ? 100 * sqrt(var) / st : NAN;
+		double fgrp = floor_ok ? 100 * sqrt(var) / st : NAN, jgrp = 100 * jsum / st;
 		if (st > o->cost_min_axle_kn &&
-		    ((e = add_sample(v, WIM_ACC_GROUP_STATIC, band, rel_pct(ld, st), fgrp)) ||
-		     (e = add_sample(v, WIM_ACC_IDEAL_GROUP_STATIC, band, rel_pct(inst, st), fgrp))))
+		    ((e = add_sample_joint(v, WIM_ACC_GROUP_STATIC, band, rel_pct(ld, st), fgrp, jgrp)) ||
+		     (e = add_sample_joint(v, WIM_ACC_IDEAL_GROUP_STATIC, band, rel_pct(inst, st), fgrp,
+					   jgrp))))
 			return e;
 	}
-	double fg = wim_acc_floor_rel(fl, t->vehicle, -1, t->speed_kmh) * 100;
+	double fg = wim_acc_floor_rel(fl, t->vehicle, -1, t->speed_kmh) * 100,
+	       jg = wim_acc_floor_joint_rel(fl, t->vehicle, -1, t->speed_kmh) * 100;
 	double eg_inst = rel_pct(r->gvw_kn, inst_sum), eg_static = rel_pct(r->gvw_kn, t->gvw_kn);
 	if (t->gvw_kn > o->cost_min_gross_kn) {
 		if ((e = add_sample(v, WIM_ACC_GROSS_INST, band, eg_inst, NAN)) ||
-		    (e = add_sample(v, WIM_ACC_GROSS_STATIC, band, eg_static, fg)) ||
-		    (e = add_sample(v, WIM_ACC_IDEAL_GROSS_STATIC, band, rel_pct(inst_sum, t->gvw_kn), fg)))
+		    (e = add_sample_joint(v, WIM_ACC_GROSS_STATIC, band, eg_static, fg, jg)) ||
+		    (e = add_sample_joint(v, WIM_ACC_IDEAL_GROSS_STATIC, band, rel_pct(inst_sum, t->gvw_kn),
+					  fg, jg)))
 			return e;
 	}
 	if (sink && sink->error) {

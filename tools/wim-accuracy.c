@@ -188,14 +188,14 @@ static void print_header(const struct dataset *ds, int n_ds, const char *cols, i
 	printf("\n");
 }
 
-/* n, mean, sd, p95 |e|, within; against static also the floor's sd and the sd of a perfect
- * joint, which reads the instantaneous force (quantity ideal; -1: none) */
+/* n, mean, sd, p95 |e|, within; against static also the floor's sd, its road part and the sd
+ * of a perfect joint, which reads the instantaneous force (quantity ideal; -1: none) */
 static void print_load_table(const struct dataset *ds, int n_ds, int q, const char *title, bool floor,
 			     int ideal)
 {
 	printf("\n%s\n", title);
 	char cols[96];
-	snprintf(cols, sizeof(cols), "     n   mean     sd p95|e| within%s%s", floor ? "  floor" : "",
+	snprintf(cols, sizeof(cols), "     n   mean     sd p95|e| within%s%s", floor ? "  floor   road" : "",
 		 ideal >= 0 ? "  ideal" : "");
 	print_header(ds, n_ds, cols, (int)strlen(cols));
 	for (int b = 0; b <= ds[0].rep->n_bands; b++) {
@@ -209,8 +209,10 @@ static void print_load_table(const struct dataset *ds, int n_ds, int q, const ch
 			num(s->sd, 6, 2);
 			num(s->p95_abs, 6, 2);
 			pct(s->within, 6);
-			if (floor)
+			if (floor) {
 				num(s->floor_sd, 6, 2);
+				num(s->floor_road_sd, 6, 2);
+			}
 			if (ideal >= 0)
 				num(band_at(ds[k].rep, b)->q[ideal].sd, 6, 2);
 		}
@@ -221,7 +223,7 @@ static void print_load_table(const struct dataset *ds, int n_ds, int q, const ch
 static void print_cost_table(const struct dataset *ds, int n_ds, bool have_floor)
 {
 	printf("\nCOST 323 classes against static loads (class, δ_min %%%s)\n",
-	       have_floor ? "; [the dynamic-load floor's class and δ]" : "");
+	       have_floor ? "; [the dynamic-load floor's class and δ: road and joint profile]" : "");
 	for (int k = 0; k < n_ds; k++) {
 		printf("%s:\n%-9s", ds[k].label, "band");
 		for (int c = 0; c < WIM_COST_N_CRITERIA; c++)
@@ -361,9 +363,11 @@ static json_t *jnum(double v)
 
 static json_t *stat_json(const struct wim_acc_stat *s)
 {
-	return json_pack("{s:i,s:o,s:o,s:o,s:o,s:o,s:i}", "n", s->n, "mean", jnum(s->mean), "sd", jnum(s->sd),
-			 "p95_abs", jnum(s->p95_abs), "within", jnum(s->within), "floor_sd",
-			 jnum(s->floor_sd), "n_floor", s->n_floor);
+	return json_pack("{s:i,s:o,s:o,s:o,s:o,s:o,s:o,s:o,s:o,s:i}", "n", s->n, "mean", jnum(s->mean), "sd",
+			 jnum(s->sd), "p95_abs", jnum(s->p95_abs), "within", jnum(s->within), "floor_sd",
+			 jnum(s->floor_sd), "floor_road_sd", jnum(s->floor_road_sd), "floor_joint_sd",
+			 jnum(s->floor_joint_sd), "floor_joint_mean", jnum(s->floor_joint_mean), "n_floor",
+			 s->n_floor);
 }
 
 static json_t *cost_json(const struct wim_cost_result *c)
@@ -379,18 +383,20 @@ static const char *const cost_keys[WIM_COST_N_CRITERIA] = { "gross",	     "group
 
 static json_t *band_json(const struct wim_acc_band *b)
 {
-	json_t *q = json_object(), *c = json_object(), *cf = json_object(), *ci = json_object();
+	json_t *q = json_object(), *c = json_object(), *cf = json_object(), *ci = json_object(),
+	       *cr = json_object();
 	for (int i = 0; i < WIM_ACC_N_QUANTITIES; i++)
 		json_object_set_new(q, wim_acc_quantity_name((enum wim_acc_quantity)i), stat_json(&b->q[i]));
 	for (int i = 0; i < WIM_COST_N_CRITERIA; i++) {
 		json_object_set_new(c, cost_keys[i], cost_json(&b->cost[i]));
 		json_object_set_new(cf, cost_keys[i], cost_json(&b->cost_floor[i]));
+		json_object_set_new(cr, cost_keys[i], cost_json(&b->cost_floor_road[i]));
 		json_object_set_new(ci, cost_keys[i], cost_json(&b->cost_ideal[i]));
 	}
-	return json_pack("{s:o,s:o,s:i,s:i,s:i,s:i,s:o,s:o,s:o,s:o}", "lo_kmh", jnum(b->lo_kmh), "hi_kmh",
+	return json_pack("{s:o,s:o,s:i,s:i,s:i,s:i,s:o,s:o,s:o,s:o,s:o}", "lo_kmh", jnum(b->lo_kmh), "hi_kmh",
 			 jnum(b->hi_kmh), "vehicles", b->vehicles, "axles", b->axles, "matched", b->matched,
-			 "assembled_ok", b->assembled_ok, "q", q, "cost", c, "cost_floor", cf, "cost_ideal",
-			 ci);
+			 "assembled_ok", b->assembled_ok, "q", q, "cost", c, "cost_floor", cf,
+			 "cost_floor_road", cr, "cost_ideal", ci);
 }
 
 static json_t *report_json(const struct dataset *d)

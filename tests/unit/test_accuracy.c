@@ -465,6 +465,55 @@ static void test_evaluate_statistics(void **state)
 	assert_int_equal(rep->overall.q[WIM_ACC_AXLE_INST].n, 5 * (N - 1));
 	assert_int_equal(rep->counts.ok, N);
 
+	/* the joint-profile term: its variance over the items adds to the road's mean square
+	 * (its mean is what a calibration per speed removes); the road part stays visible */
+	o.valid_only = false;
+	assert_int_equal(wim_acc_evaluate(t, N, r, N, &o, &fl, NULL, rep), 0);
+	double road_sd = as->floor_sd, gross_road_sd = all->q[WIM_ACC_GROSS_STATIC].floor_sd;
+	assert_float_equal(as->floor_road_sd, road_sd, 1e-12);
+	assert_float_equal(as->floor_joint_sd, 0, 1e-12); /* a floor without the joint term */
+	static const char joint_json[] =
+		"{\"schema\":\"wim-floor/1\",\"road_class\":\"A\",\"points\":["
+		"{\"vehicle\":\"semi5\",\"speed_kmh\":100,\"axle_rel\":[0.06,0.06,0."
+		"06,0.06,0.06],\"gross_rel\":0.03,\"axle_joint_rel\":[-0.06,-0.06,-0.06,"
+		"-0.06,-0.06],\"gross_joint_rel\":-0.05},"
+		"{\"vehicle\":\"semi5\",\"speed_kmh\":20,\"axle_rel\":[0.02,0.02,0."
+		"02,0.02,0.02],\"gross_rel\":0.01,\"axle_joint_rel\":[-0.02,-0.02,-0.02,"
+		"-0.02,-0.02],\"gross_joint_rel\":-0.01}]}";
+	struct wim_acc_floor fj;
+	assert_int_equal(wim_acc_floor_from_json(joint_json, sizeof(joint_json) - 1, &fj, &d), 0);
+	assert_float_equal(wim_acc_floor_joint_rel(&fj, "semi5", 3, 60), -0.04, 1e-12);
+	assert_float_equal(wim_acc_floor_joint_rel(&fj, "semi5", -1, 130), -0.05, 1e-12);
+	assert_true(isnan(wim_acc_floor_joint_rel(&fl, "semi5", 0, 60))); /* the old floor */
+	assert_true(isnan(wim_acc_floor_joint_rel(&fj, "car", 0, 60)));
+	assert_int_equal(wim_acc_evaluate(t, N, r, N, &o, &fj, NULL, rep), 0);
+	double js = 0, js2 = 0, gs = 0, gs2 = 0;
+	for (int i = 0; i < N; i++) {
+		double v = fmin(fmax(t[i].speed_kmh, 20), 100), w = (v - 20) / 80;
+		double ja = -(2 + 4 * w), jg = -(1 + 4 * w); /* % */
+		js += ja, js2 += ja * ja, gs += jg, gs2 += jg * jg;
+	}
+	double jsd = sqrt(js2 / N - (js / N) * (js / N)), gsd = sqrt(gs2 / N - (gs / N) * (gs / N));
+	const struct wim_acc_stat *aj = &rep->overall.q[WIM_ACC_AXLE_STATIC],
+				  *gj = &rep->overall.q[WIM_ACC_GROSS_STATIC];
+	assert_float_equal(aj->floor_road_sd, road_sd, 1e-9);
+	assert_float_equal(aj->floor_joint_sd, jsd, 1e-9);
+	assert_float_equal(aj->floor_joint_mean, js / N, 1e-9);
+	assert_float_equal(aj->floor_sd, sqrt(road_sd * road_sd + jsd * jsd), 1e-9);
+	assert_float_equal(gj->floor_sd, sqrt(gross_road_sd * gross_road_sd + gsd * gsd), 1e-9);
+	assert_true(rep->overall.q[WIM_ACC_IDEAL_AXLE_STATIC].floor_joint_sd > 1);
+	/* the group of four: its axles' joint terms weighted by their static loads, all equal */
+	assert_float_equal(rep->overall.q[WIM_ACC_GROUP_STATIC].floor_joint_sd, jsd, 1e-9);
+	/* the COST class of the road part alone is kept beside it */
+	assert_true(rep->overall.cost_floor_road[WIM_COST_GROSS].delta_min_pct <
+		    rep->overall.cost_floor[WIM_COST_GROSS].delta_min_pct);
+	wim_acc_floor_free(&fj);
+	static const char half_joint[] = "{\"schema\":\"wim-floor/1\",\"points\":[{\"vehicle\":\"a\","
+					 "\"speed_kmh\":20,\"axle_rel\":[0.02],\"gross_rel\":0.01,"
+					 "\"axle_joint_rel\":[-0.02]}]}";
+	assert_int_equal(wim_acc_floor_from_json(half_joint, sizeof(half_joint) - 1, &fj, &d), -EINVAL);
+	assert_true(strstr(d.msg, "joint") != NULL);
+
 	wim_acc_floor_free(&fl);
 	free(rep);
 	free(t);

@@ -22,22 +22,30 @@ import sys
 
 
 def parse_spectral(path):
-    """One `wim-sim spectral` table: vehicle name, {speed: (axle ratios, gross ratio)}."""
-    vehicle, rows = None, {}
+    """One `wim-sim spectral` table: vehicle name, {speed: (axle ratios, gross ratio, axle joint
+    terms, gross joint term)}. Columns by the header line; tables from before the joint/st
+    column give no joint terms (None)."""
+    vehicle, rows, cols = None, {}, None
     with open(path) as f:
         for line in f:
             if line.startswith("#"):
-                vehicle = line[1:].strip().split(",")[0].strip()
+                vehicle = vehicle or line[1:].strip().split(",")[0].strip()
                 continue
             p = line.split()
-            if len(p) != 5 or p[0] == "speed_kmh":
+            if p and p[0] == "speed_kmh":
+                cols = {name: i for i, name in enumerate(p)}
+                continue
+            if not cols or len(p) != len(cols):
                 continue
             v = float(p[0])
-            axles, gross = rows.setdefault(v, ([], [None]))
+            axles, gross, axle_joint, gross_joint = rows.setdefault(v, ([], [None], [], [None]))
+            joint = float(p[cols["joint/st"]]) if "joint/st" in cols else None
             if p[1] == "gross":
-                gross[0] = float(p[4])
+                gross[0] = float(p[cols["sigma/st"]])
+                gross_joint[0] = joint
             else:
-                axles.append(float(p[4]))
+                axles.append(float(p[cols["sigma/st"]]))
+                axle_joint.append(joint)
     if not vehicle or not rows:
         sys.exit(f"accuracy_report: {path}: not a wim-sim spectral table")
     return vehicle, rows
@@ -48,10 +56,17 @@ def cmd_floor(a):
     for path in a.spectral:
         vehicle, rows = parse_spectral(path)
         for v in sorted(rows):
-            axles, gross = rows[v]
-            points.append({"vehicle": vehicle, "speed_kmh": v, "axle_rel": axles, "gross_rel": gross[0]})
+            axles, gross, axle_joint, gross_joint = rows[v]
+            pt = {"vehicle": vehicle, "speed_kmh": v, "axle_rel": axles, "gross_rel": gross[0]}
+            if gross_joint[0] is not None and None not in axle_joint:
+                # the deterministic load of the joint's own profile, signed (wim_spectral_joint)
+                pt["axle_joint_rel"] = axle_joint
+                pt["gross_joint_rel"] = gross_joint[0]
+            points.append(pt)
     doc = {"schema": "wim-floor/1", "road_class": a.road,
-           "source": "wim-sim spectral (seed 000), payload at each type's maximum", "points": points}
+           "source": "wim-sim spectral (seed 000), payload at each type's maximum; "
+                     "*_joint_rel: the joint's own height profile (wim_spectral_joint)",
+           "points": points}
     with open(a.output, "w") as f:
         json.dump(doc, f, indent=1)
         f.write("\n")

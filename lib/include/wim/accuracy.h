@@ -151,6 +151,11 @@ struct wim_acc_floor_point {
 	int n_axles;
 	double axle_rel[WIM_VEH_MAX_AXLES]; /* σ of the dynamic axle load / static */
 	double gross_rel;
+	/* the deterministic load of the joint's own height profile (wim_spectral_joint), signed,
+	 * / static; has_joint = 0 for a floor made before it (NAN then) */
+	int has_joint;
+	double axle_joint_rel[WIM_VEH_MAX_AXLES];
+	double gross_joint_rel;
 };
 
 struct wim_acc_floor {
@@ -160,12 +165,16 @@ struct wim_acc_floor {
 };
 
 /* JSON {"schema":"wim-floor/1","road_class":"A","points":[{"vehicle":"semi5","speed_kmh":30,
- * "axle_rel":[..],"gross_rel":..}, ..]} (docs/accuracy.md). Allocates points. */
+ * "axle_rel":[..],"gross_rel":.., "axle_joint_rel":[..],"gross_joint_rel":..}, ..]}
+ * (docs/accuracy.md; the two joint members optional, together). Allocates points. */
 int wim_acc_floor_from_json(const char *text, size_t len, struct wim_acc_floor *ret, struct wim_diag *diag);
 void wim_acc_floor_free(struct wim_acc_floor *f);
 /* σ/static of one axle (axle >= 0) or of the gross weight (axle = -1) of a vehicle type at a
  * speed, linear in speed between the points (clamped at the ends); NAN if unknown. */
 double wim_acc_floor_rel(const struct wim_acc_floor *f, const char *vehicle, int axle, double speed_kmh);
+/* The same for the joint-profile term (signed); NAN if unknown or not in the floor. */
+double wim_acc_floor_joint_rel(const struct wim_acc_floor *f, const char *vehicle, int axle,
+			       double speed_kmh);
 
 /* ---- error statistics ---- */
 
@@ -194,7 +203,13 @@ struct wim_acc_stat {
 	int n;
 	double mean, sd, p95_abs; /* p95_abs: 95th percentile of |error| */
 	double within; /* fraction with |error| <= the quantity's tolerance (NAN if none) */
-	double floor_sd; /* rms σ/static of the dynamic-load floor over the same items, %; NAN */
+	/* the dynamic-load floor over the same items, %: floor_sd² = floor_road_sd² +
+	 * floor_joint_sd², the mean square of the road's σ/static (spectral method) and the
+	 * variance of the joint-profile term d about its mean over the items (its mean is what a
+	 * speed-dependent calibration removes); floor_joint_sd 0 when the floor has no joint term,
+	 * all NAN without a floor */
+	double floor_sd;
+	double floor_road_sd, floor_joint_sd, floor_joint_mean;
 	int n_floor;
 };
 
@@ -206,6 +221,9 @@ struct wim_acc_band {
 	struct wim_cost_result cost[WIM_COST_N_CRITERIA];
 	/* what the dynamic-load floor alone allows: mean 0, sd = floor_sd, same n */
 	struct wim_cost_result cost_floor[WIM_COST_N_CRITERIA];
+	/* the same with the road's part of the floor only (floor_road_sd): the floor as it was
+	 * defined before the joint-profile term */
+	struct wim_cost_result cost_floor_road[WIM_COST_N_CRITERIA];
 	/* what a perfect joint gets (the IDEAL quantities); speed and spacing not evaluated */
 	struct wim_cost_result cost_ideal[WIM_COST_N_CRITERIA];
 };
