@@ -987,8 +987,9 @@ static double tolerance_of(const struct wim_acc_options *o, int q)
 static void fill_stat(const struct samples *v, int q, int band, const struct wim_acc_options *o, double *work,
 		      struct wim_acc_stat *st)
 {
-	int n = 0, nf = 0, nj = 0, in = 0;
-	double sum = 0, fsum2 = 0, jsum = 0, jsum2 = 0, tol = tolerance_of(o, q);
+	int n = 0, nf = 0, nj[WIM_ACC_MAX_BANDS] = { 0 }, in = 0;
+	double sum = 0, fsum2 = 0, jsum[WIM_ACC_MAX_BANDS] = { 0 }, jsum2[WIM_ACC_MAX_BANDS] = { 0 },
+	       tol = tolerance_of(o, q);
 	for (size_t i = 0; i < v->n; i++) {
 		const struct sample *s = &v->s[i];
 		if (s->q != q || (band >= 0 && s->band != band))
@@ -999,10 +1000,10 @@ static void fill_stat(const struct samples *v, int q, int band, const struct wim
 		if (isfinite(s->floor)) {
 			fsum2 += s->floor * s->floor;
 			nf++;
-			if (isfinite(s->joint)) {
-				jsum += s->joint;
-				jsum2 += s->joint * s->joint;
-				nj++;
+			if (isfinite(s->joint) && s->band >= 0 && s->band < WIM_ACC_MAX_BANDS) {
+				jsum[s->band] += s->joint;
+				jsum2[s->band] += s->joint * s->joint;
+				nj[s->band]++;
 			}
 		}
 	}
@@ -1012,12 +1013,22 @@ static void fill_stat(const struct samples *v, int q, int band, const struct wim
 	st->floor_road_sd = st->floor_joint_sd = st->floor_joint_mean = NAN;
 	st->n_floor = nf;
 	if (nf) {
-		/* the joint term is deterministic per type, axle and speed: what varies over the
-		 * band's items is what a calibration per speed cannot take out */
-		double jmean = nj ? jsum / nj : 0, jvar = nj ? fmax(jsum2 / nj - jmean * jmean, 0) : 0;
+		/* the joint term is deterministic per type, axle and speed: what varies over a band's
+		 * items about the band's mean is what a calibration per speed cannot take out; over
+		 * several bands (the overall row) the within-band variances pooled, since the
+		 * calibration follows the speed */
+		int njt = 0;
+		double jt = 0, jss = 0;
+		for (int b = 0; b < WIM_ACC_MAX_BANDS; b++)
+			if (nj[b]) {
+				njt += nj[b];
+				jt += jsum[b];
+				jss += fmax(jsum2[b] - jsum[b] * jsum[b] / nj[b], 0);
+			}
+		double jvar = njt ? jss / njt : 0;
 		st->floor_road_sd = sqrt(fsum2 / nf);
 		st->floor_joint_sd = sqrt(jvar);
-		st->floor_joint_mean = nj ? jmean : NAN;
+		st->floor_joint_mean = njt ? jt / njt : NAN;
 		st->floor_sd = sqrt(fsum2 / nf + jvar);
 	}
 	if (!n)

@@ -487,13 +487,29 @@ static void test_evaluate_statistics(void **state)
 	assert_true(isnan(wim_acc_floor_joint_rel(&fl, "semi5", 0, 60))); /* the old floor */
 	assert_true(isnan(wim_acc_floor_joint_rel(&fj, "car", 0, 60)));
 	assert_int_equal(wim_acc_evaluate(t, N, r, N, &o, &fj, NULL, rep), 0);
-	double js = 0, js2 = 0, gs = 0, gs2 = 0;
+	/* overall: each band's variance about its own mean, pooled (the calibration follows the
+	 * speed); every axle of a passage has the same term here, as has its gross weight */
+	double js = 0, ss_a = 0, ss_g = 0, bs[WIM_ACC_MAX_BANDS][4] = { { 0 } }; /* n, Σa, Σa², Σg² */
+	double bg[WIM_ACC_MAX_BANDS] = { 0 };
 	for (int i = 0; i < N; i++) {
 		double v = fmin(fmax(t[i].speed_kmh, 20), 100), w = (v - 20) / 80;
 		double ja = -(2 + 4 * w), jg = -(1 + 4 * w); /* % */
-		js += ja, js2 += ja * ja, gs += jg, gs2 += jg * jg;
+		int b = 0;
+		while (b + 1 < o.n_bands && t[i].speed_kmh >= o.band_lo_kmh[b + 1])
+			b++;
+		bs[b][0] += 1, bs[b][1] += ja, bs[b][2] += ja * ja, bs[b][3] += jg * jg, bg[b] += jg;
+		js += ja;
 	}
-	double jsd = sqrt(js2 / N - (js / N) * (js / N)), gsd = sqrt(gs2 / N - (gs / N) * (gs / N));
+	for (int b = 0; b < WIM_ACC_MAX_BANDS; b++)
+		if (bs[b][0] > 0) {
+			ss_a += bs[b][2] - bs[b][1] * bs[b][1] / bs[b][0];
+			ss_g += bs[b][3] - bg[b] * bg[b] / bs[b][0];
+		}
+	double jsd = sqrt(ss_a / N), gsd = sqrt(ss_g / N);
+	assert_true(jsd > 0.1 && jsd < 1.5); /* smaller than the spread over all speeds */
+	const struct wim_acc_stat *b0 = &rep->bands[1].q[WIM_ACC_AXLE_STATIC];
+	assert_float_equal(b0->floor_joint_sd, sqrt((bs[1][2] - bs[1][1] * bs[1][1] / bs[1][0]) / bs[1][0]),
+			   1e-9);
 	const struct wim_acc_stat *aj = &rep->overall.q[WIM_ACC_AXLE_STATIC],
 				  *gj = &rep->overall.q[WIM_ACC_GROSS_STATIC];
 	assert_float_equal(aj->floor_road_sd, road_sd, 1e-9);
@@ -501,7 +517,7 @@ static void test_evaluate_statistics(void **state)
 	assert_float_equal(aj->floor_joint_mean, js / N, 1e-9);
 	assert_float_equal(aj->floor_sd, sqrt(road_sd * road_sd + jsd * jsd), 1e-9);
 	assert_float_equal(gj->floor_sd, sqrt(gross_road_sd * gross_road_sd + gsd * gsd), 1e-9);
-	assert_true(rep->overall.q[WIM_ACC_IDEAL_AXLE_STATIC].floor_joint_sd > 1);
+	assert_float_equal(rep->overall.q[WIM_ACC_IDEAL_AXLE_STATIC].floor_joint_sd, jsd, 1e-9);
 	/* the group of four: its axles' joint terms weighted by their static loads, all equal */
 	assert_float_equal(rep->overall.q[WIM_ACC_GROUP_STATIC].floor_joint_sd, jsd, 1e-9);
 	/* the COST class of the road part alone is kept beside it */

@@ -206,8 +206,9 @@ struct wim_acc_stat {
 	/* the dynamic-load floor over the same items, %: floor_sd² = floor_road_sd² +
 	 * floor_joint_sd², the mean square of the road's σ/static (spectral method) and the
 	 * variance of the joint-profile term d about its mean over the items (its mean is what a
-	 * speed-dependent calibration removes); floor_joint_sd 0 when the floor has no joint term,
-	 * all NAN without a floor */
+	 * speed-dependent calibration removes; over several bands, the overall row, the bands'
+	 * variances about their own means, pooled); floor_joint_mean the mean of d over all items;
+	 * floor_joint_sd 0 when the floor has no joint term, all NAN without a floor */
 	double floor_sd;
 	double floor_road_sd, floor_joint_sd, floor_joint_mean;
 	int n_floor;
