@@ -234,6 +234,9 @@ def targets(road, rep, rep_f1=None):
         txt = f"{cr['class']}, δ_min {cr['delta_min_pct']:.1f} %"
         if fi is not None:
             txt += f" (floor {fl['class']}, {fl['delta_min_pct']:.1f} %"
+            rd = o.get("cost_floor_road", {}).get(key)
+            if rd and cls_idx(rd["class"]) is not None:
+                txt += f"; road only {rd['class']}, {rd['delta_min_pct']:.1f} %"
             if cls_idx(idl["class"]) is not None:
                 txt += f"; perfect joint {idl['class']}, {idl['delta_min_pct']:.1f} %"
             txt += ")"
@@ -347,7 +350,7 @@ def svg_plot(work, methods, roads, path, inst_suffix):
          f'<text x="{W / 2}" y="40" text-anchor="middle" fill="#555">per 10 km/h: line mean, shaded mean ± sd, '
          'dashed 95th percentile of |error|; dots: the default method\'s axles</text>',
          f'<text x="{W / 2}" y="56" text-anchor="middle" fill="#555">bottom row, grey: ± the spectral floor\'s σ '
-         '(dotted) and ± the σ of a perfect joint, the instantaneous force itself (dashed)</text>']
+         'of the road alone (dotted) and ± the σ of a perfect joint, the instantaneous force itself (dashed)</text>']
     lx = W / 2 - 60 * len(methods)
     for mi, m in enumerate(methods):
         s.append(f'<rect x="{lx}" y="70" width="16" height="4" fill="{colour(m, mi)}"/>')
@@ -451,7 +454,7 @@ def load_table(reps, methods, q, floor, labels=None):
     ideal = IDEAL.get(q) if floor else None
     header = ["band (km/h)", "n"]
     if floor:
-        header.append("floor σ (%)")
+        header += ["floor σ (%)", "road only σ (%)", "joint profile: mean ± sd (%)"]
     if ideal:
         header.append("perfect joint: mean ± sd (%)")
     for lb in labels:
@@ -462,7 +465,10 @@ def load_table(reps, methods, q, floor, labels=None):
         st0 = b["q"][q]
         r = [band_label(b), st0["n"]]
         if floor:
-            r.append(f(st0["floor_sd"]))
+            # .get: wim-accuracy JSON from before the joint-profile term has the floor alone
+            jm, jsd = st0.get("floor_joint_mean"), st0.get("floor_joint_sd")
+            r += [f(st0["floor_sd"]), f(st0.get("floor_road_sd", st0["floor_sd"])),
+                  f"{f(jm)} ± {f(jsd)}" if jm is not None else "–"]
         if ideal:
             iq = b["q"][ideal]
             r.append(f"{f(iq['mean'])} ± {f(iq['sd'])}" if iq["n"] else "–")
@@ -474,15 +480,16 @@ def load_table(reps, methods, q, floor, labels=None):
 
 
 def cost_tables(reps, methods):
-    header = ["criterion", "band (km/h)", "n", "floor", "perfect joint"] + methods
+    header = ["criterion", "band (km/h)", "n", "floor", "floor, road only", "perfect joint"] + methods
     rows = []
     first = reps[methods[0]]
     for key, name in CRITERIA:
         for bi, b in enumerate(bands_of(first)):
             c0 = b["cost"][key]
             load = key in IDEAL_COST
+            road = b.get("cost_floor_road", b["cost_floor"])
             r = [name if bi == 0 else "", band_label(b), c0["n"], cost_cell(b["cost_floor"][key]) if load else "–",
-                 cost_cell(b["cost_ideal"][key]) if load else "–"]
+                 cost_cell(road[key]) if load else "–", cost_cell(b["cost_ideal"][key]) if load else "–"]
             for m in methods:
                 r.append(cost_cell(bands_of(reps[m])[bi]["cost"][key]))
             if b is first["overall"]:
@@ -653,15 +660,25 @@ def cmd_doc(a):
       "the same site with load factor 1 (modes and speed factor kept), which is what the method itself "
       "makes of the joint's forces: the figures against the instantaneous tyre force come from it, since "
       "the calibration maps the joint's reading to static loads, not to the instantaneous force.\n")
-    w("- Floor: `wim-sim spectral` (the spectral method of seed 000) per vehicle type, speed and road class: "
-      "the standard deviation of the vehicle's own dynamic load over the static load, at each type's "
-      "maximum payload; the \"floor\" columns give its rms over the same axles or vehicles, and the floor "
-      "class is the COST 323 class of errors with mean 0 and that standard deviation. It covers the "
-      "road-induced dynamics only.\n")
+    w("- Floor: `wim-sim spectral` (the spectral method of seed 000, the vehicles' linearised models) per "
+      "vehicle type, speed and road class, at each type's maximum payload, in two parts. (1) The road: the "
+      "standard deviation σ_road of the dynamic load caused by the ISO 8608 roughness, over the static "
+      "load. (2) The joint's own height profile (`wim_spectral_joint`, column `joint/st`): the lamella tops "
+      "lie `lamella_drop_mm` below the pavement and the tyre bridges the gaps, so every axle meets the same "
+      "deterministic dip; its load, averaged while the axle is on the lamellae (weighted as the truth's "
+      "`mean_kn`), over the static load is d, signed. A calibration per speed removes d's mean over a band "
+      "but not its spread over the types and axles in it, so a band's floor is "
+      "σ² = mean(σ_road²) + var(d) over the same axles (gross: vehicles, groups: the static-weighted d of "
+      "their axles); the overall row pools the bands' variances about their own means, since the "
+      "calibration follows the speed. The floor class is the COST 323 class of errors with mean 0 and that σ. The "
+      "\"road only\" columns keep the floor as it was defined before the joint-profile term (σ_road "
+      "alone), and \"joint profile\" gives d's mean ± sd over the band.\n")
     w("- Perfect joint: the true instantaneous tyre force on the lamellae (truth `mean_kn`) taken as the "
       "measurement, against the static load, for the same axles: what a joint that removes its own "
-      "dynamics perfectly, uncalibrated, would show. Unlike the floor it contains the tyre–joint "
-      "interaction of the rig (lamella drop, the patch bridging the gaps).\n\n")
+      "dynamics perfectly, uncalibrated, would show. It contains the road's dynamics and the joint-profile "
+      "load (with its band mean, which the floor leaves to calibration), and what the floor's linear "
+      "model leaves out: the patch length following the dynamic force, the gap's seasonal and daily "
+      "change, the degressive dampers' softer response.\n\n")
     for m in methods:
         w(f"<details><summary>calibration of <code>{m}</code></summary>\n\n```\n{calibration_text(work, m)}\n```\n"
           "</details>\n\n")
@@ -713,10 +730,13 @@ def cmd_doc(a):
           f"Against static loads its calibrated gross weight is {dc['cost']['gross']['class']} "
           f"(δ_min {f(dc['cost']['gross']['delta_min_pct'], 1)} %); a perfect joint would be "
           f"{dc['cost_ideal']['gross']['class']} ({f(dc['cost_ideal']['gross']['delta_min_pct'], 1)} %) and the "
-          f"spectral floor {dc['cost_floor']['gross']['class']} ({f(dc['cost_floor']['gross']['delta_min_pct'], 1)} %). "
+          f"spectral floor {dc['cost_floor']['gross']['class']} ({f(dc['cost_floor']['gross']['delta_min_pct'], 1)} %"
+          + (f"; the road alone {dc['cost_floor_road']['gross']['class']}, "
+             f"{f(dc['cost_floor_road']['gross']['delta_min_pct'], 1)} %" if "cost_floor_road" in dc else "") + "). "
           f"In the {band_label(hb)} km/h band the instantaneous force on the lamellae scatters by "
           f"{f(hb['q']['ideal_axle_static']['sd'])} % (axles) around the static load against a floor of "
-          f"{f(hb['q']['axle_static']['floor_sd'])} %")
+          f"{f(hb['q']['axle_static']['floor_sd'])} % (the road alone "
+          f"{f(hb['q']['axle_static'].get('floor_road_sd', hb['q']['axle_static']['floor_sd']))} %)")
         ideal_sd, floor_sd = hb["q"]["ideal_axle_static"]["sd"], hb["q"]["axle_static"]["floor_sd"]
         dmin, dideal = dc["cost"]["gross"]["delta_min_pct"], dc["cost_ideal"]["gross"]["delta_min_pct"]
         # said only while the numbers bear it out
@@ -747,7 +767,8 @@ def cmd_doc(a):
           f"{'initial' if opts['initial_verification'] else 'not initial'} verification); groups from the "
           f"true spacings (axles closer than {opts['group_spacing_m']:g} m); COST 323 domain: gross weight "
           "> 3.5 t, axle loads > 1 t. Speed and spacing tolerances are the unverified rows of "
-          "`wim-standards.md`. \"floor\": errors of mean 0 and the floor's σ; \"perfect joint\": the "
+          "`wim-standards.md`. \"floor\": errors of mean 0 and the floor's σ (road and joint profile, see "
+          "set-up); \"floor, road only\": the same with σ_road alone; \"perfect joint\": the "
           "instantaneous force itself, uncalibrated.\n\n")
         w(cost_tables(reps[r], methods))
         w("\n### Detection and assembly\n\n")
