@@ -560,6 +560,8 @@ int wim_spectral_joint(const struct wim_veh_params *p, const double *payload_kg,
 	U = fftw_alloc_complex((size_t)nh * nu);
 	Y = fftw_alloc_complex((size_t)nh * nu);
 	long n_cross = (long)ceil(t_cross / dt) + 1;
+	if (n_cross > N)
+		n_cross = N; /* a padding shorter than two steps */
 	u = calloc((size_t)n_cross * nu, sizeof(double));
 	w = calloc((size_t)n_cross * nu, sizeof(double));
 	if (!buf || !spec || !U || !Y || !u || !w)
