@@ -775,11 +775,14 @@ int wim_acc_floor_from_json(const char *text, size_t len, struct wim_acc_floor *
 		}
 		json_t *aj = json_object_get(p, "axle_joint_rel"),
 		       *gj = json_object_get(p, "gross_joint_rel");
-		if ((aj || gj) && !(json_is_array(aj) && json_array_size(aj) == json_array_size(ar) &&
-				    json_is_number(gj))) {
+		json_t *ak = json_object_get(p, "axle_joint_kn"), *gk = json_object_get(p, "gross_joint_kn");
+		if (((aj || gj) && !(json_is_array(aj) && json_array_size(aj) == json_array_size(ar) &&
+				     json_is_number(gj))) ||
+		    ((ak || gk) && !(json_is_array(ak) && json_array_size(ak) == json_array_size(ar) &&
+				     json_is_number(gk)))) {
 			wim_diag_set(d, e, NULL, 0, 0,
-				     "floor: points[%zu]: axle_joint_rel (as long as axle_rel) and "
-				     "gross_joint_rel go together",
+				     "floor: points[%zu]: axle_joint_rel/_kn (as long as axle_rel) and "
+				     "gross_joint_rel/_kn go together",
 				     i);
 			goto free_points;
 		}
@@ -799,6 +802,15 @@ int wim_acc_floor_from_json(const char *text, size_t len, struct wim_acc_floor *
 				json_t *x = json_array_get(aj, (size_t)a);
 				fp->axle_joint_rel[a] = json_is_number(x) ? json_number_value(x) : NAN;
 				bad |= !(fabs(fp->axle_joint_rel[a]) < 10);
+			}
+		}
+		if ((fp->has_joint_kn = ak != NULL)) {
+			fp->gross_joint_kn = json_number_value(gk);
+			bad |= !isfinite(fp->gross_joint_kn);
+			for (int a = 0; a < fp->n_axles; a++) {
+				json_t *x = json_array_get(ak, (size_t)a);
+				fp->axle_joint_kn[a] = json_is_number(x) ? json_number_value(x) : NAN;
+				bad |= !isfinite(fp->axle_joint_kn[a]);
 			}
 		}
 		if (bad) {
@@ -821,18 +833,24 @@ free_root:
 	return e;
 }
 
-static double point_rel(const struct wim_acc_floor_point *p, int axle, bool joint)
+enum floor_term { TERM_ROAD, TERM_JOINT_REL, TERM_JOINT_KN };
+
+static double point_rel(const struct wim_acc_floor_point *p, int axle, enum floor_term term)
 {
-	if (joint && !p->has_joint)
+	if ((term == TERM_JOINT_REL && !p->has_joint) || (term == TERM_JOINT_KN && !p->has_joint_kn))
 		return NAN;
 	if (axle < 0)
-		return joint ? p->gross_joint_rel : p->gross_rel;
+		return term == TERM_ROAD ? p->gross_rel
+					 : (term == TERM_JOINT_REL ? p->gross_joint_rel : p->gross_joint_kn);
 	if (axle >= p->n_axles)
 		return NAN;
-	return joint ? p->axle_joint_rel[axle] : p->axle_rel[axle];
+	return term == TERM_ROAD
+		       ? p->axle_rel[axle]
+		       : (term == TERM_JOINT_REL ? p->axle_joint_rel[axle] : p->axle_joint_kn[axle]);
 }
 
-static double floor_interp(const struct wim_acc_floor *f, const char *vehicle, int axle, double v, bool joint)
+static double floor_interp(const struct wim_acc_floor *f, const char *vehicle, int axle, double v,
+			   enum floor_term term)
 {
 	if (!f || !vehicle)
 		return NAN;
@@ -847,24 +865,33 @@ static double floor_interp(const struct wim_acc_floor *f, const char *vehicle, i
 	if (lo < 0)
 		return NAN;
 	if (v <= f->points[lo].speed_kmh)
-		return point_rel(&f->points[lo], axle, joint);
+		return point_rel(&f->points[lo], axle, term);
 	for (int i = lo + 1; i <= hi; i++)
 		if (v <= f->points[i].speed_kmh) {
 			const struct wim_acc_floor_point *a = &f->points[i - 1], *b = &f->points[i];
 			double w = (v - a->speed_kmh) / (b->speed_kmh - a->speed_kmh);
-			return (1 - w) * point_rel(a, axle, joint) + w * point_rel(b, axle, joint);
+			return (1 - w) * point_rel(a, axle, term) + w * point_rel(b, axle, term);
 		}
-	return point_rel(&f->points[hi], axle, joint);
+	return point_rel(&f->points[hi], axle, term);
 }
 
 double wim_acc_floor_rel(const struct wim_acc_floor *f, const char *vehicle, int axle, double v)
 {
-	return floor_interp(f, vehicle, axle, v, false);
+	return floor_interp(f, vehicle, axle, v, TERM_ROAD);
 }
 
 double wim_acc_floor_joint_rel(const struct wim_acc_floor *f, const char *vehicle, int axle, double v)
 {
-	return floor_interp(f, vehicle, axle, v, true);
+	return floor_interp(f, vehicle, axle, v, TERM_JOINT_REL);
+}
+
+double wim_acc_floor_joint_at(const struct wim_acc_floor *f, const char *vehicle, int axle, double v,
+			      double static_kn)
+{
+	double kn = floor_interp(f, vehicle, axle, v, TERM_JOINT_KN);
+	if (isfinite(kn))
+		return static_kn > 0 ? kn / static_kn : NAN;
+	return floor_interp(f, vehicle, axle, v, TERM_JOINT_REL);
 }
 
 /* ---------------------------------------------------------------- statistics */
@@ -1125,7 +1152,7 @@ static int vehicle_errors(const struct wim_truth_vehicle *t, const struct wim_ve
 		const struct wim_truth_axle *ta = &t->axles[a];
 		const struct wim_axle_record *ra = &r->axles[a];
 		double fa = wim_acc_floor_rel(fl, t->vehicle, a, t->speed_kmh) * 100,
-		       ja = wim_acc_floor_joint_rel(fl, t->vehicle, a, t->speed_kmh) * 100;
+		       ja = wim_acc_floor_joint_at(fl, t->vehicle, a, t->speed_kmh, ta->static_kn) * 100;
 		double e_inst = rel_pct(ra->load_kn, ta->mean_kn),
 		       e_static = rel_pct(ra->load_kn, ta->static_kn);
 		int gs = group_size[group_first[a]];
@@ -1190,7 +1217,8 @@ static int vehicle_errors(const struct wim_truth_vehicle *t, const struct wim_ve
 			double f = wim_acc_floor_rel(fl, t->vehicle, k, t->speed_kmh) * t->axles[k].static_kn;
 			floor_ok &= isfinite(f);
 			var += f * f; /* root-sum-square: the spectral output has no cross-spectra of axles */
-			jsum += wim_acc_floor_joint_rel(fl, t->vehicle, k, t->speed_kmh) *
+			jsum += wim_acc_floor_joint_at(fl, t->vehicle, k, t->speed_kmh,
+						       t->axles[k].static_kn) *
 				t->axles[k].static_kn;
 		}
 		double fgrp = floor_ok ? 100 * sqrt(var) / st : NAN, jgrp = 100 * jsum / st;
@@ -1201,7 +1229,7 @@ static int vehicle_errors(const struct wim_truth_vehicle *t, const struct wim_ve
 			return e;
 	}
 	double fg = wim_acc_floor_rel(fl, t->vehicle, -1, t->speed_kmh) * 100,
-	       jg = wim_acc_floor_joint_rel(fl, t->vehicle, -1, t->speed_kmh) * 100;
+	       jg = wim_acc_floor_joint_at(fl, t->vehicle, -1, t->speed_kmh, t->gvw_kn) * 100;
 	double eg_inst = rel_pct(r->gvw_kn, inst_sum), eg_static = rel_pct(r->gvw_kn, t->gvw_kn);
 	if (t->gvw_kn > o->cost_min_gross_kn) {
 		if ((e = add_sample(v, WIM_ACC_GROSS_INST, band, eg_inst, NAN)) ||

@@ -523,6 +523,19 @@ static void test_evaluate_statistics(void **state)
 	/* the COST class of the road part alone is kept beside it */
 	assert_true(rep->overall.cost_floor_road[WIM_COST_GROSS].delta_min_pct <
 		    rep->overall.cost_floor[WIM_COST_GROSS].delta_min_pct);
+	/* the floor without kN: the relative term whatever the static load */
+	assert_float_equal(wim_acc_floor_joint_at(&fj, "semi5", 0, 100, 25), -0.06, 1e-12);
+	wim_acc_floor_free(&fj);
+	/* in kN: divided by the passage's own static load (a half-empty axle: twice the term) */
+	static const char kn_json[] = "{\"schema\":\"wim-floor/1\",\"points\":[{\"vehicle\":\"semi5\","
+				      "\"speed_kmh\":100,\"axle_rel\":[0.06,0.06],\"gross_rel\":0.03,"
+				      "\"axle_joint_rel\":[-0.06,-0.06],\"gross_joint_rel\":-0.06,"
+				      "\"axle_joint_kn\":[-3,-3],\"gross_joint_kn\":-6}]}";
+	assert_int_equal(wim_acc_floor_from_json(kn_json, sizeof(kn_json) - 1, &fj, &d), 0);
+	assert_float_equal(wim_acc_floor_joint_at(&fj, "semi5", 1, 100, 50), -0.06, 1e-12);
+	assert_float_equal(wim_acc_floor_joint_at(&fj, "semi5", 1, 120, 25), -0.12, 1e-12);
+	assert_float_equal(wim_acc_floor_joint_at(&fj, "semi5", -1, 100, 60), -0.1, 1e-12);
+	assert_float_equal(wim_acc_floor_joint_rel(&fj, "semi5", 0, 100), -0.06, 1e-12);
 	wim_acc_floor_free(&fj);
 	static const char half_joint[] = "{\"schema\":\"wim-floor/1\",\"points\":[{\"vehicle\":\"a\","
 					 "\"speed_kmh\":20,\"axle_rel\":[0.02],\"gross_rel\":0.01,"

@@ -38,14 +38,18 @@ def parse_spectral(path):
             if not cols or len(p) != len(cols):
                 continue
             v = float(p[0])
-            axles, gross, axle_joint, gross_joint = rows.setdefault(v, ([], [None], [], [None]))
+            axles, gross, axle_joint, gross_joint, axle_jkn, gross_jkn = rows.setdefault(
+                v, ([], [None], [], [None], [], [None]))
             joint = float(p[cols["joint/st"]]) if "joint/st" in cols else None
+            jkn = float(p[cols["joint_kn"]]) if "joint_kn" in cols else None
             if p[1] == "gross":
                 gross[0] = float(p[cols["sigma/st"]])
                 gross_joint[0] = joint
+                gross_jkn[0] = jkn
             else:
                 axles.append(float(p[cols["sigma/st"]]))
                 axle_joint.append(joint)
+                axle_jkn.append(jkn)
     if not vehicle or not rows:
         sys.exit(f"accuracy_report: {path}: not a wim-sim spectral table")
     return vehicle, rows
@@ -56,16 +60,21 @@ def cmd_floor(a):
     for path in a.spectral:
         vehicle, rows = parse_spectral(path)
         for v in sorted(rows):
-            axles, gross, axle_joint, gross_joint = rows[v]
+            axles, gross, axle_joint, gross_joint, axle_jkn, gross_jkn = rows[v]
             pt = {"vehicle": vehicle, "speed_kmh": v, "axle_rel": axles, "gross_rel": gross[0]}
             if gross_joint[0] is not None and None not in axle_joint:
                 # the deterministic load of the joint's own profile, signed (wim_spectral_joint)
                 pt["axle_joint_rel"] = axle_joint
                 pt["gross_joint_rel"] = gross_joint[0]
+            if gross_jkn[0] is not None and None not in axle_jkn:
+                # the same in kN: nearly independent of the payload, so it is divided by each
+                # passage's own static load
+                pt["axle_joint_kn"] = axle_jkn
+                pt["gross_joint_kn"] = gross_jkn[0]
             points.append(pt)
     doc = {"schema": "wim-floor/1", "road_class": a.road,
            "source": "wim-sim spectral (seed 000), payload at each type's maximum; "
-                     "*_joint_rel: the joint's own height profile (wim_spectral_joint)",
+                     "*_joint_rel, *_joint_kn: the joint's own height profile (wim_spectral_joint)",
            "points": points}
     with open(a.output, "w") as f:
         json.dump(doc, f, indent=1)
@@ -666,7 +675,9 @@ def cmd_doc(a):
       "load. (2) The joint's own height profile (`wim_spectral_joint`, column `joint/st`): the lamella tops "
       "lie `lamella_drop_mm` below the pavement and the tyre bridges the gaps, so every axle meets the same "
       "deterministic dip; its load, averaged while the axle is on the lamellae (weighted as the truth's "
-      "`mean_kn`), over the static load is d, signed. A calibration per speed removes d's mean over a band "
+      "`mean_kn`), over the static load is d, signed. The dip's load in kN hardly depends on the payload "
+      "(the tyre and the unsprung mass set it), so the floor's kN at maximum payload are divided by each "
+      "passage's own static load: a half-empty axle gets twice the d. A calibration per speed removes d's mean over a band "
       "but not its spread over the types and axles in it, so a band's floor is "
       "σ² = mean(σ_road²) + var(d) over the same axles (gross: vehicles, groups: the static-weighted d of "
       "their axles); the overall row pools the bands' variances about their own means, since the "

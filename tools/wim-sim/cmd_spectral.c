@@ -2,8 +2,9 @@
  * ISO 8608 road: standard deviation of every wheel and axle force, relative to the static
  * load. This is the dynamic-load floor that no weighing at a single location can beat.
  * --time-domain adds the reference of the real (nonlinear) model stepped over a road. The last
- * column, joint/st, is the deterministic part at the joint: the mean dynamic load while the
- * axle is on the joint that the joint's own height profile causes (wim_spectral_joint). */
+ * columns, joint/st and joint_kn, are the deterministic part at the joint: the mean dynamic load
+ * while the axle is on the joint that the joint's own height profile causes (wim_spectral_joint),
+ * over the static load and in kN. */
 #include <getopt.h>
 #include <math.h>
 #include <stdlib.h>
@@ -21,7 +22,8 @@ static const char usage_spec[] =
 	"  --time-domain also runs the real vehicle model over SECONDS of a synthesised road (after\n"
 	"  settling) and prints its sigma and the ratio spectral / time domain; the last column,\n"
 	"  joint/st, is the signed mean dynamic load on the joint caused by the joint's own height\n"
-	"  profile, over the static load (FILE: joint parameters, default joints/default.yaml)\n";
+	"  profile, over the static load, joint_kn the same in kN (FILE: joint parameters, default\n"
+	"  joints/default.yaml)\n";
 
 /* The joint's geometry from a joint parameter file (the keys of config/joints/default.yaml). */
 static int load_joint(const char *file, struct wim_joint_geometry *ret)
@@ -173,7 +175,7 @@ int cmd_spectral(int argc, char **argv)
 	printf("%9s %5s %10s %10s %9s", "speed_kmh", "axle", "static_kn", "sigma_kn", "sigma/st");
 	if (td_s > 0)
 		printf(" %10s %9s", "td_sig_kn", "spec/td");
-	printf(" %9s\n", "joint/st");
+	printf(" %9s %9s\n", "joint/st", "joint_kn");
 	int ret = 0;
 	for (int k = 0; k < n_speeds; k++) {
 		struct wim_spectral_result res, td;
@@ -225,7 +227,10 @@ int cmd_spectral(int argc, char **argv)
 				double t = (g ? td.gross_sigma_n : td.axle_sigma_n[i]) * 1e-3;
 				printf(" %10.3f %9.3f", t, sig / t);
 			}
-			printf(" %+9.4f\n", g ? jr.gross_rel : jr.axle_rel[i]);
+			double jkn = 0;
+			for (int a = 0; a < na; a++)
+				jkn += g || a == i ? jr.axle_mean_n[a] * 1e-3 : 0;
+			printf(" %+9.4f %+9.3f\n", g ? jr.gross_rel : jr.axle_rel[i], jkn);
 		}
 		if (psd_out) {
 			if (k == 0) {

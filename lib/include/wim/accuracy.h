@@ -156,6 +156,11 @@ struct wim_acc_floor_point {
 	int has_joint;
 	double axle_joint_rel[WIM_VEH_MAX_AXLES];
 	double gross_joint_rel;
+	/* the same in kN (has_joint_kn): the absolute dip hardly depends on the payload (the
+	 * unsprung mass and tyre set it), so it is divided by each passage's own static load */
+	int has_joint_kn;
+	double axle_joint_kn[WIM_VEH_MAX_AXLES];
+	double gross_joint_kn;
 };
 
 struct wim_acc_floor {
@@ -165,8 +170,9 @@ struct wim_acc_floor {
 };
 
 /* JSON {"schema":"wim-floor/1","road_class":"A","points":[{"vehicle":"semi5","speed_kmh":30,
- * "axle_rel":[..],"gross_rel":.., "axle_joint_rel":[..],"gross_joint_rel":..}, ..]}
- * (docs/accuracy.md; the two joint members optional, together). Allocates points. */
+ * "axle_rel":[..],"gross_rel":.., "axle_joint_rel":[..],"gross_joint_rel":..,
+ * "axle_joint_kn":[..],"gross_joint_kn":..}, ..]} (docs/accuracy.md; the joint members
+ * optional, each pair together). Allocates points. */
 int wim_acc_floor_from_json(const char *text, size_t len, struct wim_acc_floor *ret, struct wim_diag *diag);
 void wim_acc_floor_free(struct wim_acc_floor *f);
 /* σ/static of one axle (axle >= 0) or of the gross weight (axle = -1) of a vehicle type at a
@@ -175,6 +181,10 @@ double wim_acc_floor_rel(const struct wim_acc_floor *f, const char *vehicle, int
 /* The same for the joint-profile term (signed); NAN if unknown or not in the floor. */
 double wim_acc_floor_joint_rel(const struct wim_acc_floor *f, const char *vehicle, int axle,
 			       double speed_kmh);
+/* The joint-profile term of a passage with the given static load (kN, of the axle or the
+ * gross): joint_kn / static_kn where the floor has it in kN, else the relative term. */
+double wim_acc_floor_joint_at(const struct wim_acc_floor *f, const char *vehicle, int axle, double speed_kmh,
+			      double static_kn);
 
 /* ---- error statistics ---- */
 
