@@ -465,6 +465,84 @@ static void test_evaluate_statistics(void **state)
 	assert_int_equal(rep->overall.q[WIM_ACC_AXLE_INST].n, 5 * (N - 1));
 	assert_int_equal(rep->counts.ok, N);
 
+	/* the joint-profile term: its variance over the items adds to the road's mean square
+	 * (its mean is what a calibration per speed removes); the road part stays visible */
+	o.valid_only = false;
+	assert_int_equal(wim_acc_evaluate(t, N, r, N, &o, &fl, NULL, rep), 0);
+	double road_sd = as->floor_sd, gross_road_sd = all->q[WIM_ACC_GROSS_STATIC].floor_sd;
+	assert_float_equal(as->floor_road_sd, road_sd, 1e-12);
+	assert_float_equal(as->floor_joint_sd, 0, 1e-12); /* a floor without the joint term */
+	static const char joint_json[] =
+		"{\"schema\":\"wim-floor/1\",\"road_class\":\"A\",\"points\":["
+		"{\"vehicle\":\"semi5\",\"speed_kmh\":100,\"axle_rel\":[0.06,0.06,0."
+		"06,0.06,0.06],\"gross_rel\":0.03,\"axle_joint_rel\":[-0.06,-0.06,-0.06,"
+		"-0.06,-0.06],\"gross_joint_rel\":-0.05},"
+		"{\"vehicle\":\"semi5\",\"speed_kmh\":20,\"axle_rel\":[0.02,0.02,0."
+		"02,0.02,0.02],\"gross_rel\":0.01,\"axle_joint_rel\":[-0.02,-0.02,-0.02,"
+		"-0.02,-0.02],\"gross_joint_rel\":-0.01}]}";
+	struct wim_acc_floor fj;
+	assert_int_equal(wim_acc_floor_from_json(joint_json, sizeof(joint_json) - 1, &fj, &d), 0);
+	assert_float_equal(wim_acc_floor_joint_rel(&fj, "semi5", 3, 60), -0.04, 1e-12);
+	assert_float_equal(wim_acc_floor_joint_rel(&fj, "semi5", -1, 130), -0.05, 1e-12);
+	assert_true(isnan(wim_acc_floor_joint_rel(&fl, "semi5", 0, 60))); /* the old floor */
+	assert_true(isnan(wim_acc_floor_joint_rel(&fj, "car", 0, 60)));
+	assert_int_equal(wim_acc_evaluate(t, N, r, N, &o, &fj, NULL, rep), 0);
+	/* overall: each band's variance about its own mean, pooled (the calibration follows the
+	 * speed); every axle of a passage has the same term here, as has its gross weight */
+	double js = 0, ss_a = 0, ss_g = 0, bs[WIM_ACC_MAX_BANDS][4] = { { 0 } }; /* n, Σa, Σa², Σg² */
+	double bg[WIM_ACC_MAX_BANDS] = { 0 };
+	for (int i = 0; i < N; i++) {
+		double v = fmin(fmax(t[i].speed_kmh, 20), 100), w = (v - 20) / 80;
+		double ja = -(2 + 4 * w), jg = -(1 + 4 * w); /* % */
+		int b = 0;
+		while (b + 1 < o.n_bands && t[i].speed_kmh >= o.band_lo_kmh[b + 1])
+			b++;
+		bs[b][0] += 1, bs[b][1] += ja, bs[b][2] += ja * ja, bs[b][3] += jg * jg, bg[b] += jg;
+		js += ja;
+	}
+	for (int b = 0; b < WIM_ACC_MAX_BANDS; b++)
+		if (bs[b][0] > 0) {
+			ss_a += bs[b][2] - bs[b][1] * bs[b][1] / bs[b][0];
+			ss_g += bs[b][3] - bg[b] * bg[b] / bs[b][0];
+		}
+	double jsd = sqrt(ss_a / N), gsd = sqrt(ss_g / N);
+	assert_true(jsd > 0.1 && jsd < 1.5); /* smaller than the spread over all speeds */
+	const struct wim_acc_stat *b0 = &rep->bands[1].q[WIM_ACC_AXLE_STATIC];
+	assert_float_equal(b0->floor_joint_sd, sqrt((bs[1][2] - bs[1][1] * bs[1][1] / bs[1][0]) / bs[1][0]),
+			   1e-9);
+	const struct wim_acc_stat *aj = &rep->overall.q[WIM_ACC_AXLE_STATIC],
+				  *gj = &rep->overall.q[WIM_ACC_GROSS_STATIC];
+	assert_float_equal(aj->floor_road_sd, road_sd, 1e-9);
+	assert_float_equal(aj->floor_joint_sd, jsd, 1e-9);
+	assert_float_equal(aj->floor_joint_mean, js / N, 1e-9);
+	assert_float_equal(aj->floor_sd, sqrt(road_sd * road_sd + jsd * jsd), 1e-9);
+	assert_float_equal(gj->floor_sd, sqrt(gross_road_sd * gross_road_sd + gsd * gsd), 1e-9);
+	assert_float_equal(rep->overall.q[WIM_ACC_IDEAL_AXLE_STATIC].floor_joint_sd, jsd, 1e-9);
+	/* the group of four: its axles' joint terms weighted by their static loads, all equal */
+	assert_float_equal(rep->overall.q[WIM_ACC_GROUP_STATIC].floor_joint_sd, jsd, 1e-9);
+	/* the COST class of the road part alone is kept beside it */
+	assert_true(rep->overall.cost_floor_road[WIM_COST_GROSS].delta_min_pct <
+		    rep->overall.cost_floor[WIM_COST_GROSS].delta_min_pct);
+	/* the floor without kN: the relative term whatever the static load */
+	assert_float_equal(wim_acc_floor_joint_at(&fj, "semi5", 0, 100, 25), -0.06, 1e-12);
+	wim_acc_floor_free(&fj);
+	/* in kN: divided by the passage's own static load (a half-empty axle: twice the term) */
+	static const char kn_json[] = "{\"schema\":\"wim-floor/1\",\"points\":[{\"vehicle\":\"semi5\","
+				      "\"speed_kmh\":100,\"axle_rel\":[0.06,0.06],\"gross_rel\":0.03,"
+				      "\"axle_joint_rel\":[-0.06,-0.06],\"gross_joint_rel\":-0.06,"
+				      "\"axle_joint_kn\":[-3,-3],\"gross_joint_kn\":-6}]}";
+	assert_int_equal(wim_acc_floor_from_json(kn_json, sizeof(kn_json) - 1, &fj, &d), 0);
+	assert_float_equal(wim_acc_floor_joint_at(&fj, "semi5", 1, 100, 50), -0.06, 1e-12);
+	assert_float_equal(wim_acc_floor_joint_at(&fj, "semi5", 1, 120, 25), -0.12, 1e-12);
+	assert_float_equal(wim_acc_floor_joint_at(&fj, "semi5", -1, 100, 60), -0.1, 1e-12);
+	assert_float_equal(wim_acc_floor_joint_rel(&fj, "semi5", 0, 100), -0.06, 1e-12);
+	wim_acc_floor_free(&fj);
+	static const char half_joint[] = "{\"schema\":\"wim-floor/1\",\"points\":[{\"vehicle\":\"a\","
+					 "\"speed_kmh\":20,\"axle_rel\":[0.02],\"gross_rel\":0.01,"
+					 "\"axle_joint_rel\":[-0.02]}]}";
+	assert_int_equal(wim_acc_floor_from_json(half_joint, sizeof(half_joint) - 1, &fj, &d), -EINVAL);
+	assert_true(strstr(d.msg, "joint") != NULL);
+
 	wim_acc_floor_free(&fl);
 	free(rep);
 	free(t);
