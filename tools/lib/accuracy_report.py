@@ -662,7 +662,7 @@ def cmd_doc(a):
     w("- Station: `config/bench.yaml` (the rig's two lane segments, as in `config/demo.yaml`), with "
       "`processing: method:` set per method and `site_file:` pointing at that method's site file.\n")
     w("- Site set-up: `wim-sim hits` → `wim-calibrate joint` (the modes of each lane segment, once); per "
-      "method `wim-sim reference --loads` (two reference trucks, 10–90 km/h, three passes, both lanes, "
+      "method `wim-sim reference --loads` (two reference trucks, 10–130 km/h in steps of 20, five passes each, both lanes, "
       "class A road) → `wim-calibrate reference` (load factor over speed, speed factor). Nothing in the "
       "correction stage sees the ground truth.\n")
     w("- Two runs per method: the calibrated one (what the station reports; every static-load figure) and "
