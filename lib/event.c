@@ -61,6 +61,40 @@ static void tail(const struct fit *f, int sig, int m, double *ret_T, double *ret
 	*ret_U = U;
 }
 
+/* The window boundary at sample m, with the correction by the fitted ringing's tail averaged
+ * over boundaries k in [kb, ke): E(k) = ∫_m^k x dτ (signed) + T(k), and the same for the
+ * first moment, returned as the T and U of a boundary at m (so callers use them as tail()'s).
+ * The fit is never exact (close modes, a few periods of data); its error oscillates with the
+ * boundary's position, so a single boundary chosen within a period carries it whole into the
+ * moment times at speed, and the mean over one period of boundaries cancels most of it. */
+static void mean_tail(const struct fit *f, const double *x, int sig, int m, int kb, int ke, double *ret_T,
+		      double *ret_U)
+{
+	double dt = f->dt, sT = 0, sU = 0, cx = 0, cm = 0, t, u;
+	for (int k = m; k < ke; k++) { /* k >= m: ∫_m^k x */
+		if (k >= kb) {
+			tail(f, sig, k, &t, &u);
+			sT += cx + t;
+			sU += cm + k * dt * t + u;
+		}
+		cx += x[k] * dt;
+		cm += (double)k * dt * dt * x[k];
+	}
+	cx = cm = 0;
+	for (int k = m - 1; k >= kb; k--) { /* k < m: −∫_k^m x */
+		cx += x[k] * dt;
+		cm += (double)k * dt * dt * x[k];
+		if (k < ke) {
+			tail(f, sig, k, &t, &u);
+			sT += t - cx;
+			sU += k * dt * t + u - cm;
+		}
+	}
+	int nk = ke - kb;
+	*ret_T = nk > 0 ? sT / nk : 0;
+	*ret_U = nk > 0 ? sU / nk - m * dt * *ret_T : 0;
+}
+
 /* Fit free vibration with the lane's modes (plus a constant) on [i0, i1) of each signal;
  * Tikhonov-regularised because closely spaced modes are nearly collinear on short windows. */
 static void fit_ringing(const struct pl_lane *l, double *const *sig, int n_sig, int i0, int i1, struct fit *f)
@@ -362,8 +396,9 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 	/* Windows: each axle from just before its hump to just after it, so that noise over long
 	 * quiet stretches does not enter its moments. The ringing present at a window's start
 	 * and end is the free vibration fitted in the quiet interval around it; its tail
-	 * integrals are the momentum entering and leaving the window. Within a period of the
-	 * dominant mode the window edge goes where that momentum is smallest. */
+	 * integrals are the momentum entering and leaving the window, averaged over one period of
+	 * the dominant mode's window edges (mean_tail); where the quiet interval is shorter than
+	 * that, the edge goes where that momentum is smallest within the period. */
 	int ws[PL_MAX_EVENT_AXLES], we[PL_MAX_EVENT_AXLES];
 	double Ts[PL_MAX_EVENT_AXLES][MAX_SIG], Us[PL_MAX_EVENT_AXLES][MAX_SIG];
 	double Te[PL_MAX_EVENT_AXLES][MAX_SIG], Ue[PL_MAX_EVENT_AXLES][MAX_SIG];
@@ -410,8 +445,15 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 				overlap[a + 1] |= WIM_FLAG_OVERLAP;
 			}
 			we[a] = ws[a + 1] = m;
+			/* the shared boundary's correction averaged over the period around it */
+			int kb = m - period / 2 > hu[a].c ? m - period / 2 : hu[a].c;
+			int ke =
+				m - period / 2 + period < hu[a + 1].c ? m - period / 2 + period : hu[a + 1].c;
 			for (int sg = 0; sg < n_sig; sg++) {
-				tail(&f, sg, m, &Te[a][sg], &Ue[a][sg]);
+				if (f.ok && ke - kb >= period / 2)
+					mean_tail(&f, sig[sg], sg, m, kb, ke, &Te[a][sg], &Ue[a][sg]);
+				else
+					tail(&f, sg, m, &Te[a][sg], &Ue[a][sg]);
 				Ts[a + 1][sg] = Te[a][sg];
 				Us[a + 1][sg] = Ue[a][sg];
 			}
@@ -424,7 +466,11 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 		int e_hi = q1 - q0 > 2 * span ? q0 + span : q1;
 		fit_ringing(l, sig, n_sig, q0, e_hi, &f);
 		we[a] = q0;
-		if (f.ok && q1 > q0) {
+		bool avg = f.ok && q1 - q0 >= period;
+		if (avg) {
+			for (int sg = 0; sg < n_sig; sg++)
+				mean_tail(&f, sig[sg], sg, q0, q0, q0 + period, &Te[a][sg], &Ue[a][sg]);
+		} else if (f.ok && q1 > q0) {
 			double best = INFINITY;
 			for (int k = q0; k < q1 && k < q0 + period; k++) {
 				double t0, u0, t1, u1;
@@ -436,13 +482,18 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 				}
 			}
 		}
-		for (int sg = 0; sg < n_sig; sg++)
+		for (int sg = 0; sg < n_sig && !avg; sg++)
 			tail(&f, sg, we[a], &Te[a][sg], &Ue[a][sg]);
 		if (a + 1 < na) {
 			if (e_hi < q1)
 				fit_ringing(l, sig, n_sig, q1 - span, q1, &f);
 			ws[a + 1] = q1;
-			if (f.ok) {
+			avg = f.ok && q1 - q0 >= period;
+			if (avg) {
+				for (int sg = 0; sg < n_sig; sg++)
+					mean_tail(&f, sig[sg], sg, q1, q1 - period, q1, &Ts[a + 1][sg],
+						  &Us[a + 1][sg]);
+			} else if (f.ok) {
 				double best = INFINITY;
 				for (int k = q1 - 1; k >= q0 && k > q1 - period; k--) {
 					double t0, u0, t1, u1;
@@ -454,7 +505,7 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 					}
 				}
 			}
-			for (int sg = 0; sg < n_sig; sg++)
+			for (int sg = 0; sg < n_sig && !avg; sg++)
 				tail(&f, sg, ws[a + 1], &Ts[a + 1][sg], &Us[a + 1][sg]);
 		}
 	}
