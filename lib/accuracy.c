@@ -738,6 +738,52 @@ static int cmp_floor_point(const void *a, const void *b)
 	return (x->speed_kmh > y->speed_kmh) - (x->speed_kmh < y->speed_kmh);
 }
 
+/* A point's optional "payloads": the road's σ and the static loads in kN at points of the payload
+ * range, in its order (so the static loads are monotonic: they are linear in the payload). */
+static int floor_payloads(const json_t *pl, size_t i, struct wim_acc_floor_point *fp, struct wim_diag *d)
+{
+	fp->n_payloads = 0;
+	if (!pl)
+		return 0;
+	size_t np = json_array_size(pl);
+	if (!json_is_array(pl) || np < 2 || np > WIM_ACC_FLOOR_MAX_PAYLOADS)
+		return wim_diag_set(d, -EINVAL, NULL, 0, 0,
+				    "floor: points[%zu]: payloads needs 2..%d entries", i,
+				    WIM_ACC_FLOOR_MAX_PAYLOADS);
+	for (size_t k = 0; k < np; k++) {
+		json_t *q = json_array_get(pl, k), *fr = json_object_get(q, "fraction");
+		json_t *as = json_object_get(q, "axle_static_kn"), *ag = json_object_get(q, "axle_sigma_kn");
+		json_t *gs = json_object_get(q, "gross_static_kn"),
+		       *gg = json_object_get(q, "gross_sigma_kn");
+		int bad = !json_is_number(fr) || !json_is_array(as) || !json_is_array(ag) ||
+			  !json_is_number(gs) || !json_is_number(gg) ||
+			  json_array_size(as) != (size_t)fp->n_axles ||
+			  json_array_size(ag) != (size_t)fp->n_axles;
+		if (!bad) {
+			fp->payload_frac[k] = json_number_value(fr);
+			fp->gross_static_kn[k] = json_number_value(gs);
+			fp->gross_sigma_kn[k] = json_number_value(gg);
+			bad |= !(fp->gross_static_kn[k] > 0) || !(fp->gross_sigma_kn[k] >= 0);
+			bad |= k > 0 && !(fp->payload_frac[k] > fp->payload_frac[k - 1]);
+			for (int a = 0; a < fp->n_axles && !bad; a++) {
+				json_t *x = json_array_get(as, (size_t)a), *y = json_array_get(ag, (size_t)a);
+				fp->axle_static_kn[k][a] = json_is_number(x) ? json_number_value(x) : NAN;
+				fp->axle_sigma_kn[k][a] = json_is_number(y) ? json_number_value(y) : NAN;
+				bad |= !(fp->axle_static_kn[k][a] > 0) || !(fp->axle_sigma_kn[k][a] >= 0);
+			}
+		}
+		if (bad)
+			return wim_diag_set(
+				d, -EINVAL, NULL, 0, 0,
+				"floor: points[%zu].payloads[%zu] needs fraction (increasing), "
+				"axle_static_kn and axle_sigma_kn (as long as axle_rel, > 0 and >= 0), "
+				"gross_static_kn, gross_sigma_kn",
+				i, k);
+	}
+	fp->n_payloads = (int)np;
+	return 0;
+}
+
 int wim_acc_floor_from_json(const char *text, size_t len, struct wim_acc_floor *ret, struct wim_diag *d)
 {
 	json_error_t je;
@@ -820,6 +866,9 @@ int wim_acc_floor_from_json(const char *text, size_t len, struct wim_acc_floor *
 				     i);
 			goto free_points;
 		}
+		if ((e = floor_payloads(json_object_get(p, "payloads"), i, fp, d)))
+			goto free_points;
+		e = -EINVAL;
 	}
 	f.n_points = (int)n;
 	qsort(f.points, n, sizeof(*f.points), cmp_floor_point);
@@ -833,12 +882,41 @@ free_root:
 	return e;
 }
 
-enum floor_term { TERM_ROAD, TERM_JOINT_REL, TERM_JOINT_KN };
+enum floor_term { TERM_ROAD, TERM_JOINT_REL, TERM_JOINT_KN, TERM_ROAD_KN };
 
-static double point_rel(const struct wim_acc_floor_point *p, int axle, enum floor_term term)
+/* The road's σ in kN at a static load, linear in it between the point's payload points and held
+ * at the ends: the static loads are linear in the payload, so they run one way along the points. */
+static double road_kn_at(const struct wim_acc_floor_point *p, int axle, double static_kn)
+{
+	int n = p->n_payloads;
+	if (n < 2 || axle >= p->n_axles || !isfinite(static_kn))
+		return NAN;
+	double s[WIM_ACC_FLOOR_MAX_PAYLOADS], g[WIM_ACC_FLOOR_MAX_PAYLOADS];
+	for (int k = 0; k < n; k++) {
+		s[k] = axle < 0 ? p->gross_static_kn[k] : p->axle_static_kn[k][axle];
+		g[k] = axle < 0 ? p->gross_sigma_kn[k] : p->axle_sigma_kn[k][axle];
+	}
+	double span = s[n - 1] - s[0];
+	/* an axle the payload does not load: keep σ at the maximum payload, as the floor was */
+	if (!(fabs(span) > 1e-6 * fabs(s[n - 1])))
+		return g[n - 1];
+	double sign = span > 0 ? 1 : -1, x = sign * static_kn;
+	if (x <= sign * s[0])
+		return g[0];
+	for (int k = 1; k < n; k++)
+		if (x <= sign * s[k]) {
+			double w = (static_kn - s[k - 1]) / (s[k] - s[k - 1]);
+			return (1 - w) * g[k - 1] + w * g[k];
+		}
+	return g[n - 1];
+}
+
+static double point_rel(const struct wim_acc_floor_point *p, int axle, enum floor_term term, double static_kn)
 {
 	if ((term == TERM_JOINT_REL && !p->has_joint) || (term == TERM_JOINT_KN && !p->has_joint_kn))
 		return NAN;
+	if (term == TERM_ROAD_KN)
+		return road_kn_at(p, axle, static_kn);
 	if (axle < 0)
 		return term == TERM_ROAD ? p->gross_rel
 					 : (term == TERM_JOINT_REL ? p->gross_joint_rel : p->gross_joint_kn);
@@ -850,7 +928,7 @@ static double point_rel(const struct wim_acc_floor_point *p, int axle, enum floo
 }
 
 static double floor_interp(const struct wim_acc_floor *f, const char *vehicle, int axle, double v,
-			   enum floor_term term)
+			   enum floor_term term, double static_kn)
 {
 	if (!f || !vehicle)
 		return NAN;
@@ -865,33 +943,43 @@ static double floor_interp(const struct wim_acc_floor *f, const char *vehicle, i
 	if (lo < 0)
 		return NAN;
 	if (v <= f->points[lo].speed_kmh)
-		return point_rel(&f->points[lo], axle, term);
+		return point_rel(&f->points[lo], axle, term, static_kn);
 	for (int i = lo + 1; i <= hi; i++)
 		if (v <= f->points[i].speed_kmh) {
 			const struct wim_acc_floor_point *a = &f->points[i - 1], *b = &f->points[i];
 			double w = (v - a->speed_kmh) / (b->speed_kmh - a->speed_kmh);
-			return (1 - w) * point_rel(a, axle, term) + w * point_rel(b, axle, term);
+			return (1 - w) * point_rel(a, axle, term, static_kn) +
+			       w * point_rel(b, axle, term, static_kn);
 		}
-	return point_rel(&f->points[hi], axle, term);
+	return point_rel(&f->points[hi], axle, term, static_kn);
 }
 
 double wim_acc_floor_rel(const struct wim_acc_floor *f, const char *vehicle, int axle, double v)
 {
-	return floor_interp(f, vehicle, axle, v, TERM_ROAD);
+	return floor_interp(f, vehicle, axle, v, TERM_ROAD, NAN);
 }
 
 double wim_acc_floor_joint_rel(const struct wim_acc_floor *f, const char *vehicle, int axle, double v)
 {
-	return floor_interp(f, vehicle, axle, v, TERM_JOINT_REL);
+	return floor_interp(f, vehicle, axle, v, TERM_JOINT_REL, NAN);
+}
+
+double wim_acc_floor_road_at(const struct wim_acc_floor *f, const char *vehicle, int axle, double v,
+			     double static_kn)
+{
+	double kn = floor_interp(f, vehicle, axle, v, TERM_ROAD_KN, static_kn);
+	if (isfinite(kn))
+		return static_kn > 0 ? kn / static_kn : NAN;
+	return floor_interp(f, vehicle, axle, v, TERM_ROAD, NAN);
 }
 
 double wim_acc_floor_joint_at(const struct wim_acc_floor *f, const char *vehicle, int axle, double v,
 			      double static_kn)
 {
-	double kn = floor_interp(f, vehicle, axle, v, TERM_JOINT_KN);
+	double kn = floor_interp(f, vehicle, axle, v, TERM_JOINT_KN, NAN);
 	if (isfinite(kn))
 		return static_kn > 0 ? kn / static_kn : NAN;
-	return floor_interp(f, vehicle, axle, v, TERM_JOINT_REL);
+	return floor_interp(f, vehicle, axle, v, TERM_JOINT_REL, NAN);
 }
 
 /* ---------------------------------------------------------------- statistics */
@@ -1151,7 +1239,7 @@ static int vehicle_errors(const struct wim_truth_vehicle *t, const struct wim_ve
 	for (int a = 0; a < n; a++) {
 		const struct wim_truth_axle *ta = &t->axles[a];
 		const struct wim_axle_record *ra = &r->axles[a];
-		double fa = wim_acc_floor_rel(fl, t->vehicle, a, t->speed_kmh) * 100,
+		double fa = wim_acc_floor_road_at(fl, t->vehicle, a, t->speed_kmh, ta->static_kn) * 100,
 		       ja = wim_acc_floor_joint_at(fl, t->vehicle, a, t->speed_kmh, ta->static_kn) * 100;
 		double e_inst = rel_pct(ra->load_kn, ta->mean_kn),
 		       e_static = rel_pct(ra->load_kn, ta->static_kn);
@@ -1214,7 +1302,9 @@ static int vehicle_errors(const struct wim_truth_vehicle *t, const struct wim_ve
 			st += t->axles[k].static_kn;
 			ld += r->axles[k].load_kn;
 			inst += t->axles[k].mean_kn;
-			double f = wim_acc_floor_rel(fl, t->vehicle, k, t->speed_kmh) * t->axles[k].static_kn;
+			double f = wim_acc_floor_road_at(fl, t->vehicle, k, t->speed_kmh,
+							 t->axles[k].static_kn) *
+				   t->axles[k].static_kn;
 			floor_ok &= isfinite(f);
 			var += f * f; /* root-sum-square: the spectral output has no cross-spectra of axles */
 			jsum += wim_acc_floor_joint_at(fl, t->vehicle, k, t->speed_kmh,
@@ -1228,7 +1318,7 @@ static int vehicle_errors(const struct wim_truth_vehicle *t, const struct wim_ve
 					   jgrp))))
 			return e;
 	}
-	double fg = wim_acc_floor_rel(fl, t->vehicle, -1, t->speed_kmh) * 100,
+	double fg = wim_acc_floor_road_at(fl, t->vehicle, -1, t->speed_kmh, t->gvw_kn) * 100,
 	       jg = wim_acc_floor_joint_at(fl, t->vehicle, -1, t->speed_kmh, t->gvw_kn) * 100;
 	double eg_inst = rel_pct(r->gvw_kn, inst_sum), eg_static = rel_pct(r->gvw_kn, t->gvw_kn);
 	if (t->gvw_kn > o->cost_min_gross_kn) {

@@ -549,6 +549,125 @@ static void test_evaluate_statistics(void **state)
 	free(r);
 }
 
+/* The road's σ at each passage's own payload: σ in kN read at the passage's static load between
+ * the floor's payload points (linear, held at the ends), over that static load. */
+static void test_floor_payloads(void **state)
+{
+	(void)state;
+	/* truck2-like: axle 1 and the gross gain static load with the payload, axle 2 of another
+	 * type loses it (a payload ahead of it); the 20 km/h point has half the 100 km/h σ */
+	static const char js[] =
+		"{\"schema\":\"wim-floor/1\",\"points\":["
+		"{\"vehicle\":\"truck2\",\"speed_kmh\":100,\"axle_rel\":[0.05,0.0636],\"gross_rel\":0.047,"
+		"\"payloads\":[{\"fraction\":0,\"axle_static_kn\":[40,30],\"axle_sigma_kn\":[2,4],"
+		"\"gross_static_kn\":70,\"gross_sigma_kn\":5},"
+		"{\"fraction\":0.5,\"axle_static_kn\":[50,70],\"axle_sigma_kn\":[2.2,6],"
+		"\"gross_static_kn\":120,\"gross_sigma_kn\":6.5},"
+		"{\"fraction\":1,\"axle_static_kn\":[60,110],\"axle_sigma_kn\":[3,7],"
+		"\"gross_static_kn\":170,\"gross_sigma_kn\":8}]},"
+		"{\"vehicle\":\"truck2\",\"speed_kmh\":20,\"axle_rel\":[0.025,0.0318],\"gross_rel\":0.0235,"
+		"\"payloads\":[{\"fraction\":0,\"axle_static_kn\":[40,30],\"axle_sigma_kn\":[1,2],"
+		"\"gross_static_kn\":70,\"gross_sigma_kn\":2.5},"
+		"{\"fraction\":0.5,\"axle_static_kn\":[50,70],\"axle_sigma_kn\":[1.1,3],"
+		"\"gross_static_kn\":120,\"gross_sigma_kn\":3.25},"
+		"{\"fraction\":1,\"axle_static_kn\":[60,110],\"axle_sigma_kn\":[1.5,3.5],"
+		"\"gross_static_kn\":170,\"gross_sigma_kn\":4}]},"
+		"{\"vehicle\":\"bus\",\"speed_kmh\":100,\"axle_rel\":[0.05,0.05],\"gross_rel\":0.04,"
+		"\"payloads\":[{\"fraction\":0,\"axle_static_kn\":[50,60],\"axle_sigma_kn\":[1,3],"
+		"\"gross_static_kn\":110,\"gross_sigma_kn\":4},"
+		"{\"fraction\":1,\"axle_static_kn\":[40,60],\"axle_sigma_kn\":[3,4],"
+		"\"gross_static_kn\":100,\"gross_sigma_kn\":5}]},"
+		"{\"vehicle\":\"old\",\"speed_kmh\":100,\"axle_rel\":[0.05],\"gross_rel\":0.04}]}";
+	struct wim_acc_floor fl;
+	struct wim_diag d = { 0 };
+	assert_int_equal(wim_acc_floor_from_json(js, sizeof(js) - 1, &fl, &d), 0);
+	/* between the points, linear in the static load: 45 kN is half-way from 40 to 50 */
+	assert_float_equal(wim_acc_floor_road_at(&fl, "truck2", 0, 100, 45), 2.1 / 45, 1e-12);
+	assert_float_equal(wim_acc_floor_road_at(&fl, "truck2", 1, 100, 90), 6.5 / 90, 1e-12);
+	assert_float_equal(wim_acc_floor_road_at(&fl, "truck2", -1, 100, 145), 7.25 / 145, 1e-12);
+	/* at the points themselves: the empty σ is 2.5 times the loaded one relative to static */
+	assert_float_equal(wim_acc_floor_road_at(&fl, "truck2", 1, 100, 30), 4.0 / 30, 1e-12);
+	assert_float_equal(wim_acc_floor_road_at(&fl, "truck2", 1, 100, 110), 7.0 / 110, 1e-12);
+	/* clamped: σ in kN held at the ends, still divided by the passage's own load */
+	assert_float_equal(wim_acc_floor_road_at(&fl, "truck2", 0, 100, 20), 2.0 / 20, 1e-12);
+	assert_float_equal(wim_acc_floor_road_at(&fl, "truck2", 0, 100, 80), 3.0 / 80, 1e-12);
+	/* in speed between the points (60 km/h: half-way), and held beyond them */
+	assert_float_equal(wim_acc_floor_road_at(&fl, "truck2", 0, 60, 45), (2.1 + 1.05) / 2 / 45, 1e-12);
+	assert_float_equal(wim_acc_floor_road_at(&fl, "truck2", 0, 5, 45), 1.05 / 45, 1e-12);
+	assert_float_equal(wim_acc_floor_road_at(&fl, "truck2", 0, 130, 60), 3.0 / 60, 1e-12);
+	/* the relative term stays the one of the maximum payload */
+	assert_float_equal(wim_acc_floor_rel(&fl, "truck2", 0, 100), 0.05, 1e-12);
+	/* a static load that falls with the payload, and one the payload does not change (σ at the
+	 * maximum payload) */
+	assert_float_equal(wim_acc_floor_road_at(&fl, "bus", 0, 100, 45), 2.0 / 45, 1e-12);
+	assert_float_equal(wim_acc_floor_road_at(&fl, "bus", 0, 100, 55), 1.0 / 55, 1e-12);
+	assert_float_equal(wim_acc_floor_road_at(&fl, "bus", 0, 100, 35), 3.0 / 35, 1e-12);
+	assert_float_equal(wim_acc_floor_road_at(&fl, "bus", 1, 100, 60), 4.0 / 60, 1e-12);
+	assert_float_equal(wim_acc_floor_road_at(&fl, "bus", -1, 100, 105), 4.5 / 105, 1e-12);
+	/* a floor without payloads: its relative term, whatever the static load */
+	assert_float_equal(wim_acc_floor_road_at(&fl, "old", 0, 100, 10), 0.05, 1e-12);
+	assert_float_equal(wim_acc_floor_road_at(&fl, "old", -1, 50, 300), 0.04, 1e-12);
+	assert_true(isnan(wim_acc_floor_road_at(&fl, "truck2", 2, 100, 45)));
+	assert_true(isnan(wim_acc_floor_road_at(&fl, "car", 0, 100, 45)));
+
+	/* the statistics use it: two truck2 at 100 km/h, one empty, one loaded */
+	struct wim_truth_vehicle t[2];
+	struct wim_vehicle_record r[2];
+	static const double st[2][2] = { { 40, 30 }, { 60, 110 } };
+	for (int i = 0; i < 2; i++) {
+		make_truth(&t[i], (uint32_t)i + 1, 1, 10.0 * i, 2, 100);
+		t[i].gvw_kn = 0;
+		for (int a = 0; a < 2; a++) {
+			t[i].axles[a].static_kn = st[i][a];
+			t[i].axles[a].mean_kn = st[i][a];
+			t[i].gvw_kn += st[i][a];
+		}
+		make_record(&r[i], &t[i], 1.0);
+	}
+	struct wim_acc_options o;
+	wim_acc_options_default(&o);
+	o.min_load_kn = 1;
+	o.cost_min_gross_kn = 1;
+	struct wim_acc_report *rep = calloc(1, sizeof(*rep));
+	assert_int_equal(wim_acc_evaluate(t, 2, r, 2, &o, &fl, NULL, rep), 0);
+	const struct wim_acc_stat *as = &rep->overall.q[WIM_ACC_AXLE_STATIC],
+				  *gs = &rep->overall.q[WIM_ACC_GROSS_STATIC];
+	double ms = (pow(2.0 / 40, 2) + pow(4.0 / 30, 2) + pow(3.0 / 60, 2) + pow(7.0 / 110, 2)) / 4;
+	assert_int_equal(as->n_floor, 4);
+	assert_float_equal(as->floor_road_sd, 100 * sqrt(ms), 1e-9);
+	assert_float_equal(gs->floor_road_sd, 100 * sqrt((pow(5.0 / 70, 2) + pow(8.0 / 170, 2)) / 2), 1e-9);
+	/* the maximum payload's σ/static for all would have been lower */
+	double ms_max = (2 * 0.05 * 0.05 + 2 * 0.0636 * 0.0636) / 4;
+	assert_true(as->floor_road_sd > 100 * sqrt(ms_max) * 1.3);
+	free(rep);
+	wim_acc_floor_free(&fl);
+
+	/* payloads that do not fit: one point, the wrong length, fractions not increasing */
+	static const char *bad[] = {
+		"{\"schema\":\"wim-floor/"
+		"1\",\"points\":[{\"vehicle\":\"a\",\"speed_kmh\":10,\"axle_rel\":[0.1],"
+		"\"gross_rel\":0.1,\"payloads\":[{\"fraction\":0,\"axle_static_kn\":[1],\"axle_sigma_kn\":[1]"
+		","
+		"\"gross_static_kn\":1,\"gross_sigma_kn\":1}]}]}",
+		"{\"schema\":\"wim-floor/"
+		"1\",\"points\":[{\"vehicle\":\"a\",\"speed_kmh\":10,\"axle_rel\":[0.1],"
+		"\"gross_rel\":0.1,\"payloads\":[{\"fraction\":0,\"axle_static_kn\":[1,2],\"axle_sigma_kn\":["
+		"1],"
+		"\"gross_static_kn\":1,\"gross_sigma_kn\":1},{\"fraction\":1,\"axle_static_kn\":[1],"
+		"\"axle_sigma_kn\":[1],\"gross_static_kn\":1,\"gross_sigma_kn\":1}]}]}",
+		"{\"schema\":\"wim-floor/"
+		"1\",\"points\":[{\"vehicle\":\"a\",\"speed_kmh\":10,\"axle_rel\":[0.1],"
+		"\"gross_rel\":0.1,\"payloads\":[{\"fraction\":1,\"axle_static_kn\":[1],\"axle_sigma_kn\":[1]"
+		","
+		"\"gross_static_kn\":1,\"gross_sigma_kn\":1},{\"fraction\":0,\"axle_static_kn\":[2],"
+		"\"axle_sigma_kn\":[1],\"gross_static_kn\":2,\"gross_sigma_kn\":1}]}]}",
+	};
+	for (size_t i = 0; i < WIM_ARRAY_SIZE(bad); i++) {
+		assert_int_equal(wim_acc_floor_from_json(bad[i], strlen(bad[i]), &fl, &d), -EINVAL);
+		assert_true(strstr(d.msg, "payloads") != NULL);
+	}
+}
+
 static void test_options_and_floor_errors(void **state)
 {
 	(void)state;
@@ -593,6 +712,7 @@ int main(void)
 		cmocka_unit_test(test_cost_pi0_table),	    cmocka_unit_test(test_cost_worked_example),
 		cmocka_unit_test(test_cost_class_values),   cmocka_unit_test(test_match_cases),
 		cmocka_unit_test(test_evaluate_statistics), cmocka_unit_test(test_options_and_floor_errors),
+		cmocka_unit_test(test_floor_payloads),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -22,10 +22,12 @@ import sys
 
 
 def parse_spectral(path):
-    """One `wim-sim spectral` table: vehicle name, {speed: (axle ratios, gross ratio, axle joint
-    terms, gross joint term)}. Columns by the header line; tables from before the joint/st
-    column give no joint terms (None)."""
-    vehicle, rows, cols = None, {}, None
+    """One `wim-sim spectral` table (or one per payload point, --payload-points): vehicle name,
+    {payload fraction or None: {speed: row}} with row = (axle ratios, gross ratio, axle joint
+    terms, gross joint term, axle joint kN, gross joint kN, axle static kN, gross static kN,
+    axle sigma kN, gross sigma kN). Columns by the header line; tables from before the joint/st
+    column give no joint terms (None), tables without a payload column the key None."""
+    vehicle, tables, cols = None, {}, None
     with open(path) as f:
         for line in f:
             if line.startswith("#"):
@@ -38,29 +40,31 @@ def parse_spectral(path):
             if not cols or len(p) != len(cols):
                 continue
             v = float(p[0])
-            axles, gross, axle_joint, gross_joint, axle_jkn, gross_jkn = rows.setdefault(
-                v, ([], [None], [], [None], [], [None]))
+            frac = float(p[cols["payload"]]) if "payload" in cols else None
+            row = tables.setdefault(frac, {}).setdefault(v, tuple([] if i % 2 == 0 else [None] for i in range(10)))
             joint = float(p[cols["joint/st"]]) if "joint/st" in cols else None
             jkn = float(p[cols["joint_kn"]]) if "joint_kn" in cols else None
-            if p[1] == "gross":
-                gross[0] = float(p[cols["sigma/st"]])
-                gross_joint[0] = joint
-                gross_jkn[0] = jkn
-            else:
-                axles.append(float(p[cols["sigma/st"]]))
-                axle_joint.append(joint)
-                axle_jkn.append(jkn)
-    if not vehicle or not rows:
+            vals = (float(p[cols["sigma/st"]]), joint, jkn, float(p[cols["static_kn"]]), float(p[cols["sigma_kn"]]))
+            for k, x in enumerate(vals):
+                if p[1] == "gross":
+                    row[2 * k + 1][0] = x
+                else:
+                    row[2 * k].append(x)
+    if not vehicle or not tables:
         sys.exit(f"accuracy_report: {path}: not a wim-sim spectral table")
-    return vehicle, rows
+    return vehicle, tables
 
 
 def cmd_floor(a):
     points = []
     for path in a.spectral:
-        vehicle, rows = parse_spectral(path)
+        vehicle, tables = parse_spectral(path)
+        # the relative terms (the floor's one payload, as before) from the highest payload
+        top = max(tables, key=lambda k: -1 if k is None else k)
+        rows = tables[top]
+        fracs = sorted(k for k in tables if k is not None)
         for v in sorted(rows):
-            axles, gross, axle_joint, gross_joint, axle_jkn, gross_jkn = rows[v]
+            axles, gross, axle_joint, gross_joint, axle_jkn, gross_jkn = rows[v][:6]
             pt = {"vehicle": vehicle, "speed_kmh": v, "axle_rel": axles, "gross_rel": gross[0]}
             if gross_joint[0] is not None and None not in axle_joint:
                 # the deterministic load of the joint's own profile, signed (wim_spectral_joint)
@@ -71,10 +75,19 @@ def cmd_floor(a):
                 # passage's own static load
                 pt["axle_joint_kn"] = axle_jkn
                 pt["gross_joint_kn"] = gross_jkn[0]
+            if len(fracs) >= 2 and all(v in tables[q] for q in fracs):
+                # the road's sigma in kN at each payload point: read at each passage's own
+                # static load (wim_acc_floor_road_at)
+                pt["payloads"] = [{"fraction": q, "axle_static_kn": tables[q][v][6],
+                                   "axle_sigma_kn": tables[q][v][8],
+                                   "gross_static_kn": tables[q][v][7][0],
+                                   "gross_sigma_kn": tables[q][v][9][0]} for q in fracs]
             points.append(pt)
     doc = {"schema": "wim-floor/1", "road_class": a.road,
-           "source": "wim-sim spectral (seed 000), payload at each type's maximum; "
-                     "*_joint_rel, *_joint_kn: the joint's own height profile (wim_spectral_joint)",
+           "source": "wim-sim spectral (seed 000); *_rel at each type's maximum payload, payloads: "
+                     "the road's sigma in kN at points of the payload range, read at each passage's "
+                     "static load; *_joint_rel, *_joint_kn: the joint's own height profile "
+                     "(wim_spectral_joint), at the maximum payload",
            "points": points}
     with open(a.output, "w") as f:
         json.dump(doc, f, indent=1)

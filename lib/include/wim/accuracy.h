@@ -145,6 +145,8 @@ void wim_acc_match_free(struct wim_acc_match *m);
 
 /* ---- dynamic-load floor (spectral method, σ/static per vehicle type and speed) ---- */
 
+#define WIM_ACC_FLOOR_MAX_PAYLOADS 8
+
 struct wim_acc_floor_point {
 	char vehicle[WIM_VEH_NAME_LEN];
 	double speed_kmh;
@@ -161,6 +163,15 @@ struct wim_acc_floor_point {
 	int has_joint_kn;
 	double axle_joint_kn[WIM_VEH_MAX_AXLES];
 	double gross_joint_kn;
+	/* the road's σ in kN at n_payloads points of the type's payload range (0 or >= 2; a floor
+	 * made before them has 0), in the order of the payload, with the static loads there: σ in kN
+	 * is far from proportional to the static load (an empty axle bounces more per kN), so each
+	 * passage's σ is read at its own static load (wim_acc_floor_road_at) */
+	int n_payloads;
+	double payload_frac[WIM_ACC_FLOOR_MAX_PAYLOADS];
+	double axle_static_kn[WIM_ACC_FLOOR_MAX_PAYLOADS][WIM_VEH_MAX_AXLES];
+	double axle_sigma_kn[WIM_ACC_FLOOR_MAX_PAYLOADS][WIM_VEH_MAX_AXLES];
+	double gross_static_kn[WIM_ACC_FLOOR_MAX_PAYLOADS], gross_sigma_kn[WIM_ACC_FLOOR_MAX_PAYLOADS];
 };
 
 struct wim_acc_floor {
@@ -171,13 +182,20 @@ struct wim_acc_floor {
 
 /* JSON {"schema":"wim-floor/1","road_class":"A","points":[{"vehicle":"semi5","speed_kmh":30,
  * "axle_rel":[..],"gross_rel":.., "axle_joint_rel":[..],"gross_joint_rel":..,
- * "axle_joint_kn":[..],"gross_joint_kn":..}, ..]} (docs/accuracy.md; the joint members
- * optional, each pair together). Allocates points. */
+ * "axle_joint_kn":[..],"gross_joint_kn":.., "payloads":[{"fraction":0,"axle_static_kn":[..],
+ * "axle_sigma_kn":[..],"gross_static_kn":..,"gross_sigma_kn":..}, ..]}, ..]} (docs/accuracy.md;
+ * the joint members and payloads optional, each joint pair together; payloads 2..8 in the order
+ * of the fraction). Allocates points. */
 int wim_acc_floor_from_json(const char *text, size_t len, struct wim_acc_floor *ret, struct wim_diag *diag);
 void wim_acc_floor_free(struct wim_acc_floor *f);
 /* σ/static of one axle (axle >= 0) or of the gross weight (axle = -1) of a vehicle type at a
  * speed, linear in speed between the points (clamped at the ends); NAN if unknown. */
 double wim_acc_floor_rel(const struct wim_acc_floor *f, const char *vehicle, int axle, double speed_kmh);
+/* The road's σ / static of a passage with the given static load (kN, of the axle or the gross):
+ * where the floor has payload points, σ in kN linear in the static load between them (clamped
+ * to the ends) and over static_kn; else wim_acc_floor_rel (the floor's one payload). */
+double wim_acc_floor_road_at(const struct wim_acc_floor *f, const char *vehicle, int axle, double speed_kmh,
+			     double static_kn);
 /* The same for the joint-profile term (signed); NAN if unknown or not in the floor. */
 double wim_acc_floor_joint_rel(const struct wim_acc_floor *f, const char *vehicle, int axle,
 			       double speed_kmh);
