@@ -88,4 +88,37 @@ read -r meta frames bad <"$tmp/recv.out"
 [ "$bad" -eq 0 ] || fail "bad datagrams: $bad"
 # 5 s, 2 lanes, 250 samples a frame at 5 kHz: 200 frames
 [ "$frames" -eq 200 ] || fail "frames received: $frames, want 200"
+
+# spectral --payload-points: the ends are the rig's payload range (every body's min_kg and max_kg
+# in the vehicle file, drawn uniformly per passage), each table the same as --payload at it
+for v in motorcycle truck_trailer; do
+	mins=$(sed -n 's/.*payload: {min_kg: \([0-9.]*\), max_kg: \([0-9.]*\).*/\1/p' "$src/config/vehicles/$v.yaml" | paste -sd,)
+	maxs=$(sed -n 's/.*payload: {min_kg: \([0-9.]*\), max_kg: \([0-9.]*\).*/\2/p' "$src/config/vehicles/$v.yaml" | paste -sd,)
+	mids=$(paste -d' ' <(tr , '\n' <<<"$mins") <(tr , '\n' <<<"$maxs") | awk '{ print ($1 + $2) / 2 }' | paste -sd,)
+	"$sim" spectral --vehicle "$v" --speeds 30,110 --payload-points 0,0.5,1 >"$tmp/pp.txt"
+	i=0
+	for pl in "$mins" "$mids" "$maxs"; do
+		f=$(echo "0 0.5 1" | cut -d' ' -f$((i + 1)))
+		kg=$(grep "^# payload $f:" "$tmp/pp.txt" | grep -o '[0-9.]* kg' | awk '{ print $1 }' | paste -sd,)
+		[ "$kg" = "$pl" ] || fail "spectral $v: payload $f is '$kg' kg, want '$pl' (the vehicle file's range)"
+		"$sim" spectral --vehicle "$v" --speeds 30,110 --payload "$pl" | awk '!/^#/ && $1 != "speed_kmh" { $1 = $1; print }' \
+			>"$tmp/one.txt"
+		awk -v f="$f" '!/^#/ && $1 != "speed_kmh" && $NF + 0 == f + 0 { NF--; print }' "$tmp/pp.txt" |
+			diff - "$tmp/one.txt" >/dev/null || fail "spectral $v: the payload $f table differs from --payload $pl"
+		i=$((i + 1))
+	done
+	# the empty end really is lighter and (relative to its static load) bounces more
+	awk '!/^#/ && $1 == "110.0" && $2 == "gross" { st[$NF] = $3; rel[$NF] = $5 }
+		END { exit !(st["0.000"] < st["1.000"] && rel["0.000"] > rel["1.000"]) }' "$tmp/pp.txt" ||
+		fail "spectral $v: the empty gross is not lighter with a larger sigma/static"
+done
+for args in "--payload-points 1.5" "--payload-points 0,1 --payload 0" "--payload-points 0,1 --psd x.csv"; do
+	set +e
+	# shellcheck disable=SC2086
+	"$sim" spectral --vehicle truck2 $args >/dev/null 2>"$tmp/err"
+	rc=$?
+	set -e
+	[ $rc -eq 2 ] || fail "'wim-sim spectral $args' exited $rc, want 2"
+done
+
 echo "ok: usage, parameter errors, CSV round trip, UDP stream ($frames frames)"

@@ -89,7 +89,7 @@ static int spectral_table(const struct wim_veh_params *pp, const double *payload
 	if (isfinite(frac)) {
 		printf("# payload %g:", frac);
 		for (int b = 0; b < p.n_bodies; b++)
-			printf("%s %s %.0f kg", b ? "," : "", p.bodies[b].name, payload[b]);
+			printf("%s %s %.6g kg", b ? "," : "", p.bodies[b].name, payload[b]);
 		printf("\n");
 	}
 	printf("%9s %5s %10s %10s %9s", "speed_kmh", "axle", "static_kn", "sigma_kn", "sigma/st");
