@@ -683,9 +683,14 @@ def cmd_doc(a):
       "makes of the joint's forces: the figures against the instantaneous tyre force come from it, since "
       "the calibration maps the joint's reading to static loads, not to the instantaneous force.\n")
     w("- Floor: `wim-sim spectral` (the spectral method of seed 000, the vehicles' linearised models) per "
-      "vehicle type, speed and road class, at each type's maximum payload, in two parts. (1) The road: the "
+      "vehicle type, speed and road class, at each passage's own payload, in two parts. (1) The road: the "
       "standard deviation σ_road of the dynamic load caused by the ISO 8608 roughness, over the static "
-      "load. (2) The joint's own height profile (`wim_spectral_joint`, column `joint/st`): the lamella tops "
+      "load. It is computed in kN for the empty, the half and the fully loaded vehicle (`--payload-points "
+      "0,0.5,1` of every body's payload range, which the rig draws uniformly per passage) and read at each "
+      "passage's own static axle (gross) load, linearly between those points and held at the ends: σ_road "
+      "in kN is far from proportional to the static load (truck2's rear axle at 110 km/h, class A: 4.6 kN "
+      "empty, 15.6 % of its 29.4 kN, and 6.8 kN loaded, 6.1 % of 112.8 kN), so an empty vehicle's floor is "
+      "not the loaded one's ratio. (2) The joint's own height profile (`wim_spectral_joint`, column `joint/st`): the lamella tops "
       "lie `lamella_drop_mm` below the pavement and the tyre bridges the gaps, so every axle meets the same "
       "deterministic dip; its load, averaged while the axle is on the lamellae (weighted as the truth's "
       "`mean_kn`), over the static load is d, signed. The dip's load in kN hardly depends on the payload "
@@ -696,7 +701,7 @@ def cmd_doc(a):
       "their axles); the overall row pools the bands' variances about their own means, since the "
       "calibration follows the speed. The floor class is the COST 323 class of errors with mean 0 and that σ. The "
       "\"road only\" columns keep the floor as it was defined before the joint-profile term (σ_road "
-      "alone), and \"joint profile\" gives d's mean ± sd over the band.\n")
+      "alone, at each passage's payload as above), and \"joint profile\" gives d's mean ± sd over the band.\n")
     w("- Perfect joint: the true instantaneous tyre force on the lamellae (truth `mean_kn`) taken as the "
       "measurement, against the static load, for the same axles: what a joint that removes its own "
       "dynamics perfectly, uncalibrated, would show. It contains the road's dynamics and the joint-profile "
