@@ -68,22 +68,24 @@ check("vehicles matched (fraction)", c["matched"] / rec["truth_vehicles"], 0.97)
 check("assembled correctly (fraction)", c["ok"] / rec["truth_vehicles"], 0.95)
 check("ghost records", c["ghosts"], None, 1)
 check("heavy: TLS class right (fraction)", c["heavy_class_ok"] / c["heavy"], 0.95)
-# load factor 1 against the instantaneous tyre force: +0.26 ± 0.81 %, p95 1.52 %, 98 % within ±2 %
-# (93 % before the loads were re-derived with the variance-weighted mean speed, 88 % before the
-# timing was normalised by the tyre force)
+# load factor 1 against the instantaneous tyre force: +0.10 ± 0.64 %, p95 1.09 %, 100 % within
+# ±2 % (2026-12-13; 98 % before the ringing tails were averaged, 93 % before the loads were
+# re-derived with the variance-weighted mean speed, 88 % before the timing was normalised by
+# the tyre force); gross ± 0.64 %, p95 1.13 %
 check("axle vs instantaneous: n", o["axle_inst"]["n"], 105)
 check("axle vs instantaneous: mean (%)", o["axle_inst"]["mean"], -1.0, 1.0)
-check("axle vs instantaneous: sd (%)", o["axle_inst"]["sd"], None, 1.2)
-check("axle vs instantaneous: p95 |e| (%)", o["axle_inst"]["p95_abs"], None, 2.3)
-check("axle vs instantaneous: within ±2 %", o["axle_inst"]["within"], 0.94)
+check("axle vs instantaneous: sd (%)", o["axle_inst"]["sd"], None, 0.9)
+check("axle vs instantaneous: p95 |e| (%)", o["axle_inst"]["p95_abs"], None, 1.6)
+check("axle vs instantaneous: within ±2 %", o["axle_inst"]["within"], 0.97)
 # gross vs the sum of instantaneous forces: ± 0.79 %, p95 1.54 % (± 1.37 %, p95 2.98 % before)
-check("gross vs instantaneous: sd (%)", o["gross_inst"]["sd"], None, 1.3)
-check("gross vs instantaneous: p95 |e| (%)", o["gross_inst"]["p95_abs"], None, 2.5)
-# speed +0.11 %, p95 3.06 %; spacing p95 1.86 % (3.29 % before the vehicle's speed line was
-# weighted by the axles' force variation and kept flat within its scatter); offset p95 0.0036 m
+check("gross vs instantaneous: sd (%)", o["gross_inst"]["sd"], None, 0.9)
+check("gross vs instantaneous: p95 |e| (%)", o["gross_inst"]["p95_abs"], None, 1.7)
+# speed -0.08 %, p95 1.31 %; spacing p95 1.18 % (2026-12-13, with the ringing tails averaged
+# over a period of boundaries; p95 2.17 % and 1.69 % before; 3.06 % and 3.29 % before the
+# vehicle's speed line was weighted by the axles' force variation); offset p95 0.0031 m
 check("speed: mean (%)", o["speed"]["mean"], -1.0, 1.0)
-check("speed: p95 |e| (%)", o["speed"]["p95_abs"], None, 4.0)
-check("spacing: p95 |e| (%)", o["spacing"]["p95_abs"], None, 2.6)
+check("speed: p95 |e| (%)", o["speed"]["p95_abs"], None, 2.0)
+check("spacing: p95 |e| (%)", o["spacing"]["p95_abs"], None, 1.8)
 check("offset: p95 |e| (m)", o["offset"]["p95_abs"], None, 0.01)
 check("offset: within ±5 cm", o["offset"]["within"], 0.98)
 # calibrated against static: gross -0.83 ± 4.83 % C(15) (B(10) before the rig's tyre lags were
