@@ -9,6 +9,7 @@
 
 #include <fftw3.h>
 #include <math.h>
+#include <stdbool.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -109,6 +110,41 @@ static double auto_psd(double complex hl, double complex hr, double rho, double 
 	       (rho * creal(hc * conj(hc)) + (1.0 - rho) * (creal(hl * conj(hl)) + creal(hr * conj(hr))));
 }
 
+static bool window_valid(const struct wim_spectral_window *win, int n_wheels)
+{
+	if (!win->weight || win->n_points < 1 || !isfinite(win->x0_m) || !(win->dx_m > 0) ||
+	    !isfinite(win->dx_m))
+		return false;
+	for (int p = 0; p < n_wheels; p++) {
+		double sum = 0;
+		for (int k = 0; k < win->n_points; k++) {
+			double wk = win->weight[(size_t)p * win->n_points + k];
+			if (!(wk >= 0) || !isfinite(wk))
+				return false;
+			sum += wk;
+		}
+		if (!(sum > 0))
+			return false;
+	}
+	return true;
+}
+
+/* W(f) of wheel p (see spectral.h): the mean of M_p = Σ_k w_k F(t_i + x_k/v) is the force
+ * filtered by Σ_k w_k e^{+jω x_k/v}; t_i = a_i/v puts axle i's window where it crosses. The
+ * phase steps by a rotation per point, so the sum costs no exponentials. */
+static double complex window_gain(const struct wim_spectral_window *win, int p, double sum, double w,
+				  double axle_pos_m, double v)
+{
+	const double *wk = win->weight + (size_t)p * win->n_points;
+	double complex rot = cexp(I * w * win->dx_m / v), ph = cexp(I * w * (axle_pos_m + win->x0_m) / v);
+	double complex g = 0;
+	for (int k = 0; k < win->n_points; k++) {
+		g += wk[k] * ph;
+		ph *= rot;
+	}
+	return g / sum;
+}
+
 int wim_spectral_run(const struct wim_spectral_input *in, struct wim_spectral_result *ret,
 		     const struct wim_spectral_psd *psd)
 {
@@ -125,6 +161,9 @@ int wim_spectral_run(const struct wim_spectral_input *in, struct wim_spectral_re
 	for (int i = 0; i < na; i++)
 		if (!isfinite(in->axle_pos_m[i]))
 			return -EINVAL;
+	const struct wim_spectral_window *win = in->window;
+	if (win && !window_valid(win, 2 * na))
+		return -EINVAL;
 
 	double rate;
 	int r = slowest_decay_rate(ss, &rate);
@@ -149,8 +188,12 @@ int wim_spectral_run(const struct wim_spectral_input *in, struct wim_spectral_re
 	double complex *X = malloc(sizeof(*X) * (size_t)nx * 2);
 	double complex *delay = malloc(sizeof(*delay) * (size_t)na);
 	double *var = calloc((size_t)(3 * na + 1), sizeof(double)); /* wheels, axles, gross */
-	if (!M || !X || !delay || !var)
+	double *wsum = win ? calloc((size_t)(2 * na), sizeof(double)) : NULL;
+	if (!M || !X || !delay || !var || (win && !wsum))
 		goto free_work;
+	for (int p = 0; win && p < 2 * na; p++)
+		for (int k = 0; k < win->n_points; k++)
+			wsum[p] += win->weight[(size_t)p * win->n_points + k];
 
 	double log_ratio = log(f_hi / f_lo);
 	for (int k = 0; k < nf; k++) {
@@ -188,15 +231,17 @@ int wim_spectral_run(const struct wim_spectral_input *in, struct wim_spectral_re
 		double complex gross_h[2] = { 0 };
 		for (int p = 0; p < 2 * na; p++) {
 			double complex h[2];
+			double complex wheel_window =
+				win ? window_gain(win, p, wsum[p], w, in->axle_pos_m[p / 2], v) : 1.0;
 			for (int s = 0; s < 2; s++) {
 				double complex hs = 0;
 				for (int i = 0; i < na; i++)
 					hs += input_gain(ss->D0, ss->D1, nu, p, 2 * i + s, w) * delay[i];
 				for (int q = 0; q < nx; q++)
 					hs += ss->C[(size_t)p * nx + q] * X[(size_t)q * 2 + s];
-				h[s] = hs;
-				axle_h[p / 2][s] += hs;
-				gross_h[s] += hs;
+				h[s] = hs * wheel_window;
+				axle_h[p / 2][s] += h[s];
+				gross_h[s] += h[s];
 			}
 			double sp = auto_psd(h[0], h[1], rho, g_t);
 			var[p] += sp * df;
@@ -228,6 +273,7 @@ free_work:
 	free(X);
 	free(delay);
 	free(var);
+	free(wsum);
 	return r;
 }
 
@@ -492,6 +538,25 @@ free_work:
 	return r;
 }
 
+/* Static wheel loads and each tyre's static patch length (as the rig computes it from the
+ * tyre force, one of tyres_per_side); returns the longest. */
+static double static_patches(const struct wim_veh_params *p, const struct wim_veh *veh,
+			     double ret_st[2][WIM_VEH_MAX_AXLES], double ret_len[2][WIM_VEH_MAX_AXLES])
+{
+	double len_max = 0;
+	wim_veh_static_wheel_loads(veh, ret_st[0], ret_st[1]);
+	for (int i = 0; i < wim_veh_n_axles(veh); i++) {
+		const struct wim_veh_axle_params *ap = &p->axles[i];
+		int tps = ap->tyres_per_side < 1 ? 1 : (ap->tyres_per_side > 2 ? 2 : ap->tyres_per_side);
+		for (int s = 0; s < 2; s++) {
+			ret_len[s][i] =
+				wim_contact_length_m(ret_st[s][i] / tps, ap->tyre_radius_m, ap->tyre_k1_n_m);
+			len_max = fmax(len_max, ret_len[s][i]);
+		}
+	}
+	return len_max;
+}
+
 int wim_spectral_joint(const struct wim_veh_params *p, const double *payload_kg,
 		       const struct wim_joint_geometry *g, double speed_m_s,
 		       struct wim_spectral_joint_result *ret)
@@ -526,17 +591,11 @@ int wim_spectral_joint(const struct wim_veh_params *p, const double *payload_kg,
 	}
 
 	struct wim_spectral_joint_result res = { .n_axles = na };
-	double pos[WIM_VEH_MAX_AXLES], st[2][WIM_VEH_MAX_AXLES], len[2][WIM_VEH_MAX_AXLES], len_max = 0;
-	wim_veh_static_wheel_loads(veh, st[0], st[1]);
+	double pos[WIM_VEH_MAX_AXLES], st[2][WIM_VEH_MAX_AXLES], len[2][WIM_VEH_MAX_AXLES];
+	double len_max = static_patches(p, veh, st, len);
 	for (int i = 0; i < na; i++) {
-		const struct wim_veh_axle_params *ap = &p->axles[i];
-		int tps = ap->tyres_per_side < 1 ? 1 : (ap->tyres_per_side > 2 ? 2 : ap->tyres_per_side);
 		pos[i] = wim_veh_axle_pos_m(veh, i);
 		res.axle_static_n[i] = st[0][i] + st[1][i];
-		for (int s = 0; s < 2; s++) {
-			len[s][i] = wim_contact_length_m(st[s][i] / tps, ap->tyre_radius_m, ap->tyre_k1_n_m);
-			len_max = fmax(len_max, len[s][i]);
-		}
 	}
 	struct wim_joint_surface surf;
 	wim_joint_surface_at(g, g->gap_nominal_m, &surf);
@@ -661,5 +720,67 @@ free_ss:
 	wim_veh_ss_free(&ss);
 free_veh:
 	wim_veh_free(veh);
+	return r;
+}
+
+int wim_spectral_vehicle_on_joint(const struct wim_veh_params *p, const double *payload_kg,
+				  const struct wim_road_params *road, const struct wim_joint_geometry *g,
+				  double speed_m_s, double f_limit_hz, int n_freq,
+				  struct wim_spectral_result *ret, const struct wim_spectral_psd *psd)
+{
+	if (!g)
+		return wim_spectral_vehicle(p, payload_kg, road, speed_m_s, f_limit_hz, n_freq, ret, psd);
+	if (!p || !road || !ret || g->n_lamellae < 1 || g->n_lamellae > WIM_MAX_LAMELLAE ||
+	    !isfinite(g->lamella_drop_mm))
+		return -EINVAL;
+	struct wim_veh *v;
+	int r = wim_veh_create(p, payload_kg, &v, NULL);
+	if (r)
+		return r;
+	struct wim_veh_ss ss;
+	double *weight = NULL;
+	if ((r = wim_veh_state_space(v, &ss)))
+		goto free_veh;
+	int na = wim_veh_n_axles(v);
+	double pos[WIM_VEH_MAX_AXLES], st[2][WIM_VEH_MAX_AXLES], len[2][WIM_VEH_MAX_AXLES];
+	double len_max = static_patches(p, v, st, len);
+	for (int i = 0; i < na; i++)
+		pos[i] = wim_veh_axle_pos_m(v, i);
+	struct wim_joint_surface surf;
+	wim_joint_surface_at(g, g->gap_nominal_m, &surf);
+	/* the same grid as wim_spectral_joint: the whole crossing of the longest patch */
+	const double reach = -surf.deck_end_x_m + 0.5 * len_max + JOINT_MARGIN_M;
+	const int half = (int)ceil(reach / JOINT_DX_M), npt = 2 * half + 1;
+	r = -ENOMEM;
+	if (!(weight = malloc(sizeof(*weight) * (size_t)npt * 2 * na)))
+		goto free_ss;
+	const double drop_m = g->lamella_drop_mm * 1e-3;
+	for (int i = 0; i < na; i++)
+		for (int s = 0; s < 2; s++)
+			for (int k = 0; k < npt; k++) {
+				double z;
+				wim_spectral_joint_height(&surf, drop_m, len[s][i], (k - half) * JOINT_DX_M,
+							  &z, &weight[(size_t)(2 * i + s) * npt + k]);
+			}
+	struct wim_spectral_window win = {
+		.x0_m = -half * JOINT_DX_M, .dx_m = JOINT_DX_M, .n_points = npt, .weight = weight
+	};
+	struct wim_spectral_input in = {
+		.ss = &ss,
+		.n_axles = na,
+		.axle_pos_m = pos,
+		.track_m = wim_spectral_track_m(p),
+		.road = road,
+		.speed_m_s = speed_m_s,
+		.f_limit_hz = f_limit_hz,
+		.n_freq = n_freq,
+		.window = &win,
+	};
+	r = wim_spectral_run(&in, ret, psd);
+	free(weight);
+free_ss:
+	wim_veh_ss_free(&ss);
+free_veh:
+	wim_veh_free(v);
 	return r;
 }

@@ -1,6 +1,8 @@
 /* cmd_spectral.c: wim-sim spectral: the spectral method of seed 000 for a vehicle on an
  * ISO 8608 road: standard deviation of every wheel and axle force, relative to the static
- * load. This is the dynamic-load floor that no weighing at a single location can beat.
+ * load. This is the dynamic-load floor that no weighing at a single location can beat: by
+ * default of the load averaged over each axle's time on the joint, as a perfect joint (the
+ * rig's truth) sees it; --instantaneous for the σ of the instantaneous load.
  * --time-domain adds the reference of the real (nonlinear) model stepped over a road. The last
  * columns, joint/st and joint_kn, are the deterministic part at the joint: the mean dynamic load
  * while the axle is on the joint that the joint's own height profile causes (wim_spectral_joint),
@@ -21,10 +23,14 @@ static const char usage_spec[] =
 	"usage: wim-sim spectral --vehicle NAME|FILE [--road-class C] [--speeds KMH,...] [--payload KG,...]\n"
 	"                        [--input-mode each|left|right] [--correlation R] [--psd FILE.csv]\n"
 	"                        [--time-domain SECONDS [--seed N]] [--joint FILE]\n"
-	"                        [--payload-points F,...]\n"
-	"  prints per axle the standard deviation of the dynamic load and its ratio to the static load;\n"
+	"                        [--payload-points F,...] [--instantaneous]\n"
+	"  prints per axle the standard deviation of the dynamic load and its ratio to the static load:\n"
+	"  of the load averaged over the axle's time on the joint (weighted by the tyres' load share on\n"
+	"  the lamellae, as the rig's truth), the gross weight as the sum of these axle means;\n"
+	"  --instantaneous: of the instantaneous load (the gross: all wheels at one instant), as before;\n"
 	"  --time-domain also runs the real vehicle model over SECONDS of a synthesised road (after\n"
-	"  settling) and prints its sigma and the ratio spectral / time domain; the last column,\n"
+	"  settling) and prints its sigma (instantaneous) and the ratio spectral / time domain (compare\n"
+	"  with --instantaneous); the last column,\n"
 	"  joint/st, is the signed mean dynamic load on the joint caused by the joint's own height\n"
 	"  profile, over the static load, joint_kn the same in kN (FILE: joint parameters, default\n"
 	"  joints/default.yaml); --payload-points: one table per fraction F of every body's payload\n"
@@ -64,6 +70,7 @@ struct spectral_args {
 	int n_speeds;
 	double td_s;
 	unsigned long long seed;
+	bool instantaneous; /* σ of the instantaneous force instead of its mean on the joint */
 	FILE *psd_out;
 };
 
@@ -109,7 +116,9 @@ static int spectral_table(const struct wim_veh_params *pp, const double *payload
 			psd.axle_n2_hz = abuf;
 		}
 		double v_m_s = speeds[k] / 3.6;
-		int e = wim_spectral_vehicle(&p, payload, &road, v_m_s, 0, nf, &res, psd_out ? &psd : NULL);
+		int e = wim_spectral_vehicle_on_joint(&p, payload, &road,
+						      args->instantaneous ? NULL : args->joint, v_m_s, 0, nf,
+						      &res, psd_out ? &psd : NULL);
 		if (e) {
 			fprintf(stderr, "wim-sim: spectral method failed: %s\n", wim_strerror(e));
 			ret = 1;
@@ -180,6 +189,7 @@ int cmd_spectral(int argc, char **argv)
 	const char *vehicle = NULL, *payload_arg = NULL, *psd_path = NULL, *joint_path = NULL;
 	double td_s = 0;
 	unsigned long long seed = 1;
+	bool instantaneous = false;
 	char speeds_arg[256] = "30,60,90,120", fracs_arg[256] = "";
 	struct wim_road_params road;
 	wim_road_params_default(&road);
@@ -195,6 +205,7 @@ int cmd_spectral(int argc, char **argv)
 					      { "seed", required_argument, 0, 'S' },
 					      { "joint", required_argument, 0, 'j' },
 					      { "payload-points", required_argument, 0, 'F' },
+					      { "instantaneous", no_argument, 0, 'I' },
 					      { "help", no_argument, 0, 'h' },
 					      { 0, 0, 0, 0 } };
 	optind = 1;
@@ -250,6 +261,9 @@ int cmd_spectral(int argc, char **argv)
 		case 'F':
 			snprintf(fracs_arg, sizeof(fracs_arg), "%s", optarg);
 			break;
+		case 'I':
+			instantaneous = true;
+			break;
 		case 'h':
 			fputs(usage_spec, stdout);
 			return 0;
@@ -295,16 +309,19 @@ int cmd_spectral(int argc, char **argv)
 		return 1;
 	}
 	printf("# %s, joint: %d lamellae %.0f mm below the pavement, gaps %.0f mm; road Gd(n0) = %.3g m^3 "
-	       "(waviness %.1f), %s tracks; sigma of the dynamic load\n",
+	       "(waviness %.1f), %s tracks; sigma of the dynamic load%s\n",
 	       p.name, joint.n_lamellae, joint.lamella_drop_mm, joint.gap_nominal_m * 1e3, road.gd_n0_m3,
 	       road.waviness,
 	       road.input_mode == WIM_ROAD_EACH_OWN
 		       ? "own"
-		       : (road.input_mode == WIM_ROAD_LEFT_BOTH ? "left" : "right"));
+		       : (road.input_mode == WIM_ROAD_LEFT_BOTH ? "left" : "right"),
+	       instantaneous
+		       ? " (instantaneous)"
+		       : " averaged over each axle's time on the joint (gross: the sum of the axle means)");
 	if (td_s > 0)
 		printf("# time domain: the %s model as in the file, %.0f s after settling, seed %llu\n",
 		       p.model == WIM_VEH_17DOF ? "17-DOF" : "planar (degressive dampers)", td_s, seed);
-	struct spectral_args a = { &road, &joint, speeds, n_speeds, td_s, seed, psd_out };
+	struct spectral_args a = { &road, &joint, speeds, n_speeds, td_s, seed, instantaneous, psd_out };
 	int ret = 0;
 	if (!n_fracs)
 		ret = spectral_table(&p, payload, NAN, &a);

@@ -16,6 +16,22 @@
 
 #define WIM_SPECTRAL_DEFAULT_NFREQ 2048
 
+/* An averaging window: what a weighing at one location sees of each wheel is not its
+ * instantaneous force but its mean while the axle crosses the joint, weighted by the tyre
+ * load's share on the lamellae (the rig's truth mean_kn). That mean filters everything faster
+ * than the crossing, T = (joint width + patch length)/v: at 5 km/h about 0.6 s, which takes
+ * most of the body bounce away. In the frequency domain each wheel's response is multiplied
+ * by W(f) = Σ_k w_k e^{jω(a_i + x_k)/v} / Σ_k w_k (a_i: its axle's distance behind the first,
+ * so that every axle is averaged when it is on the joint; the gross weight is the sum of the
+ * axles' means, as the truth's). */
+struct wim_spectral_window {
+	double x0_m, dx_m; /* the axle's position relative to the joint's centre: x_k = x0 + k·dx */
+	int n_points;
+	/* the weight of each wheel [L0, R0, L1, R1, ...] at x_k: 2·n_axles rows of n_points,
+	 * not negative, every row with a positive sum */
+	const double *weight;
+};
+
 struct wim_spectral_input {
 	/* linear model (wim_veh_state_space or a hand-made one): u = road heights under the wheels
 	 * [L0, R0, L1, R1, ...] (m), y = dynamic wheel forces in the same order (N), so
@@ -30,6 +46,9 @@ struct wim_spectral_input {
 	 * lower end is n_min·v, where the synthesised road starts. */
 	double f_limit_hz;
 	int n_freq; /* points of the logarithmic frequency grid; 0: WIM_SPECTRAL_DEFAULT_NFREQ */
+	/* NULL: the σ of the instantaneous forces (the gross: their sum at one instant); else of
+	 * the forces averaged over the window (the gross: the sum of the axles' means) */
+	const struct wim_spectral_window *window;
 };
 
 struct wim_spectral_result {
@@ -67,6 +86,15 @@ double wim_spectral_track_m(const struct wim_veh_params *p);
 int wim_spectral_vehicle(const struct wim_veh_params *p, const double *payload_kg,
 			 const struct wim_road_params *road, double speed_m_s, double f_limit_hz, int n_freq,
 			 struct wim_spectral_result *ret, const struct wim_spectral_psd *psd);
+
+/* wim_spectral_vehicle averaged over each axle's time on the joint g (at its nominal gap): the
+ * window's weights are the load shares on the lamellae of wim_spectral_joint_height for each
+ * tyre's static patch length, as wim_spectral_joint and the rig's truth weight the force.
+ * g NULL: the same as wim_spectral_vehicle (instantaneous). */
+int wim_spectral_vehicle_on_joint(const struct wim_veh_params *p, const double *payload_kg,
+				  const struct wim_road_params *road, const struct wim_joint_geometry *g,
+				  double speed_m_s, double f_limit_hz, int n_freq,
+				  struct wim_spectral_result *ret, const struct wim_spectral_psd *psd);
 
 /* Time-domain reference of the spectral method: the real vehicle (wim_veh_create: the
  * planar models with their degressive dampers and tyre lift-off, so not linearised) driven
