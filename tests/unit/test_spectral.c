@@ -2,7 +2,8 @@
  * time-domain runs of the same linear models on synthesised roads: a pair of quarter cars
  * and a two-axle half car, whose axles see the road in or out of phase at particular speeds;
  * then against wim_spectral_time_domain on the real vehicle models (truck3, semi5 with linear
- * dampers, truck3_17dof; truck3 with its degressive dampers reported). */
+ * dampers, truck3_17dof; truck3 with its degressive dampers reported); and the averaging window
+ * (a single mode against sinc², moving averages of the time-domain forces). */
 #include <setjmp.h>
 #include <stdbool.h>
 #include <stdarg.h>
@@ -189,9 +190,10 @@ static void road_inputs(const struct wim_road_profile *r, int na, const double *
 			u[2 * i + s] = wim_road_height(r, s, x_front - apos[i]);
 }
 
-static void time_domain(const struct wim_veh_ss *ss, int na, const double *apos,
-			const struct wim_road_profile *r, double speed, double t_settle, double t_total,
-			struct td_result *ret)
+/* ret_y: NULL, or every output after settling, one row of nu per step (for the windows) */
+static void time_domain_rec(const struct wim_veh_ss *ss, int na, const double *apos,
+			    const struct wim_road_profile *r, double speed, double t_settle, double t_total,
+			    struct td_result *ret, double *ret_y)
 {
 	const double dt = 1e-3;
 	int nx = ss->nx, nu = ss->nu;
@@ -241,6 +243,8 @@ static void time_domain(const struct wim_veh_ss *ss, int na, const double *apos,
 		for (int i = 0; i < na; i++)
 			vals[2 * na + i] = y[2 * i] + y[2 * i + 1];
 		vals[3 * na] = g;
+		if (ret_y)
+			memcpy(ret_y + (size_t)cnt * nu, y, sizeof(double) * nu);
 		for (int j = 0; j <= 3 * na; j++) {
 			sum[j] += vals[j];
 			sum2[j] += vals[j] * vals[j];
@@ -254,6 +258,53 @@ static void time_domain(const struct wim_veh_ss *ss, int na, const double *apos,
 		ret->wheel_sigma_n[p] = sd[p];
 	for (int i = 0; i < na; i++)
 		ret->axle_sigma_n[i] = sd[2 * na + i];
+	ret->gross_sigma_n = sd[3 * na];
+}
+
+static void time_domain(const struct wim_veh_ss *ss, int na, const double *apos,
+			const struct wim_road_profile *r, double speed, double t_settle, double t_total,
+			struct td_result *ret)
+{
+	time_domain_rec(ss, na, apos, r, speed, t_settle, t_total, ret, NULL);
+}
+
+/* The recorded outputs (n rows of 2·na) averaged over m steps, axle i's window shift_i steps
+ * later (its crossing of the joint): σ of the wheel and axle means and of their sum, the
+ * gross as a weighing at one location sees it. */
+static void windowed_sigma(const double *y, long n, int na, long m, const long *shift, struct td_result *ret)
+{
+	int nu = 2 * na;
+	long n_out = n - m - shift[na - 1];
+	assert_true(n_out > 1000);
+	double sum[3 * WIM_VEH_MAX_AXLES + 1] = { 0 }, sum2[3 * WIM_VEH_MAX_AXLES + 1] = { 0 };
+	double run[2 * WIM_VEH_MAX_AXLES] = { 0 };
+	/* running sums: run[p] over rows t + shift .. t + shift + m − 1 */
+	for (int p = 0; p < nu; p++)
+		for (long k = 0; k < m; k++)
+			run[p] += y[(size_t)(shift[p / 2] + k) * nu + p];
+	for (long t = 0; t < n_out; t++) {
+		double vals[3 * WIM_VEH_MAX_AXLES + 1] = { 0 };
+		for (int p = 0; p < nu; p++) {
+			vals[p] = run[p] / (double)m;
+			vals[nu + p / 2] += vals[p];
+			vals[3 * na] += vals[p];
+		}
+		for (int j = 0; j <= 3 * na; j++) {
+			sum[j] += vals[j];
+			sum2[j] += vals[j] * vals[j];
+		}
+		for (int p = 0; p < nu; p++) {
+			long s0 = shift[p / 2] + t;
+			run[p] += y[(size_t)(s0 + m) * nu + p] - y[(size_t)s0 * nu + p];
+		}
+	}
+	double sd[3 * WIM_VEH_MAX_AXLES + 1];
+	for (int j = 0; j <= 3 * na; j++)
+		sd[j] = sqrt(fmax(sum2[j] / n_out - (sum[j] / n_out) * (sum[j] / n_out), 0));
+	for (int p = 0; p < nu; p++)
+		ret->wheel_sigma_n[p] = sd[p];
+	for (int i = 0; i < na; i++)
+		ret->axle_sigma_n[i] = sd[nu + i];
 	ret->gross_sigma_n = sd[3 * na];
 }
 
@@ -710,6 +761,165 @@ static void time_domain_errors(void **state)
 	assert_int_equal(t.n_wheels, -3);
 }
 
+/* A single lightly damped mode per wheel (mass on a tyre spring, damped against the body's
+ * inertial frame, so that the force is narrow-band around f0 = 1 Hz): a boxcar of length L in
+ * x, time T = L/v, multiplies the force spectrum by sinc²(fT), so σ falls by |sinc(f0 T)|. */
+struct single_mode {
+	double m, k, c;
+};
+
+static void single_mode_eval(const void *vp, const double *x, const double *u, const double *du, double *xd,
+			     double *y)
+{
+	const struct single_mode *q = vp;
+	(void)du;
+	for (int s = 0; s < 2; s++) {
+		double ft = q->k * (u[s] - x[2 * s]);
+		xd[2 * s] = x[2 * s + 1];
+		xd[2 * s + 1] = (ft - q->c * x[2 * s + 1]) / q->m;
+		y[s] = ft;
+	}
+}
+
+static void boxcar(int n_wheels, int n, double *w)
+{
+	for (int k = 0; k < n_wheels * n; k++)
+		w[k] = 1.0;
+}
+
+static void window_sinc(void **state)
+{
+	const double f0 = 1.0, zeta = 0.01, mass = 4000, L = 0.80, dx = 2e-3, apos[1] = { 0 };
+	const double w0 = 2 * M_PI * f0;
+	struct single_mode q = { .m = mass, .k = mass * w0 * w0, .c = 2 * zeta * mass * w0 };
+	struct model m = { .nx = 4, .nu = 2, .par = &q, .eval = single_mode_eval };
+	struct wim_veh_ss ss;
+	ss_from_model(&m, &ss);
+	struct wim_road_params road;
+	road_class(&road, 'A');
+	enum { NPT = 401 }; /* L / dx + 1 points: a boxcar of L */
+	double w[2 * NPT];
+	boxcar(2, NPT, w);
+	struct wim_spectral_window win = { .x0_m = -0.5 * L, .dx_m = dx, .n_points = NPT, .weight = w };
+	struct wim_spectral_input in = {
+		.ss = &ss,
+		.n_axles = 1,
+		.axle_pos_m = apos,
+		.track_m = 1.8,
+		.road = &road,
+		.n_freq = 16384, /* the resonance is 2ζf0 wide */
+	};
+	const double speeds_kmh[] = { 5, 10, 100 };
+	for (size_t c = 0; c < WIM_ARRAY_SIZE(speeds_kmh); c++) {
+		in.speed_m_s = speeds_kmh[c] / 3.6;
+		struct wim_spectral_result inst, avg;
+		in.window = NULL;
+		assert_int_equal(wim_spectral_run(&in, &inst, NULL), 0);
+		in.window = &win;
+		assert_int_equal(wim_spectral_run(&in, &avg, NULL), 0);
+		double T = (L + dx) / in.speed_m_s; /* NPT points of dx each */
+		double want = fabs(sin(M_PI * f0 * T) / (M_PI * f0 * T));
+		double got = avg.wheel_sigma_n[0] / inst.wheel_sigma_n[0];
+		print_message("%5.0f km/h, T = %.3f s: windowed / instantaneous %.4f, |sinc(f0 T)| %.4f\n",
+			      speeds_kmh[c], T, got, want);
+		assert_true(fabs(got / want - 1) < 0.02);
+		assert_true(fabs(avg.wheel_sigma_n[1] / avg.wheel_sigma_n[0] - 1) < 1e-9);
+		if (speeds_kmh[c] >= 100)
+			assert_true(got > 0.99);
+		else
+			assert_true(got < 0.9);
+	}
+	/* a one-point window is no window; bad windows are refused */
+	double one[2] = { 1, 3 };
+	struct wim_spectral_window w1 = { .x0_m = 0.3, .dx_m = dx, .n_points = 1, .weight = one };
+	struct wim_spectral_result inst, avg;
+	in.speed_m_s = 20;
+	in.window = NULL;
+	assert_int_equal(wim_spectral_run(&in, &inst, NULL), 0);
+	in.window = &w1;
+	assert_int_equal(wim_spectral_run(&in, &avg, NULL), 0);
+	assert_true(fabs(avg.wheel_sigma_n[0] / inst.wheel_sigma_n[0] - 1) < 1e-9);
+	assert_true(fabs(avg.axle_sigma_n[0] / inst.axle_sigma_n[0] - 1) < 1e-9);
+	one[1] = 0;
+	assert_int_equal(wim_spectral_run(&in, &avg, NULL), -EINVAL);
+	one[1] = -1;
+	one[0] = 2;
+	assert_int_equal(wim_spectral_run(&in, &avg, NULL), -EINVAL);
+	one[1] = 1;
+	w1.dx_m = 0;
+	assert_int_equal(wim_spectral_run(&in, &avg, NULL), -EINVAL);
+	ss_release(&ss);
+}
+
+/* The window against a moving average of the time-domain forces: the quarter cars (body and
+ * axle hop) and the two-axle half car, whose gross weight is the sum of the axles' means each
+ * taken when that axle crosses (4.5 m, 900 steps, later for the rear axle). */
+static void window_time_domain(void **state)
+{
+	const double v = 5.0, dt = 1e-3, t_settle = 5, t_total = 185;
+	const long msteps = 160; /* 0.8 m at v: 0.16 s */
+	struct wim_road_params road;
+	road_class(&road, 'B');
+	for (int c = 0; c < 2; c++) {
+		int na = c ? 2 : 1;
+		const double apos[2] = { 0, 4.5 };
+		struct model m =
+			c ? (struct model){ .nx = 8, .nu = 4, .par = &rigid_truck, .eval = halfcar_eval }
+			  : (struct model){ .nx = 8, .nu = 2, .par = &truck_wheel, .eval = quarter_eval };
+		struct wim_veh_ss ss;
+		ss_from_model(&m, &ss);
+		double w[4 * 160];
+		boxcar(2 * na, (int)msteps, w);
+		/* row k is the force k steps after the window's start: x_k = k v dt */
+		struct wim_spectral_window win = {
+			.x0_m = 0, .dx_m = v * dt, .n_points = (int)msteps, .weight = w
+		};
+		struct wim_spectral_input in = {
+			.ss = &ss,
+			.n_axles = na,
+			.axle_pos_m = apos,
+			.track_m = 2.0,
+			.road = &road,
+			.speed_m_s = v,
+			.n_freq = 8192,
+		};
+		struct wim_spectral_result inst, avg;
+		assert_int_equal(wim_spectral_run(&in, &inst, NULL), 0);
+		in.window = &win;
+		assert_int_equal(wim_spectral_run(&in, &avg, NULL), 0);
+		struct wim_road_profile prof;
+		assert_int_equal(wim_road_generate(&road, 2.0, -10.0, v * t_total + 20, 0.0, 505 + c, &prof),
+				 0);
+		long n = lround((t_total - t_settle) / dt);
+		double *y = malloc(sizeof(double) * (size_t)(n + 2) * 2 * na);
+		assert_non_null(y);
+		struct td_result tr, tw;
+		time_domain_rec(&ss, na, apos, &prof, v, t_settle, t_total, &tr, y);
+		const long shift[2] = { 0, lround(apos[1] / (v * dt)) };
+		windowed_sigma(y, n - 1, na, msteps, shift, &tw);
+		char what[64];
+		for (int i = 0; i < na; i++) {
+			snprintf(what, sizeof(what), "%s, axle %d instantaneous",
+				 c ? "half car" : "quarter car", i + 1);
+			check_close(what, inst.axle_sigma_n[i], tr.axle_sigma_n[i], 0.10);
+			snprintf(what, sizeof(what), "%s, axle %d averaged %.2f s",
+				 c ? "half car" : "quarter car", i + 1, msteps * dt);
+			check_close(what, avg.axle_sigma_n[i], tw.axle_sigma_n[i], 0.10);
+			assert_true(avg.axle_sigma_n[i] < 0.8 * inst.axle_sigma_n[i]);
+		}
+		if (c) {
+			check_close("half car, gross: sum of axle means", avg.gross_sigma_n, tw.gross_sigma_n,
+				    0.10);
+			print_message(
+				"half car gross: instantaneous sum %.4g N, sum of the axle means %.4g N\n",
+				inst.gross_sigma_n, avg.gross_sigma_n);
+		}
+		free(y);
+		wim_road_profile_free(&prof);
+		ss_release(&ss);
+	}
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -721,6 +931,8 @@ int main(void)
 		cmocka_unit_test(real_models_linear),
 		cmocka_unit_test(real_models_nonlinear),
 		cmocka_unit_test(time_domain_errors),
+		cmocka_unit_test(window_sinc),
+		cmocka_unit_test(window_time_domain),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
