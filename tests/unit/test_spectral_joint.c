@@ -1,7 +1,8 @@
 /* test_spectral_joint.c: the joint's own height profile through the linear vehicle model
  * (wim_spectral_joint, frequency domain by FFT) against the real vehicle model stepped over
  * the same profile on a flat road (wim_veh_step), and the physics of the term: no drop, no
- * load; twice the drop, twice the load; the profile itself. */
+ * load; twice the drop, twice the load; the profile itself. And the road's σ averaged over
+ * the time on the joint (wim_spectral_vehicle_on_joint). */
 #include <setjmp.h>
 #include <stdbool.h>
 #include <stdarg.h>
@@ -194,11 +195,51 @@ static void physics(void **state)
 	assert_int_equal(wim_spectral_joint(&p, payload, NULL, v, &r0), -EINVAL);
 }
 
+/* The road's σ averaged over each axle's time on the joint (wim_spectral_vehicle_on_joint): at
+ * walking pace the crossing (about 0.6 s) filters the body modes, at speed it hardly changes
+ * an axle's σ; without a joint it is wim_spectral_vehicle. */
+static void road_on_joint(void **state)
+{
+	struct wim_veh_params p;
+	double payload[WIM_VEH_MAX_BODIES];
+	load_type("semi5", false, &p, payload);
+	struct wim_joint_geometry g;
+	wim_joint_geometry_default(&g);
+	struct wim_road_params road;
+	wim_road_params_default(&road);
+	assert_int_equal(wim_iso8608_class_gd('A', &road.gd_n0_m3), 0);
+	const double speeds_kmh[] = { 5, 120 };
+	for (int c = 0; c < 2; c++) {
+		double v = speeds_kmh[c] / 3.6;
+		struct wim_spectral_result inst, avg, same;
+		assert_int_equal(wim_spectral_vehicle(&p, payload, &road, v, 0, 0, &inst, NULL), 0);
+		assert_int_equal(
+			wim_spectral_vehicle_on_joint(&p, payload, &road, NULL, v, 0, 0, &same, NULL), 0);
+		assert_int_equal(wim_spectral_vehicle_on_joint(&p, payload, &road, &g, v, 0, 0, &avg, NULL),
+				 0);
+		assert_true(same.gross_sigma_n == inst.gross_sigma_n);
+		for (int i = 0; i < avg.n_axles; i++) {
+			double q = avg.axle_sigma_n[i] / inst.axle_sigma_n[i];
+			print_message("semi5, %3.0f km/h, axle %d: on the joint / instantaneous %.3f\n",
+				      speeds_kmh[c], i + 1, q);
+			/* walking pace: the tractor's axles lose their body bounce, the trailer's less */
+			if (c == 0)
+				assert_true(q < (i < 2 ? 0.6 : 0.95));
+			else /* the short waves the patch and the lamellae average away */
+				assert_true(q > 0.85 && q <= 1.0);
+		}
+	}
+	g.n_lamellae = 0;
+	struct wim_spectral_result r;
+	assert_int_equal(wim_spectral_vehicle_on_joint(&p, payload, &road, &g, 10, 0, 0, &r, NULL), -EINVAL);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(physics),
 		cmocka_unit_test(against_time_domain),
+		cmocka_unit_test(road_on_joint),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
