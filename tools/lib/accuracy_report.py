@@ -26,11 +26,17 @@ def parse_spectral(path):
     {payload fraction or None: {speed: row}} with row = (axle ratios, gross ratio, axle joint
     terms, gross joint term, axle joint kN, gross joint kN, axle static kN, gross static kN,
     axle sigma kN, gross sigma kN). Columns by the header line; tables from before the joint/st
-    column give no joint terms (None), tables without a payload column the key None."""
-    vehicle, tables, cols = None, {}, None
+    column give no joint terms (None), tables without a payload column the key None. The σ is of the
+    load averaged over the axle's time on the joint if the first comment line says so, of the
+    instantaneous load if it says "(instantaneous)", unknown (older tables) otherwise: windowed is
+    True, False or None."""
+    vehicle, tables, cols, windowed = None, {}, None, None
     with open(path) as f:
         for line in f:
             if line.startswith("#"):
+                if not vehicle:
+                    windowed = (True if "time on the joint" in line
+                                else False if "(instantaneous)" in line else None)
                 vehicle = vehicle or line[1:].strip().split(",")[0].strip()
                 continue
             p = line.split()
@@ -52,13 +58,14 @@ def parse_spectral(path):
                     row[2 * k].append(x)
     if not vehicle or not tables:
         sys.exit(f"accuracy_report: {path}: not a wim-sim spectral table")
-    return vehicle, tables
+    return vehicle, tables, windowed
 
 
 def cmd_floor(a):
-    points = []
+    points, windows = [], set()
     for path in a.spectral:
-        vehicle, tables = parse_spectral(path)
+        vehicle, tables, windowed = parse_spectral(path)
+        windows.add(windowed)
         # the relative terms (the floor's one payload, as before) from the highest payload
         top = max(tables, key=lambda k: -1 if k is None else k)
         rows = tables[top]
@@ -83,9 +90,11 @@ def cmd_floor(a):
                                    "gross_static_kn": tables[q][v][7][0],
                                    "gross_sigma_kn": tables[q][v][9][0]} for q in fracs]
             points.append(pt)
+    road_window = ("of the load averaged over each axle's time on the joint" if windows == {True}
+                   else "of the instantaneous load" if windows <= {False, None} else "mixed windows")
     doc = {"schema": "wim-floor/1", "road_class": a.road,
            "source": "wim-sim spectral (seed 000); *_rel at each type's maximum payload, payloads: "
-                     "the road's sigma in kN at points of the payload range, read at each passage's "
+                     "the road's sigma in kN (" + road_window + ") at points of the payload range, read at each passage's "
                      "static load; *_joint_rel, *_joint_kn: the joint's own height profile "
                      "(wim_spectral_joint), at the maximum payload",
            "points": points}
@@ -684,8 +693,12 @@ def cmd_doc(a):
       "the calibration maps the joint's reading to static loads, not to the instantaneous force.\n")
     w("- Floor: `wim-sim spectral` (the spectral method of seed 000, the vehicles' linearised models) per "
       "vehicle type, speed and road class, at each passage's own payload, in two parts. (1) The road: the "
-      "standard deviation σ_road of the dynamic load caused by the ISO 8608 roughness, over the static "
-      "load. It is computed in kN for the empty, the half and the fully loaded vehicle (`--payload-points "
+      "standard deviation σ_road of the dynamic load caused by the ISO 8608 roughness, averaged over the "
+      "axle's time on the joint as a perfect joint sees it (each wheel's force weighted by its load share "
+      "on the lamellae, the truth's `mean_kn`; in the spectral method S_FF(f)·|W(f)|², W the Fourier "
+      "transform of that weight; the crossing lasts (joint width + patch length)/v, about 0.6 s at "
+      "5 km/h, which filters the body bounce), over the static load; gross: the sum of the axles' means, "
+      "each taken when its axle crosses. It is computed in kN for the empty, the half and the fully loaded vehicle (`--payload-points "
       "0,0.5,1` of every body's payload range, which the rig draws uniformly per passage) and read at each "
       "passage's own static axle (gross) load, linearly between those points and held at the ends: σ_road "
       "in kN is far from proportional to the static load (truck2's rear axle at 110 km/h, class A: 4.6 kN "
