@@ -112,6 +112,14 @@ for v in motorcycle truck_trailer; do
 		END { exit !(st["0.000"] < st["1.000"] && rel["0.000"] > rel["1.000"]) }' "$tmp/pp.txt" ||
 		fail "spectral $v: the empty gross is not lighter with a larger sigma/static"
 done
+# the floor's sigma is averaged over each axle's time on the joint unless --instantaneous; at
+# walking pace the crossing filters the body bounce, so it is smaller
+"$sim" spectral --vehicle truck2 --speeds 5 >"$tmp/win.txt"
+"$sim" spectral --vehicle truck2 --speeds 5 --instantaneous >"$tmp/inst.txt"
+head -1 "$tmp/win.txt" | grep -q "averaged over each axle's time on the joint" || fail "spectral: the header does not say the window"
+head -1 "$tmp/inst.txt" | grep -q "(instantaneous)" || fail "spectral --instantaneous: the header does not say so"
+paste "$tmp/win.txt" "$tmp/inst.txt" | awk '!/^#/ && $1 != "speed_kmh" { n++; if (!($4 < 0.8 * $(4 + NF / 2))) bad++ }
+	END { exit !(n == 3 && !bad) }' || fail "spectral: the windowed sigma at 5 km/h is not below 0.8 of the instantaneous"
 for args in "--payload-points 1.5" "--payload-points 0,1 --payload 0" "--payload-points 0,1 --psd x.csv"; do
 	set +e
 	# shellcheck disable=SC2086
