@@ -1,7 +1,8 @@
 /* spectral.c: the spectral method of seed 000: wheel-force spectral densities of a linear
  * vehicle model on a random road, S_FF(f) = H(f) S_zz(f) H(f)^H, and their integrals (eq. 8).
  * The road matrix is used in its factored form (a shared part with PSD ρG, a private part per
- * track with (1 − ρ)G), so only two right-hand sides are solved per frequency. Also its
+ * track with (1 − ρ)G), so only two right-hand sides are solved per frequency; optionally of
+ * the forces averaged over each axle's time on the joint (S_FF·|W|², what a joint sees). Also its
  * time-domain reference: the real vehicle model stepped over a synthesised road. And the
  * deterministic load of the joint's own height profile (lamellae below the pavement, gaps
  * bridged by the tyre) through the same linear model, by FFT. */
