@@ -964,22 +964,27 @@ double wim_acc_floor_joint_rel(const struct wim_acc_floor *f, const char *vehicl
 	return floor_interp(f, vehicle, axle, v, TERM_JOINT_REL, NAN);
 }
 
+/* a term in kN (read at payload_kn, NAN: at maximum payload) over the passage's static load,
+ * or the older relative term where the floor has no kN */
+static double term_at(const struct wim_acc_floor *f, const char *vehicle, int axle, double v,
+		      enum floor_term term_kn, double payload_kn, enum floor_term term_rel, double static_kn)
+{
+	double kn = floor_interp(f, vehicle, axle, v, term_kn, payload_kn);
+	if (isfinite(kn))
+		return static_kn > 0 ? kn / static_kn : NAN;
+	return floor_interp(f, vehicle, axle, v, term_rel, NAN);
+}
+
 double wim_acc_floor_road_at(const struct wim_acc_floor *f, const char *vehicle, int axle, double v,
 			     double static_kn)
 {
-	double kn = floor_interp(f, vehicle, axle, v, TERM_ROAD_KN, static_kn);
-	if (isfinite(kn))
-		return static_kn > 0 ? kn / static_kn : NAN;
-	return floor_interp(f, vehicle, axle, v, TERM_ROAD, NAN);
+	return term_at(f, vehicle, axle, v, TERM_ROAD_KN, static_kn, TERM_ROAD, static_kn);
 }
 
 double wim_acc_floor_joint_at(const struct wim_acc_floor *f, const char *vehicle, int axle, double v,
 			      double static_kn)
 {
-	double kn = floor_interp(f, vehicle, axle, v, TERM_JOINT_KN, NAN);
-	if (isfinite(kn))
-		return static_kn > 0 ? kn / static_kn : NAN;
-	return floor_interp(f, vehicle, axle, v, TERM_JOINT_REL, NAN);
+	return term_at(f, vehicle, axle, v, TERM_JOINT_KN, NAN, TERM_JOINT_REL, static_kn);
 }
 
 /* ---------------------------------------------------------------- statistics */
