@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "pipeline_internal.h"
+#include "wim/calibrate.h"
 #include "wim/classify.h"
 
 /* track widths of road vehicles: the lateral distance of a straddler's two wheel loads */
@@ -186,6 +187,34 @@ static void speed_line(const struct pl_vehicle_open *ov, const bool *use, double
 	}
 }
 
+/* The heavy-vehicle term (docs/calibration.md) in place of the factor over speed: each axle's
+ * load from its uncalibrated load at the vehicle's speed at that axle (the line the loads were
+ * derived with), the wheel loads and the uncertainty in proportion, then the gross weight. */
+static void apply_heavy(const struct wim_calibration_cfg *cal, const struct pl_vehicle_open *ov,
+			const double *vfit, struct wim_vehicle_record *r)
+{
+	double gvw = 0, u2 = 0;
+	for (int i = 0; i < r->n_axles; i++) {
+		const struct pl_axle *a = &ov->axles[i];
+		struct wim_axle_record *ar = &r->axles[i];
+		double v = vfit[i] > 0 ? vfit[i] : a->speed_kmh;
+		double load = wim_heavy_load_kn(cal, a->load_uncal_kn, v);
+		if (ar->load_kn > 0) {
+			double s = load / ar->load_kn;
+			ar->load_left_kn *= s;
+			ar->load_right_kn *= s;
+			ar->uncertainty_kn *= fabs(s);
+		} else {
+			ar->load_left_kn = ar->load_right_kn = 0.5 * load;
+		}
+		ar->load_kn = load;
+		gvw += load;
+		u2 += ar->uncertainty_kn * ar->uncertainty_kn;
+	}
+	r->gvw_kn = gvw;
+	r->gvw_uncertainty_kn = sqrt(u2);
+}
+
 static void emit_vehicle(struct wim_pipeline *p, struct pl_vehicle_open *ov, int lane_index)
 {
 	const struct wim_config *cfg = p->cfg;
@@ -302,6 +331,13 @@ static void emit_vehicle(struct wim_pipeline *p, struct pl_vehicle_open *ov, int
 		r.flags |= WIM_FLAG_IMPLAUSIBLE;
 	wim_group_axles(pc->group_spacing_m, &r);
 	wim_classify(&cfg->classification, &r);
+	if (l->cfg->cal.has_heavy && wim_class_is_heavy(r.class_tls)) {
+		apply_heavy(&l->cfg->cal, ov, vfit, &r);
+		/* the gross weight moved: the groups' loads and a class bounded by gross weight
+		 * follow it */
+		wim_group_axles(pc->group_spacing_m, &r);
+		wim_classify(&cfg->classification, &r);
+	}
 	wim_check_limits(&cfg->limits, &r);
 	const uint32_t invalid = WIM_FLAG_PARTIAL | WIM_FLAG_SENSOR_FAULT | WIM_FLAG_DATA_GAP |
 				 WIM_FLAG_CLOCK | WIM_FLAG_SATURATED | WIM_FLAG_IMPLAUSIBLE |

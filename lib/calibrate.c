@@ -1,7 +1,8 @@
 /* calibrate.c: the numeric core of site set-up (wim/calibrate.h): multi-channel ESPRIT for the
  * joint's damped modes in free decays, clustering of the modes found in many decays, reading
  * the reference trucks' static loads, matching records to them, and the calibration factor
- * over speed with an F-test deciding whether the data support a speed dependence. */
+ * over speed with an F-test deciding whether the data support a speed dependence, and the heavy
+ * vehicles' additive term (kN per axle over speed). */
 #include "wim/calibrate.h"
 
 #include <complex.h>
@@ -510,6 +511,81 @@ double wim_calibration_factor(const struct wim_calibration_cfg *c, double v_kmh)
 			return c->factor_at[i - 1] + u * (c->factor_at[i] - c->factor_at[i - 1]);
 		}
 	return c->factor_at[c->n_points - 1];
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* heavy-vehicle term */
+
+int wim_cal_fit_heavy(const struct wim_heavy_obs *o, int n, struct wim_heavy_fit *ret)
+{
+	if (n < 4)
+		return -EINVAL;
+	double vmin = INFINITY, vmax = -INFINITY;
+	for (int i = 0; i < n; i++) {
+		vmin = fmin(vmin, o[i].speed_kmh);
+		vmax = fmax(vmax, o[i].speed_kmh);
+	}
+	if (!(vmax - vmin >= 20))
+		return -EDOM;
+	double *A = malloc(sizeof(double) * 3 * (size_t)n), *b = malloc(sizeof(double) * (size_t)n);
+	int r = -ENOMEM;
+	if (!A || !b)
+		goto free_work;
+	/* the speed columns in units of 100 km/h keep the columns of similar size */
+	for (int i = 0; i < n; i++) {
+		double u = o[i].speed_kmh / 100.0;
+		A[3 * i] = o[i].measured_kn;
+		A[3 * i + 1] = u;
+		A[3 * i + 2] = u * u;
+		b[i] = o[i].static_kn;
+	}
+	double x[3];
+	if ((r = wim_la_lstsq(n, 3, A, b, x)))
+		goto free_work;
+	struct wim_heavy_fit f = { .factor = x[0], .kn_per_kmh = x[1] / 100.0, .kn_per_kmh2 = x[2] / 1e4 };
+	f.n_obs = n;
+	f.min_speed_kmh = vmin;
+	f.max_speed_kmh = vmax;
+	double s2 = 0;
+	for (int i = 0; i < n; i++) {
+		double v = o[i].speed_kmh;
+		double e = o[i].static_kn -
+			   (f.factor * o[i].measured_kn + f.kn_per_kmh * v + f.kn_per_kmh2 * v * v);
+		s2 += e * e;
+	}
+	f.resid_sd_kn = n > 3 ? sqrt(s2 / (n - 3)) : 0;
+	*ret = f;
+free_work:
+	free(A);
+	free(b);
+	return r;
+}
+
+double wim_heavy_offset_kn(const struct wim_calibration_cfg *c, double speed_kmh)
+{
+	if (!c->has_heavy)
+		return 0;
+	/* held beyond the calibrated range, like the factors: a quadratic extrapolates badly */
+	double v = speed_kmh;
+	if (c->max_speed_kmh > c->min_speed_kmh)
+		v = fmin(fmax(v, c->min_speed_kmh), c->max_speed_kmh);
+	return c->heavy_kn_per_kmh * v + c->heavy_kn_per_kmh2 * v * v;
+}
+
+double wim_heavy_load_kn(const struct wim_calibration_cfg *c, double load_uncal_kn, double speed_kmh)
+{
+	if (!c->has_heavy)
+		return load_uncal_kn * wim_calibration_factor(c, speed_kmh);
+	return c->heavy_factor * load_uncal_kn + wim_heavy_offset_kn(c, speed_kmh);
+}
+
+bool wim_class_is_heavy(const char *class_tls)
+{
+	static const char *const heavy[] = { "Lkw", "LkwA", "Sattel-Kfz", "Bus" };
+	for (size_t i = 0; i < sizeof(heavy) / sizeof(heavy[0]); i++)
+		if (!strcmp(class_tls, heavy[i]))
+			return true;
+	return false;
 }
 
 /* ------------------------------------------------------------------------------------------ */

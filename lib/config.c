@@ -7,6 +7,7 @@
 #include <arpa/inet.h>
 #include <ctype.h>
 #include <limits.h>
+#include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -450,6 +451,39 @@ static void parse_station(struct parse *ps, const struct wim_ynode *n, struct wi
 	wim_y_check_unused(y, n);
 }
 
+/* the largest heavy-vehicle offset a plausible calibration adds to one axle: a third of a light
+ * loaded axle; the rig's joint costs about 6 kN at 100 km/h */
+#define HEAVY_OFFSET_MAX_KN 30.0
+
+/* heavy_offset: {factor, kn_per_kmh, kn_per_kmh2}, after the speed range (its offset is held
+ * beyond the range, so only the range is checked) */
+static void parse_heavy_offset(struct wim_yctx *y, const struct wim_ynode *cal_node,
+			       struct wim_calibration_cfg *cal)
+{
+	const struct wim_ynode *h = wim_y_map(y, cal_node, "heavy_offset", false);
+	if (!h || y->err)
+		return;
+	cal->heavy_factor = wim_y_num(y, h, "factor", false, 1.0, 0.5, 2.0);
+	cal->heavy_kn_per_kmh = wim_y_num(y, h, "kn_per_kmh", false, 0, -1.0, 1.0);
+	cal->heavy_kn_per_kmh2 = wim_y_num(y, h, "kn_per_kmh2", false, 0, -0.01, 0.01);
+	wim_y_check_unused(y, h);
+	if (y->err)
+		return;
+	cal->has_heavy = true;
+	double v0 = cal->min_speed_kmh, v1 = cal->max_speed_kmh;
+	for (int i = 0; i <= 50; i++) {
+		double v = v0 + (v1 - v0) * i / 50.0;
+		double off = cal->heavy_kn_per_kmh * v + cal->heavy_kn_per_kmh2 * v * v;
+		if (fabs(off) > HEAVY_OFFSET_MAX_KN) {
+			wim_y_error(y, h,
+				    "heavy_offset adds %.1f kN per axle at %.0f km/h (at most %.0f kN "
+				    "within min_speed_kmh..max_speed_kmh)",
+				    off, v, HEAVY_OFFSET_MAX_KN);
+			return;
+		}
+	}
+}
+
 static void parse_calibration(struct parse *ps, const struct wim_ynode *n, struct wim_calibration_cfg *cal,
 			      int li)
 {
@@ -515,6 +549,7 @@ static void parse_calibration(struct parse *ps, const struct wim_ynode *n, struc
 	cal->max_load_kn = wim_y_num(y, n, "max_load_kn", false, cal->max_load_kn, 1, 5000);
 	cal->residual_rel = wim_y_num(y, n, "residual_rel", false, cal->residual_rel, 0, 1);
 	cal->steer_target_kn = wim_y_num(y, n, "steer_target_kn", false, cal->steer_target_kn, 0, 200);
+	parse_heavy_offset(y, n, cal);
 	wim_y_check_unused(y, n);
 }
 
@@ -1856,6 +1891,11 @@ char *wim_site_to_yaml(const struct wim_site *s)
 			    "%.6g\n",
 			    c->speed_factor, c->min_speed_kmh, c->max_speed_kmh, c->max_load_kn,
 			    c->residual_rel, c->steer_target_kn);
+			if (c->has_heavy)
+				put(&t,
+				    "      heavy_offset: {factor: %.6g, kn_per_kmh: %.6g, kn_per_kmh2: "
+				    "%.6g}\n",
+				    c->heavy_factor, c->heavy_kn_per_kmh, c->heavy_kn_per_kmh2);
 		}
 	}
 	put(&t, "history:%s\n", s->n_history ? "" : " []");

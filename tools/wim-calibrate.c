@@ -34,7 +34,7 @@
 static const char usage_text[] =
 	"usage: wim-calibrate reference CAPTURE... --config CFG --loads LOADS.yaml [--speeds TRUTH.jsonl]\n"
 	"                     [-o SITE.yaml] [--method NAME] [--lane N]...\n"
-	"                     [--min-passes N] [--id ID]\n"
+	"                     [--min-passes N] [--id ID] [--no-heavy]\n"
 	"       wim-calibrate joint CAPTURE... --config CFG [-o SITE.yaml] [--max-modes N] [--lane N]...\n"
 	"                     [--no-impulses] [--verbose]\n"
 	"       wim-calibrate steer RECORDS.jsonl [--target-kn KN] [--window N] [--every N]\n"
@@ -45,6 +45,7 @@ static const char usage_text[] =
 	"  --lane N   only these lanes (default: every configured lane, each must have data)\n"
 	"  --method   the correction method to calibrate (default: the configuration's)\n"
 	"  --speeds   the reference trucks' own speeds (GPS; JSON lines with t_ns and speed_kmh)\n"
+	"  --no-heavy reference: no heavy-vehicle term (kN per axle over speed), the factor only\n"
 	"  --no-impulses  joint: decays after vehicles only, not after events without axles\n"
 	"  --verbose  joint: every decay's poles on standard error\n";
 
@@ -90,7 +91,7 @@ struct opts {
 	int n_captures;
 	int lanes[WIM_MAX_LANES], n_lanes;
 	int min_passes, max_modes, window, every;
-	bool no_impulses, verbose;
+	bool no_impulses, verbose, no_heavy;
 	double target_kn;
 };
 
@@ -120,6 +121,7 @@ static int parse_opts(int argc, char **argv, struct opts *o)
 		{ "window", required_argument, 0, 'w' },
 		{ "every", required_argument, 0, 'e' },
 		{ "no-impulses", no_argument, 0, 'N' },
+		{ "no-heavy", no_argument, 0, 'H' },
 		{ "verbose", no_argument, 0, 'v' },
 		{ "help", no_argument, 0, 'h' },
 		{ 0, 0, 0, 0 },
@@ -185,6 +187,9 @@ static int parse_opts(int argc, char **argv, struct opts *o)
 			break;
 		case 'v':
 			o->verbose = true;
+			break;
+		case 'H':
+			o->no_heavy = true;
 			break;
 		case 'h':
 			fputs(usage_text, stdout);
@@ -491,6 +496,11 @@ struct lane_cal {
 	struct wim_calibration_cfg cal;
 	double before_mean, before_sd, after_mean, after_sd; /* relative axle errors */
 	double gross_before_mean, gross_before_sd, gross_after_mean, gross_after_sd;
+	bool heavy; /* the heavy-vehicle term was fitted */
+	struct wim_heavy_fit heavy_fit;
+	double heavy_mean, heavy_sd; /* relative axle errors with the term */
+	double gross_heavy_mean, gross_heavy_sd;
+	double lightest_kn; /* the lightest reference axle */
 };
 
 static int match_passes(const struct records *rs, const struct wim_ref_truck *t, int nt, struct lane_cal *lc,
@@ -650,6 +660,110 @@ static void print_table(const struct lane_cal *l, const struct wim_ref_truck *t,
 	}
 	printf("  calibrated %.1f..%.1f km/h, axle loads up to %.1f kN, residual_rel %.4f\n",
 	       l->cal.min_speed_kmh, l->cal.max_speed_kmh, l->cal.max_load_kn, l->cal.residual_rel);
+}
+
+/* an offset larger than this share of the lightest reference axle, at any calibrated speed,
+ * is no joint effect but a bad fit (too few speeds, a wrong loads file) */
+#define HEAVY_OFFSET_MAX_REL 0.30
+
+/* The heavy-vehicle term from the reference axles (measured with factor 1): static = f · measured
+ * + c1 · v + c2 · v² at the vehicle's speed; refused (nonzero) when implausible. The
+ * residuals with it, per axle and gross, go into l. */
+static int fit_heavy(struct lane_cal *l, const struct wim_ref_truck *t)
+{
+	int na = 0;
+	for (int i = 0; i < l->n_passes; i++)
+		na += l->passes[i].r->n_axles;
+	struct wim_heavy_obs *ob = malloc(sizeof(*ob) * (size_t)(na + 1));
+	double *e = malloc(sizeof(double) * (size_t)(na + 1)),
+	       *g = malloc(sizeof(double) * (size_t)(l->n_passes + 1));
+	int ret = 1, k = 0;
+	if (!ob || !e || !g) {
+		fail("out of memory");
+		goto free_work;
+	}
+	l->lightest_kn = INFINITY;
+	for (int i = 0; i < l->n_passes; i++) {
+		const struct wim_vehicle_record *r = l->passes[i].r;
+		const struct wim_ref_truck *tr = &t[l->passes[i].truck];
+		for (int x = 0; x < r->n_axles; x++) {
+			ob[k++] = (struct wim_heavy_obs){ r->speed_kmh, r->axles[x].load_kn, tr->axle_kn[x] };
+			l->lightest_kn = fmin(l->lightest_kn, tr->axle_kn[x]);
+		}
+	}
+	int err = wim_cal_fit_heavy(ob, k, &l->heavy_fit);
+	if (err) {
+		fail("lane %d: the heavy-vehicle term cannot be fitted (%s): reference runs at several "
+		     "speeds are needed (--no-heavy calibrates the factor only)",
+		     l->lane, err == -EDOM ? "the passes span less than 20 km/h" : wim_strerror(err));
+		goto free_work;
+	}
+	struct wim_calibration_cfg c = l->cal;
+	c.has_heavy = true;
+	c.heavy_factor = l->heavy_fit.factor;
+	c.heavy_kn_per_kmh = l->heavy_fit.kn_per_kmh;
+	c.heavy_kn_per_kmh2 = l->heavy_fit.kn_per_kmh2;
+	if (!(c.heavy_factor >= FACTOR_MIN && c.heavy_factor <= FACTOR_MAX)) {
+		fail("lane %d: implausible heavy-vehicle factor %.4f (outside %.1f..%.1f)", l->lane,
+		     c.heavy_factor, FACTOR_MIN, FACTOR_MAX);
+		goto free_work;
+	}
+	for (int i = 0; i <= 100; i++) {
+		double v = c.min_speed_kmh + (c.max_speed_kmh - c.min_speed_kmh) * i / 100.0;
+		double off = wim_heavy_offset_kn(&c, v);
+		if (fabs(off) > HEAVY_OFFSET_MAX_REL * l->lightest_kn) {
+			fail("lane %d: implausible heavy-vehicle offset %+.1f kN per axle at %.0f km/h (more "
+			     "than %.0f %% of the lightest reference axle, %.1f kN; --no-heavy calibrates "
+			     "the factor only)",
+			     l->lane, off, v, 100 * HEAVY_OFFSET_MAX_REL, l->lightest_kn);
+			goto free_work;
+		}
+	}
+	k = 0;
+	for (int i = 0; i < l->n_passes; i++) {
+		const struct wim_vehicle_record *r = l->passes[i].r;
+		const struct wim_ref_truck *tr = &t[l->passes[i].truck];
+		double gross = 0;
+		for (int x = 0; x < r->n_axles; x++) {
+			double m = wim_heavy_load_kn(&c, r->axles[x].load_kn, r->speed_kmh);
+			e[k++] = m / tr->axle_kn[x] - 1;
+			gross += m;
+		}
+		g[i] = gross / tr->gross_kn - 1;
+	}
+	wim_mean_sd(e, k, &l->heavy_mean, &l->heavy_sd);
+	wim_mean_sd(g, l->n_passes, &l->gross_heavy_mean, &l->gross_heavy_sd);
+	l->cal = c;
+	l->heavy = true;
+	ret = 0;
+free_work:
+	free(ob);
+	free(e);
+	free(g);
+	return ret;
+}
+
+static void print_heavy(const struct lane_cal *l)
+{
+	if (!l->heavy) {
+		printf("  heavy vehicles: no heavy-vehicle term (--no-heavy): the factor over speed\n");
+		return;
+	}
+	const struct wim_heavy_fit *h = &l->heavy_fit;
+	printf("  heavy vehicles (TLS Lkw, LkwA, Sattel-Kfz, Bus): static = %.4f * measured %+.5f kN/(km/h) "
+	       "* v %+.7f kN/(km/h)^2 * v^2 (%d axles, residual sd %.2f kN)\n",
+	       h->factor, h->kn_per_kmh, h->kn_per_kmh2, h->n_obs, h->resid_sd_kn);
+	printf("  heavy offset per axle:");
+	const struct wim_cal_fit *f = &l->fit;
+	for (int b = 0; b < f->n_bins; b++)
+		printf("%s %.1f km/h %+.2f kN", b ? ";" : "", f->bin_speed_kmh[b],
+		       wim_heavy_offset_kn(&l->cal, f->bin_speed_kmh[b]));
+	printf("\n  all axles:  factor over speed %+.2f %% (sd %.2f %%) -> heavy term %+.2f %% (sd %.2f "
+	       "%%)\n",
+	       100 * l->after_mean, 100 * l->after_sd, 100 * l->heavy_mean, 100 * l->heavy_sd);
+	printf("  gross:      factor over speed %+.2f %% (sd %.2f %%) -> heavy term %+.2f %% (sd %.2f %%)\n",
+	       100 * l->gross_after_mean, 100 * l->gross_after_sd, 100 * l->gross_heavy_mean,
+	       100 * l->gross_heavy_sd);
 }
 
 static int cmd_reference(const struct opts *o)
@@ -850,6 +964,9 @@ static int cmd_reference(const struct opts *o)
 		l->cal.max_load_kn = max_kn;
 		residual_stats(l, trucks);
 		l->cal.residual_rel = l->after_sd;
+		/* the heavy-vehicle term beside the factor (which light vehicles keep) */
+		if (!o->no_heavy && fit_heavy(l, trucks))
+			goto free_all;
 		snprintf(l->cal.date, sizeof(l->cal.date), "%s", date);
 		if (o->id)
 			snprintf(l->cal.id, sizeof(l->cal.id), "%s", o->id);
@@ -860,8 +977,10 @@ static int cmd_reference(const struct opts *o)
 	printf("wim-calibrate reference: %d capture%s, method %s, %d reference truck%s from %s\n",
 	       o->n_captures, o->n_captures == 1 ? "" : "s", wim_method_str(run->processing.method), nt,
 	       nt == 1 ? "" : "s", o->loads);
-	for (int k = 0; k < n_lc; k++)
+	for (int k = 0; k < n_lc; k++) {
 		print_table(&lc[k], trucks, nt);
+		print_heavy(&lc[k]);
+	}
 	if (run->processing.method != su.cfg->processing.method)
 		fprintf(stderr,
 			"wim-calibrate: warning: calibrated with method %s, but %s runs method %s: the "
@@ -880,9 +999,10 @@ static int cmd_reference(const struct opts *o)
 		}
 		sl->has_calibration = true;
 		sl->cal = lc[k].cal;
-		snprintf(part, sizeof(part), " lane %d %s %.4f, speed %.4f, residual %.2f %%, %d passes;",
+		snprintf(part, sizeof(part), " lane %d %s %.4f, speed %.4f, residual %.2f %%, %d passes%s;",
 			 lc[k].lane, lc[k].fit.piecewise ? "piecewise" : "factor", lc[k].fit.factor,
-			 lc[k].speed_factor, 100 * lc[k].cal.residual_rel, lc[k].n_passes);
+			 lc[k].speed_factor, 100 * lc[k].cal.residual_rel, lc[k].n_passes,
+			 lc[k].heavy ? ", heavy term" : "");
 		if (w >= 0 && (size_t)w < sizeof(summary))
 			w += snprintf(summary + w, sizeof(summary) - (size_t)w, "%s", part);
 	}

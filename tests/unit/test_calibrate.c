@@ -2,7 +2,9 @@
  * sinusoids; clustering finds a mode across decays and ranks it; the factor fit recovers a
  * known speed dependence and keeps a single factor where there is none; the statistics match
  * tabulated values; site files round-trip, override a configuration and report file:line:col;
- * loads files are read and records matched to their trucks. */
+ * loads files are read and records matched to their trucks; the heavy-vehicle term (factor and
+ * kN over speed) is recovered from synthetic reference axles, applied with its speed held to the
+ * calibrated range, and its configuration round-trips and is refused where implausible. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -239,6 +241,7 @@ static const char site_text[] =
 	"      max_load_kn: 106\n"
 	"      residual_rel: 0.012\n"
 	"      steer_target_kn: 63.8\n"
+	"      heavy_offset: {factor: 0.986, kn_per_kmh: 0.0749, kn_per_kmh2: -0.000175}\n"
 	"  - lane: 2\n"
 	"    modes: [{f_hz: 108.7, zeta: 0.018}]\n"
 	"history:\n"
@@ -269,6 +272,10 @@ static void site_round_trip(void **state)
 	assert_float_equal(s2->lanes[0].cal.factor_at[1], 1.01, 1e-9);
 	assert_float_equal(s2->lanes[0].cal.steer_target_kn, 63.8, 1e-9);
 	assert_string_equal(s2->lanes[0].cal.id, "SIM-L1-ref");
+	assert_true(s2->lanes[0].cal.has_heavy);
+	assert_float_equal(s2->lanes[0].cal.heavy_factor, 0.986, 1e-9);
+	assert_float_equal(s2->lanes[0].cal.heavy_kn_per_kmh, 0.0749, 1e-9);
+	assert_float_equal(s2->lanes[0].cal.heavy_kn_per_kmh2, -0.000175, 1e-12);
 	assert_false(s2->lanes[1].has_calibration);
 	assert_int_equal(s2->n_history, 1);
 	assert_string_equal(s2->history[0].summary, "a \"b\"");
@@ -301,6 +308,12 @@ static void site_errors(void **state)
 		  6, 11, "ascending" },
 		{ "lanes:\n  - lane: 1\n    colibration: {}\n", 3, 5, "unknown key" },
 		{ "history:\n  - {date: yesterday, tool: x}\n", 2, 12, "ISO 8601" },
+		{ "lanes:\n  - lane: 1\n    calibration:\n      heavy_offset: {factor: 3}\n", 4, 30,
+		  "out of range" },
+		{ "lanes:\n  - lane: 1\n    calibration:\n      heavy_offset: {kn_per_kmh: 0.5}\n", 4, 21,
+		  "at most 30 kN" },
+		{ "lanes:\n  - lane: 1\n    calibration:\n      heavy_offset: {kn: 1}\n", 4, 22,
+		  "unknown key" },
 	};
 	struct wim_site *s = malloc(sizeof(*s));
 	for (size_t i = 0; i < sizeof(cases) / sizeof(cases[0]); i++) {
@@ -437,6 +450,73 @@ static void loads_and_matching(void **state)
 	unlink(path);
 }
 
+/* ---- heavy-vehicle term ---- */
+
+/* Reference axles of 30-110 kN at 10-130 km/h with a known term: recovered exactly without
+ * noise, and within what 1 kN of scatter on 280 axles allows with it. */
+static void heavy_fit_recovers_term(void **state)
+{
+	const double f = 0.986, c1 = 0.0749, c2 = -0.000175;
+	struct wim_heavy_obs o[280];
+	for (int pass = 0; pass < 2; pass++) {
+		struct wim_rng r;
+		wim_rng_seed(&r, 42);
+		int n = 0;
+		for (int v = 10; v <= 130; v += 20)
+			for (int rep = 0; rep < 5; rep++)
+				for (int a = 0; a < 8; a++) {
+					double m = 30 + 10 * a + 3 * rep, sp = v + 0.5 * rep;
+					o[n++] = (struct wim_heavy_obs){ sp, m,
+									 f * m + c1 * sp + c2 * sp * sp +
+										 pass * wim_rng_normal(&r) };
+				}
+		assert_int_equal(n, 280);
+		struct wim_heavy_fit h;
+		assert_int_equal(wim_cal_fit_heavy(o, n, &h), 0);
+		printf("# noise %d kN: f %.5f c1 %.5f c2 %.7f, resid %.3f kN\n", pass, h.factor, h.kn_per_kmh,
+		       h.kn_per_kmh2, h.resid_sd_kn);
+		double tol = pass ? 1 : 1e-6;
+		assert_float_equal(h.factor, f, 0.01 * tol);
+		assert_float_equal(h.kn_per_kmh, c1, 0.02 * tol);
+		assert_float_equal(h.kn_per_kmh2, c2, 0.00015 * tol);
+		/* the offset at 100 km/h (5.74 kN) within 0.5 kN */
+		assert_float_equal(h.kn_per_kmh * 100 + h.kn_per_kmh2 * 1e4, c1 * 100 + c2 * 1e4, 0.5 * tol);
+		assert_float_equal(h.resid_sd_kn, pass ? 1.0 : 0.0, 0.15);
+		assert_float_equal(h.min_speed_kmh, 10, 1e-9);
+		assert_float_equal(h.max_speed_kmh, 132, 1e-9);
+	}
+	/* no shape over speed in passes at one speed; too few axles */
+	for (int i = 0; i < 20; i++)
+		o[i].speed_kmh = 80 + 0.5 * i;
+	struct wim_heavy_fit h;
+	assert_int_equal(wim_cal_fit_heavy(o, 20, &h), -EDOM);
+	assert_int_equal(wim_cal_fit_heavy(o, 3, &h), -EINVAL);
+}
+
+static void heavy_term_applied(void **state)
+{
+	struct wim_calibration_cfg c;
+	wim_calibration_defaults(&c);
+	c.factor = 1.05;
+	c.min_speed_kmh = 10;
+	c.max_speed_kmh = 130;
+	/* without the term: the factor */
+	assert_float_equal(wim_heavy_offset_kn(&c, 100), 0, 1e-12);
+	assert_float_equal(wim_heavy_load_kn(&c, 80, 100), 84, 1e-9);
+	c.has_heavy = true;
+	c.heavy_factor = 0.99;
+	c.heavy_kn_per_kmh = 0.08;
+	c.heavy_kn_per_kmh2 = -0.0002;
+	assert_float_equal(wim_heavy_load_kn(&c, 80, 100), 0.99 * 80 + 8 - 2, 1e-9);
+	/* held beyond the calibrated range */
+	assert_float_equal(wim_heavy_offset_kn(&c, 160), wim_heavy_offset_kn(&c, 130), 1e-12);
+	assert_float_equal(wim_heavy_offset_kn(&c, 3), 0.08 * 10 - 0.0002 * 100, 1e-12);
+	assert_true(wim_class_is_heavy("Sattel-Kfz") && wim_class_is_heavy("Lkw") &&
+		    wim_class_is_heavy("LkwA") && wim_class_is_heavy("Bus"));
+	assert_false(wim_class_is_heavy("Pkw") || wim_class_is_heavy("Lfw") || wim_class_is_heavy("PkwA") ||
+		     wim_class_is_heavy(""));
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -449,6 +529,8 @@ int main(void)
 		cmocka_unit_test(site_errors),
 		cmocka_unit_test(site_overrides_config),
 		cmocka_unit_test(loads_and_matching),
+		cmocka_unit_test(heavy_fit_recovers_term),
+		cmocka_unit_test(heavy_term_applied),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -38,6 +38,16 @@ static const char config_text[] = "station: {id: T}\n"
 					  1) "  - lane: 2\n"
 					     "    joint: {segment_y0_m: 3.75}\n" MODES LANE_CHANNELS(2);
 
+/* the same with a heavy-vehicle term in both lanes */
+#define HEAVY_CAL "    calibration: {heavy_offset: {factor: 0.9, kn_per_kmh: 0.05, kn_per_kmh2: 0.0001}}\n"
+static const char config_heavy_text[] =
+	"station: {id: T}\n"
+	"lanes:\n"
+	"  - lane: 1\n"
+	"    joint: {segment_y0_m: 0.0}\n" MODES HEAVY_CAL LANE_CHANNELS(
+		1) "  - lane: 2\n"
+		   "    joint: {segment_y0_m: 3.75}\n" MODES HEAVY_CAL LANE_CHANNELS(2);
+
 /* frames of a short rig run, encoded as on the wire */
 struct frames {
 	int n, cap;
@@ -114,14 +124,19 @@ static void on_vehicle(void *ctx, const struct wim_vehicle_record *r, const stru
 
 static struct wim_config cfg;
 
-static struct wim_pipeline *new_pipeline(struct result *res)
+static struct wim_pipeline *new_pipeline_with(struct result *res, const char *text)
 {
 	struct wim_diag d = { 0 };
-	assert_int_equal(wim_config_load_string("t.yaml", config_text, strlen(config_text), &cfg, &d), 0);
+	assert_int_equal(wim_config_load_string("t.yaml", text, strlen(text), &cfg, &d), 0);
 	struct wim_pipeline *p;
 	struct wim_pipeline_sink sink = { .ctx = res, .vehicle = on_vehicle };
 	assert_int_equal(wim_pipeline_create(&cfg, &sink, &p, &d), 0);
 	return p;
+}
+
+static struct wim_pipeline *new_pipeline(struct result *res)
+{
+	return new_pipeline_with(res, config_text);
 }
 
 static void push_raw(struct wim_pipeline *p, const uint8_t *buf, size_t len)
@@ -215,6 +230,66 @@ static void interleaving_does_not_matter(void **state)
 	}
 	wim_pipeline_free(pa);
 	wim_pipeline_free(pb);
+	free(a);
+	free(b);
+}
+
+/* The heavy-vehicle term: heavy classes get 0.9 · load + 0.05 · v + 0.0001 · v² per axle (the
+ * uncalibrated run's loads are the uncalibrated loads), with the wheel loads, the gross weight
+ * and the groups following; light vehicles are unchanged to the byte. */
+static void heavy_term_heavy_only(void **state)
+{
+	struct result *a = calloc(1, sizeof(*a)), *b = calloc(1, sizeof(*b));
+	struct wim_pipeline *pa = new_pipeline(a);
+	for (int i = 0; i < frames.n; i++)
+		push_raw(pa, frames.buf[i], frames.len[i]);
+	wim_pipeline_flush(pa);
+	wim_pipeline_free(pa);
+	struct wim_pipeline *pb = new_pipeline_with(b, config_heavy_text);
+	for (int i = 0; i < frames.n; i++)
+		push_raw(pb, frames.buf[i], frames.len[i]);
+	wim_pipeline_flush(pb);
+	wim_pipeline_free(pb);
+	assert_int_equal(a->n, b->n);
+	int n_heavy = 0, n_light = 0;
+	for (int i = 0; i < a->n; i++) {
+		const struct wim_vehicle_record *ra = &a->r[i], *rb = find(b, ra->t_ns, ra->lanes_mask);
+		assert_non_null(rb);
+		bool heavy = !strcmp(ra->class_tls, "Lkw") || !strcmp(ra->class_tls, "LkwA") ||
+			     !strcmp(ra->class_tls, "Sattel-Kfz") || !strcmp(ra->class_tls, "Bus");
+		if (!heavy) {
+			char *ja = wim_record_to_json(ra), *jb = wim_record_to_json(rb);
+			assert_string_equal(ja, jb);
+			free(ja);
+			free(jb);
+			n_light++;
+			continue;
+		}
+		n_heavy++;
+		assert_int_equal(ra->n_axles, rb->n_axles);
+		double gvw = 0;
+		for (int x = 0; x < ra->n_axles; x++) {
+			const struct wim_axle_record *xa = &ra->axles[x], *xb = &rb->axles[x];
+			double v = ra->speed_kmh, want = 0.9 * xa->load_kn + 0.05 * v + 0.0001 * v * v;
+			/* the vehicle's speed at the axle: the record's speed unless it braked */
+			assert_float_equal(xb->load_kn, want, 0.01 * want);
+			assert_float_equal(xb->load_left_kn + xb->load_right_kn, xb->load_kn,
+					   1e-6 * xb->load_kn);
+			assert_float_equal(xb->load_left_kn / xb->load_kn, xa->load_left_kn / xa->load_kn,
+					   1e-9);
+			assert_true(xb->load_kn != xa->load_kn);
+			gvw += xb->load_kn;
+		}
+		assert_float_equal(rb->gvw_kn, gvw, 1e-9 * gvw);
+		for (int g = 0; g < rb->n_groups; g++) {
+			double gl = 0;
+			for (int x = 0; x < rb->groups[g].n_axles; x++)
+				gl += rb->axles[rb->groups[g].first_axle + x].load_kn;
+			assert_float_equal(rb->groups[g].load_kn, gl, 1e-9 * gl);
+		}
+	}
+	printf("# heavy-vehicle term: %d heavy, %d light records\n", n_heavy, n_light);
+	assert_true(n_heavy >= 1 && n_light >= 1);
 	free(a);
 	free(b);
 }
@@ -386,9 +461,10 @@ static int teardown(void **state)
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
-		cmocka_unit_test(vehicles_measured), cmocka_unit_test(interleaving_does_not_matter),
-		cmocka_unit_test(sequence_faults),   cmocka_unit_test(channel_faults),
-		cmocka_unit_test(foreign_frames),    cmocka_unit_test(missing_channel_refused),
+		cmocka_unit_test(vehicles_measured),	 cmocka_unit_test(interleaving_does_not_matter),
+		cmocka_unit_test(sequence_faults),	 cmocka_unit_test(channel_faults),
+		cmocka_unit_test(foreign_frames),	 cmocka_unit_test(missing_channel_refused),
+		cmocka_unit_test(heavy_term_heavy_only),
 	};
 	return cmocka_run_group_tests(tests, setup, teardown);
 }

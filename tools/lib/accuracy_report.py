@@ -104,8 +104,9 @@ def cmd_floor(a):
 
 
 def cmd_unit_factor(a):
-    """Load factor 1 in every lane's calibration of a site file that wim-calibrate wrote: the loads
-    then are what the correction stage itself makes of the joint's forces, the speed factor stays
+    """Load factor 1 (and no heavy-vehicle term) in every lane's calibration of a site file that
+    wim-calibrate wrote: the loads then are what the correction stage itself makes of the joint's
+    forces, the speed factor stays
     (it calibrates the speed measurement, not the load). Line-based, for wim_site_to_yaml's layout."""
     out, in_cal, cal_indent, skip_indent = [], False, 0, None
     with open(a.site) as fh:
@@ -130,6 +131,8 @@ def cmd_unit_factor(a):
                 continue
             if key == "points":
                 skip_indent = indent
+                continue
+            if key == "heavy_offset":  # the heavy vehicles' factor and offset: none either
                 continue
             if key == "id":
                 out.append(line[:-1] + '-factor1"' if line.endswith('"') else line + "-factor1")

@@ -128,6 +128,35 @@ double wim_calibration_factor(const struct wim_calibration_cfg *c, double speed_
  * points, constant beyond them; speed_factor without points. */
 double wim_speed_factor(const struct wim_calibration_cfg *c, double raw_kmh);
 
+/* ---- heavy-vehicle term ---- */
+
+/* One reference axle: the vehicle's speed, its load measured with factor 1 and its static load. */
+struct wim_heavy_obs {
+	double speed_kmh;
+	double measured_kn;
+	double static_kn;
+};
+
+struct wim_heavy_fit {
+	double factor, kn_per_kmh, kn_per_kmh2; /* static = f · measured + c1 · v + c2 · v² */
+	int n_obs;
+	double resid_sd_kn; /* standard deviation of static − model */
+	double min_speed_kmh, max_speed_kmh;
+};
+
+/* Least squares fit of the heavy-vehicle term over reference axles. -EINVAL with fewer than 4
+ * observations, -EDOM when the speeds span less than 20 km/h (no shape over speed to fit). */
+int wim_cal_fit_heavy(const struct wim_heavy_obs *o, int n, struct wim_heavy_fit *ret);
+
+/* The heavy-vehicle offset (kN per axle) at a speed, held beyond the calibrated speed range;
+ * 0 without the term. */
+double wim_heavy_offset_kn(const struct wim_calibration_cfg *c, double speed_kmh);
+/* A heavy axle's calibrated load from its uncalibrated one (the factor over speed without the
+ * term). */
+double wim_heavy_load_kn(const struct wim_calibration_cfg *c, double load_uncal_kn, double speed_kmh);
+/* Whether a TLS 8+1 class gets the heavy-vehicle term: Lkw, LkwA, Sattel-Kfz, Bus. */
+bool wim_class_is_heavy(const char *class_tls);
+
 /* ---- statistics ---- */
 
 /* Regularised incomplete beta function I_x(a, b). */
