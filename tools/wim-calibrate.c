@@ -665,6 +665,9 @@ static void print_table(const struct lane_cal *l, const struct wim_ref_truck *t,
 /* an offset larger than this share of the lightest reference axle, at any calibrated speed,
  * is no joint effect but a bad fit (too few speeds, a wrong loads file) */
 #define HEAVY_OFFSET_MAX_REL 0.30
+/* the rig's fit leaves about 5 % of the mean reference axle (the passes' own dynamic load);
+ * three times that is a loads file that does not belong to the trucks */
+#define HEAVY_RESID_MAX_REL 0.15
 
 /* The heavy-vehicle term from the reference axles (measured with factor 1): static = f · measured
  * + c1 · v + c2 · v² at the vehicle's speed; refused (nonzero) when implausible. The
@@ -683,12 +686,14 @@ static int fit_heavy(struct lane_cal *l, const struct wim_ref_truck *t)
 		goto free_work;
 	}
 	l->lightest_kn = INFINITY;
+	double sum_kn = 0;
 	for (int i = 0; i < l->n_passes; i++) {
 		const struct wim_vehicle_record *r = l->passes[i].r;
 		const struct wim_ref_truck *tr = &t[l->passes[i].truck];
 		for (int x = 0; x < r->n_axles; x++) {
 			ob[k++] = (struct wim_heavy_obs){ r->speed_kmh, r->axles[x].load_kn, tr->axle_kn[x] };
 			l->lightest_kn = fmin(l->lightest_kn, tr->axle_kn[x]);
+			sum_kn += tr->axle_kn[x];
 		}
 	}
 	int err = wim_cal_fit_heavy(ob, k, &l->heavy_fit);
@@ -706,6 +711,14 @@ static int fit_heavy(struct lane_cal *l, const struct wim_ref_truck *t)
 	if (!(c.heavy_factor >= FACTOR_MIN && c.heavy_factor <= FACTOR_MAX)) {
 		fail("lane %d: implausible heavy-vehicle factor %.4f (outside %.1f..%.1f)", l->lane,
 		     c.heavy_factor, FACTOR_MIN, FACTOR_MAX);
+		goto free_work;
+	}
+	double mean_kn = sum_kn / k;
+	if (l->heavy_fit.resid_sd_kn > HEAVY_RESID_MAX_REL * mean_kn) {
+		fail("lane %d: the heavy-vehicle fit leaves %.1f kN of scatter per axle (more than %.0f %% "
+		     "of the mean reference axle, %.1f kN): do the loads file's axle loads belong to "
+		     "these trucks? (--no-heavy calibrates the factor only)",
+		     l->lane, l->heavy_fit.resid_sd_kn, 100 * HEAVY_RESID_MAX_REL, mean_kn);
 		goto free_work;
 	}
 	for (int i = 0; i <= 100; i++) {

@@ -93,6 +93,21 @@ print(t)
 PY
 expect_rc 1 "implausible calibration factor" \
 	"$cal" reference "$tmp/ref.wcap" --config "$tmp/wimd.yaml" --loads "$tmp/light_loads.yaml"
+# a loads file whose first truck's steer axle weighs 15 kN (its load moved to the next axle,
+# the gross weights unchanged, so the factor stays plausible): no heavy-vehicle term explains
+# those axles, its fit leaves far more scatter than the passes' own dynamics
+python3 - "$tmp/loads.yaml" >"$tmp/shifted_loads.yaml" <<'PY'
+import re, sys
+t = open(sys.argv[1]).read()
+def move(m):
+    v = [float(x) for x in m.group(1).split(",")]
+    v[1] += v[0] - 15
+    v[0] = 15
+    return "axle_loads_kn: [" + ", ".join("%.4f" % x for x in v) + "]"
+print(re.sub(r"axle_loads_kn: \[([^\]]*)\]", move, t, count=1))
+PY
+expect_rc 1 "heavy-vehicle fit leaves [0-9.]+ kN of scatter" \
+	"$cal" reference "$tmp/ref.wcap" --config "$tmp/wimd.yaml" --loads "$tmp/shifted_loads.yaml"
 expect_rc 1 "only [0-9]+ reference passes" \
 	"$cal" reference "$tmp/ref.wcap" --config "$tmp/wimd.yaml" --loads "$tmp/loads.yaml" --min-passes 100
 grep -q "calibration:" "$tmp/site.yaml" && fail "a refused calibration was written"
@@ -115,7 +130,19 @@ for text in lanes:
     assert 0.97 < sf < 1.03, sf
     rr = float(re.search(r"residual_rel: ([0-9.e+-]+)", cal).group(1))
     assert 0 < rr < 0.10, rr
+    # the heavy-vehicle term: the joint costs a heavy axle some kN at motorway speed
+    h = re.search(r"heavy_offset: \{factor: ([0-9.e+-]+), kn_per_kmh: ([0-9.e+-]+), kn_per_kmh2: ([0-9.e+-]+)\}", cal)
+    assert h, cal
+    f, c1, c2 = (float(x) for x in h.groups())
+    assert 0.95 < f < 1.02, f
+    assert 2 < c1 * 100 + c2 * 1e4 < 12, (c1, c2)
 PY
+grep -q "heavy vehicles (TLS" "$tmp/ref.out" || fail "no heavy-vehicle fit printed"
+# --no-heavy: the factor alone
+"$cal" reference "$tmp/ref.wcap" --config "$tmp/wimd.yaml" --loads "$tmp/loads.yaml" \
+	--speeds "$tmp/ref.truth.jsonl" --no-heavy -o "$tmp/site_noheavy.yaml" >"$tmp/ref_noheavy.out"
+grep -q "heavy_offset" "$tmp/site_noheavy.yaml" && fail "--no-heavy wrote a heavy-vehicle term"
+grep -q "no heavy-vehicle term" "$tmp/ref_noheavy.out" || fail "--no-heavy: $(cat "$tmp/ref_noheavy.out")"
 [ "$(grep -c 'tool: "wim-calibrate' "$tmp/site.yaml")" -eq 2 ] || fail "history: $(cat "$tmp/site.yaml")"
 
 # wim-process reads the calibration through site_file: gross weights right on average
