@@ -15,17 +15,17 @@ lanes:
       factor: 1
       speed_points:
         - {speed_kmh: 10.0706, factor: 0.993003}
-        - {speed_kmh: 29.9179, factor: 1.0028}
-        - {speed_kmh: 49.2144, factor: 1.01598}
-        - {speed_kmh: 68.5338, factor: 1.02145}
-        - {speed_kmh: 88.3397, factor: 1.01882}
-        - {speed_kmh: 108.081, factor: 1.01784}
-        - {speed_kmh: 128.609, factor: 1.01125}
-      speed_factor: 1.01159
-      min_speed_kmh: 9.96949
-      max_speed_kmh: 133.005
+        - {speed_kmh: 29.919, factor: 1.00276}
+        - {speed_kmh: 49.2085, factor: 1.0161}
+        - {speed_kmh: 68.5549, factor: 1.02113}
+        - {speed_kmh: 88.3465, factor: 1.01874}
+        - {speed_kmh: 108.104, factor: 1.0176}
+        - {speed_kmh: 127.932, factor: 1.01629}
+      speed_factor: 1.01223
+      min_speed_kmh: 9.96958
+      max_speed_kmh: 131.648
       max_load_kn: 104.522
-      residual_rel: 0.05064
+      residual_rel: 0.05077
       steer_target_kn: 0
   - lane: 2
     modes:
@@ -40,23 +40,23 @@ lanes:
       date: "2026-06-01"
       factor: 1
       speed_points:
-        - {speed_kmh: 10.0491, factor: 0.995126}
+        - {speed_kmh: 10.0491, factor: 0.995127}
         - {speed_kmh: 29.9185, factor: 1.00277}
-        - {speed_kmh: 49.2925, factor: 1.01442}
-        - {speed_kmh: 68.3728, factor: 1.02386}
-        - {speed_kmh: 88.0887, factor: 1.02178}
-        - {speed_kmh: 107.76, factor: 1.02087}
-        - {speed_kmh: 127.781, factor: 1.0175}
-      speed_factor: 1.01376
-      min_speed_kmh: 9.95379
-      max_speed_kmh: 132.187
+        - {speed_kmh: 49.2831, factor: 1.01461}
+        - {speed_kmh: 68.3948, factor: 1.02353}
+        - {speed_kmh: 88.2894, factor: 1.01946}
+        - {speed_kmh: 107.959, factor: 1.01895}
+        - {speed_kmh: 128.185, factor: 1.01434}
+      speed_factor: 1.01268
+      min_speed_kmh: 9.95394
+      max_speed_kmh: 130.715
       max_load_kn: 104.522
-      residual_rel: 0.04896
+      residual_rel: 0.04914
       steer_target_kn: 0
 history:
-  - date: "2026-12-13T03:41:16Z"
+  - date: "2026-12-13T04:41:53Z"
     tool: "wim-calibrate joint"
     summary: "hits.wcap: lane 1 5 modes from 43 decays, strongest 109.06 Hz zeta 0.0166; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
-  - date: "2026-12-13T03:41:18Z"
+  - date: "2026-12-13T04:41:54Z"
     tool: "wim-calibrate reference"
-    summary: "method area, reference.wcap: lane 1 piecewise 1.0422, speed 1.0116, residual 5.06 %, 70 passes; lane 2 piecewise 1.0467, speed 1.0138, residual 4.90 %, 70 passes;"
+    summary: "method area, reference.wcap: lane 1 piecewise 1.0425, speed 1.0122, residual 5.08 %, 70 passes, heavy term; lane 2 piecewise 1.0470, speed 1.0127, residual 4.91 %, 70 passes, heavy term;"

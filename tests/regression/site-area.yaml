@@ -12,29 +12,30 @@ lanes:
     calibration:
       id: "SIM-A9-L1-2026-06-01-ref"
       date: "2026-06-01"
-      factor: 1.04215
+      factor: 1.04254
       points:
-        - {speed_kmh: 10.0059, factor: 1.00587}
-        - {speed_kmh: 29.9754, factor: 1.00773}
-        - {speed_kmh: 49.9882, factor: 1.03419}
-        - {speed_kmh: 70.0617, factor: 1.04724}
-        - {speed_kmh: 90.1043, factor: 1.03606}
-        - {speed_kmh: 109.964, factor: 1.08871}
-        - {speed_kmh: 130.622, factor: 1.07525}
+        - {speed_kmh: 10.006, factor: 1.00587}
+        - {speed_kmh: 29.993, factor: 1.00773}
+        - {speed_kmh: 49.9858, factor: 1.03417}
+        - {speed_kmh: 70.0623, factor: 1.04725}
+        - {speed_kmh: 90.0616, factor: 1.03649}
+        - {speed_kmh: 110.045, factor: 1.08789}
+        - {speed_kmh: 130.224, factor: 1.07839}
       speed_points:
         - {speed_kmh: 10.0706, factor: 0.993003}
-        - {speed_kmh: 29.9179, factor: 1.0028}
-        - {speed_kmh: 49.2144, factor: 1.01598}
-        - {speed_kmh: 68.5338, factor: 1.02145}
-        - {speed_kmh: 88.3397, factor: 1.01882}
-        - {speed_kmh: 108.081, factor: 1.01784}
-        - {speed_kmh: 128.609, factor: 1.01125}
-      speed_factor: 1.01159
-      min_speed_kmh: 9.96949
-      max_speed_kmh: 133.005
+        - {speed_kmh: 29.919, factor: 1.00276}
+        - {speed_kmh: 49.2085, factor: 1.0161}
+        - {speed_kmh: 68.5549, factor: 1.02113}
+        - {speed_kmh: 88.3465, factor: 1.01874}
+        - {speed_kmh: 108.104, factor: 1.0176}
+        - {speed_kmh: 127.932, factor: 1.01629}
+      speed_factor: 1.01223
+      min_speed_kmh: 9.96958
+      max_speed_kmh: 131.648
       max_load_kn: 104.522
-      residual_rel: 0.05064
+      residual_rel: 0.05077
       steer_target_kn: 0
+      heavy_offset: {factor: 0.986282, kn_per_kmh: 0.074936, kn_per_kmh2: -0.000175133}
   - lane: 2
     modes:
       - {f_hz: 109.047, zeta: 0.01661}
@@ -46,33 +47,34 @@ lanes:
     calibration:
       id: "SIM-A9-L2-2026-06-01-ref"
       date: "2026-06-01"
-      factor: 1.04666
+      factor: 1.04701
       points:
-        - {speed_kmh: 10.0046, factor: 1.00668}
-        - {speed_kmh: 29.9939, factor: 1.00929}
-        - {speed_kmh: 50.0538, factor: 1.02299}
-        - {speed_kmh: 70.0732, factor: 1.06809}
-        - {speed_kmh: 90.2436, factor: 1.0439}
-        - {speed_kmh: 110.103, factor: 1.09749}
-        - {speed_kmh: 130.147, factor: 1.07819}
+        - {speed_kmh: 10.0047, factor: 1.00668}
+        - {speed_kmh: 29.9939, factor: 1.00931}
+        - {speed_kmh: 50.0451, factor: 1.02312}
+        - {speed_kmh: 70.0697, factor: 1.06808}
+        - {speed_kmh: 90.1507, factor: 1.04494}
+        - {speed_kmh: 110.095, factor: 1.09752}
+        - {speed_kmh: 130.036, factor: 1.0794}
       speed_points:
-        - {speed_kmh: 10.0491, factor: 0.995126}
+        - {speed_kmh: 10.0491, factor: 0.995127}
         - {speed_kmh: 29.9185, factor: 1.00277}
-        - {speed_kmh: 49.2925, factor: 1.01442}
-        - {speed_kmh: 68.3728, factor: 1.02386}
-        - {speed_kmh: 88.0887, factor: 1.02178}
-        - {speed_kmh: 107.76, factor: 1.02087}
-        - {speed_kmh: 127.781, factor: 1.0175}
-      speed_factor: 1.01376
-      min_speed_kmh: 9.95379
-      max_speed_kmh: 132.187
+        - {speed_kmh: 49.2831, factor: 1.01461}
+        - {speed_kmh: 68.3948, factor: 1.02353}
+        - {speed_kmh: 88.2894, factor: 1.01946}
+        - {speed_kmh: 107.959, factor: 1.01895}
+        - {speed_kmh: 128.185, factor: 1.01434}
+      speed_factor: 1.01268
+      min_speed_kmh: 9.95394
+      max_speed_kmh: 130.715
       max_load_kn: 104.522
-      residual_rel: 0.04896
+      residual_rel: 0.04914
       steer_target_kn: 0
+      heavy_offset: {factor: 0.979139, kn_per_kmh: 0.105774, kn_per_kmh2: -0.000348711}
 history:
-  - date: "2026-12-13T03:41:16Z"
+  - date: "2026-12-13T04:41:53Z"
     tool: "wim-calibrate joint"
     summary: "hits.wcap: lane 1 5 modes from 43 decays, strongest 109.06 Hz zeta 0.0166; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
-  - date: "2026-12-13T03:41:18Z"
+  - date: "2026-12-13T04:41:54Z"
     tool: "wim-calibrate reference"
-    summary: "method area, reference.wcap: lane 1 piecewise 1.0422, speed 1.0116, residual 5.06 %, 70 passes; lane 2 piecewise 1.0467, speed 1.0138, residual 4.90 %, 70 passes;"
+    summary: "method area, reference.wcap: lane 1 piecewise 1.0425, speed 1.0122, residual 5.08 %, 70 passes, heavy term; lane 2 piecewise 1.0470, speed 1.0127, residual 4.91 %, 70 passes, heavy term;"
