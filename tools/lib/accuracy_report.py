@@ -3,7 +3,8 @@
 
   floor --road A -o FLOOR.json SPECTRAL.txt...   wim-sim spectral tables -> wim-floor/1 JSON
   unit-factor SITE.yaml OUT.yaml                 the same site file with every load factor 1
-                                                 (modes and speed factor kept)
+                                                 and no heavy-vehicle term (modes and speed
+                                                 factor kept)
   doc --work DIR --methods "area seed001 peak" --md OUT.md --svg OUT.svg --command CMD
                                                  wim-accuracy JSON/CSV -> docs/accuracy.md + SVG
 """
@@ -106,8 +107,8 @@ def cmd_floor(a):
 def cmd_unit_factor(a):
     """Load factor 1 (and no heavy-vehicle term) in every lane's calibration of a site file that
     wim-calibrate wrote: the loads then are what the correction stage itself makes of the joint's
-    forces, the speed factor stays
-    (it calibrates the speed measurement, not the load). Line-based, for wim_site_to_yaml's layout."""
+    forces, the speed factor stays (it calibrates the speed measurement, not the load).
+    Line-based, for wim_site_to_yaml's layout."""
     out, in_cal, cal_indent, skip_indent = [], False, 0, None
     with open(a.site) as fh:
         lines = fh.read().splitlines()
