@@ -62,21 +62,9 @@ static int vehicle_modes(const char *arg, const char *payload_arg)
 static int joint_modes(const char *file, double rate)
 {
 	struct wim_joint_params p;
-	wim_joint_params_default(&p);
+	if (load_joint_params(file, &p))
+		return 1;
 	struct wim_diag d = { 0 };
-	if (file) {
-		struct wim_ydoc *doc;
-		if (wim_ydoc_load_file(file, &doc, &d))
-			return diag_error(&d);
-		struct wim_yctx c;
-		wim_yctx_init(&c, doc, &d);
-		int e = wim_joint_params_parse(&c, wim_ydoc_root(doc), &p);
-		wim_ydoc_free(doc);
-		if (e)
-			return diag_error(&d);
-	}
-	if (wim_joint_params_check(&p, &d))
-		return diag_error(&d);
 	struct wim_joint *j;
 	if (wim_joint_create(&p, rate, &j, &d))
 		return diag_error(&d);

@@ -42,21 +42,13 @@ static int load_joint(const char *file, struct wim_joint_geometry *ret)
 {
 	char buf[1024];
 	struct wim_joint_params p;
-	wim_joint_params_default(&p);
-	struct wim_diag d = { 0 };
 	if (!file && !(file = find_data_file("joints/default.yaml", buf, sizeof(buf)))) {
+		wim_joint_params_default(&p);
 		*ret = p.geom; /* the same values, compiled in */
 		return 0;
 	}
-	struct wim_ydoc *doc;
-	if (wim_ydoc_load_file(file, &doc, &d))
-		return diag_error(&d);
-	struct wim_yctx c;
-	wim_yctx_init(&c, doc, &d);
-	int e = wim_joint_params_parse(&c, wim_ydoc_root(doc), &p);
-	wim_ydoc_free(doc);
-	if (e || wim_joint_params_check(&p, &d))
-		return diag_error(&d);
+	if (load_joint_params(file, &p))
+		return 1;
 	*ret = p.geom;
 	return 0;
 }

@@ -8,6 +8,7 @@
 #include <sys/stat.h>
 
 #include "tool.h"
+#include "wim/yamldoc.h"
 #include "wim_build_config.h"
 
 static const char usage_text[] =
@@ -64,6 +65,26 @@ const char *find_data_file(const char *rel, char *buf, size_t len)
 	if (exists(buf))
 		return buf;
 	return NULL;
+}
+
+int load_joint_params(const char *file, struct wim_joint_params *ret)
+{
+	wim_joint_params_default(ret);
+	struct wim_diag d = { 0 };
+	if (file) {
+		struct wim_ydoc *doc;
+		if (wim_ydoc_load_file(file, &doc, &d))
+			return diag_error(&d);
+		struct wim_yctx c;
+		wim_yctx_init(&c, doc, &d);
+		int e = wim_joint_params_parse(&c, wim_ydoc_root(doc), ret);
+		wim_ydoc_free(doc);
+		if (e)
+			return diag_error(&d);
+	}
+	if (wim_joint_params_check(ret, &d))
+		return diag_error(&d);
+	return 0;
 }
 
 const char *resolve_vehicle(const char *arg, char *buf, size_t len)

@@ -5,6 +5,7 @@
 #include <stdio.h>
 
 #include "wim/common.h"
+#include "wim/sim/joint.h"
 #include "wim/sim/vehicle.h"
 
 #define EXIT_USAGE 2
@@ -22,6 +23,11 @@ const char *resolve_vehicle(const char *arg, char *buf, size_t len);
  * each body's minimum (loaded = 0) or maximum (loaded = 1). Prints the error; returns 0 or 1. */
 int load_vehicle(const char *arg, const char *payload_arg, int loaded, struct wim_veh_params *ret,
 		 double *ret_payload);
+
+/* Joint parameters: the defaults (wim_joint_params_default), overridden by a joint parameter
+ * file if one is given (the keys of config/joints/default.yaml), and checked. Prints the error;
+ * returns 0 or 1. */
+int load_joint_params(const char *file, struct wim_joint_params *ret);
 
 int cmd_run(int argc, char **argv); /* traffic, reference, hits, stream */
 int cmd_modes(int argc, char **argv);
