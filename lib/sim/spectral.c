@@ -286,40 +286,6 @@ double wim_spectral_track_m(const struct wim_veh_params *p)
 	return track > 0 ? track : 1.0;
 }
 
-int wim_spectral_vehicle(const struct wim_veh_params *p, const double *payload_kg,
-			 const struct wim_road_params *road, double speed_m_s, double f_limit_hz, int n_freq,
-			 struct wim_spectral_result *ret, const struct wim_spectral_psd *psd)
-{
-	if (!p || !road || !ret)
-		return -EINVAL;
-	struct wim_veh *v;
-	int r = wim_veh_create(p, payload_kg, &v, NULL);
-	if (r)
-		return r;
-	struct wim_veh_ss ss;
-	if ((r = wim_veh_state_space(v, &ss)))
-		goto free_veh;
-	int na = wim_veh_n_axles(v);
-	double pos[WIM_VEH_MAX_AXLES];
-	for (int i = 0; i < na; i++)
-		pos[i] = wim_veh_axle_pos_m(v, i);
-	struct wim_spectral_input in = {
-		.ss = &ss,
-		.n_axles = na,
-		.axle_pos_m = pos,
-		.track_m = wim_spectral_track_m(p),
-		.road = road,
-		.speed_m_s = speed_m_s,
-		.f_limit_hz = f_limit_hz,
-		.n_freq = n_freq,
-	};
-	r = wim_spectral_run(&in, ret, psd);
-	wim_veh_ss_free(&ss);
-free_veh:
-	wim_veh_free(v);
-	return r;
-}
-
 /* Settling time: TD_SETTLE_TAU time constants of the slowest mode of the linearised model;
  * -ERANGE for a linearisation that does not decay. */
 static int settle_time_s(const struct wim_veh *v, double *ret_s)
@@ -724,15 +690,17 @@ free_veh:
 	return r;
 }
 
-int wim_spectral_vehicle_on_joint(const struct wim_veh_params *p, const double *payload_kg,
-				  const struct wim_road_params *road, const struct wim_joint_geometry *g,
-				  double speed_m_s, double f_limit_hz, int n_freq,
-				  struct wim_spectral_result *ret, const struct wim_spectral_psd *psd)
+/* The spectral method for a vehicle type at a payload: its linearised model and axle positions;
+ * with a joint (g), the forces averaged over each tyre's time on the lamellae (the window of
+ * lamella shares under its static patch, on the grid of wim_spectral_joint). */
+static int vehicle_run(const struct wim_veh_params *p, const double *payload_kg,
+		       const struct wim_road_params *road, const struct wim_joint_geometry *g,
+		       double speed_m_s, double f_limit_hz, int n_freq, struct wim_spectral_result *ret,
+		       const struct wim_spectral_psd *psd)
 {
-	if (!g)
-		return wim_spectral_vehicle(p, payload_kg, road, speed_m_s, f_limit_hz, n_freq, ret, psd);
-	if (!p || !road || !ret || g->n_lamellae < 1 || g->n_lamellae > WIM_MAX_LAMELLAE ||
-	    !isfinite(g->lamella_drop_mm))
+	if (!p || !road || !ret)
+		return -EINVAL;
+	if (g && (g->n_lamellae < 1 || g->n_lamellae > WIM_MAX_LAMELLAE || !isfinite(g->lamella_drop_mm)))
 		return -EINVAL;
 	struct wim_veh *v;
 	int r = wim_veh_create(p, payload_kg, &v, NULL);
@@ -743,29 +711,9 @@ int wim_spectral_vehicle_on_joint(const struct wim_veh_params *p, const double *
 	if ((r = wim_veh_state_space(v, &ss)))
 		goto free_veh;
 	int na = wim_veh_n_axles(v);
-	double pos[WIM_VEH_MAX_AXLES], st[2][WIM_VEH_MAX_AXLES], len[2][WIM_VEH_MAX_AXLES];
-	double len_max = static_patches(p, v, st, len);
+	double pos[WIM_VEH_MAX_AXLES];
 	for (int i = 0; i < na; i++)
 		pos[i] = wim_veh_axle_pos_m(v, i);
-	struct wim_joint_surface surf;
-	wim_joint_surface_at(g, g->gap_nominal_m, &surf);
-	/* the same grid as wim_spectral_joint: the whole crossing of the longest patch */
-	const double reach = -surf.deck_end_x_m + 0.5 * len_max + JOINT_MARGIN_M;
-	const int half = (int)ceil(reach / JOINT_DX_M), npt = 2 * half + 1;
-	r = -ENOMEM;
-	if (!(weight = malloc(sizeof(*weight) * (size_t)npt * 2 * na)))
-		goto free_ss;
-	const double drop_m = g->lamella_drop_mm * 1e-3;
-	for (int i = 0; i < na; i++)
-		for (int s = 0; s < 2; s++)
-			for (int k = 0; k < npt; k++) {
-				double z;
-				wim_spectral_joint_height(&surf, drop_m, len[s][i], (k - half) * JOINT_DX_M,
-							  &z, &weight[(size_t)(2 * i + s) * npt + k]);
-			}
-	struct wim_spectral_window win = {
-		.x0_m = -half * JOINT_DX_M, .dx_m = JOINT_DX_M, .n_points = npt, .weight = weight
-	};
 	struct wim_spectral_input in = {
 		.ss = &ss,
 		.n_axles = na,
@@ -775,8 +723,33 @@ int wim_spectral_vehicle_on_joint(const struct wim_veh_params *p, const double *
 		.speed_m_s = speed_m_s,
 		.f_limit_hz = f_limit_hz,
 		.n_freq = n_freq,
-		.window = &win,
 	};
+	struct wim_spectral_window win;
+	if (g) {
+		double st[2][WIM_VEH_MAX_AXLES], len[2][WIM_VEH_MAX_AXLES];
+		double len_max = static_patches(p, v, st, len);
+		struct wim_joint_surface surf;
+		wim_joint_surface_at(g, g->gap_nominal_m, &surf);
+		/* the same grid as wim_spectral_joint: the whole crossing of the longest patch */
+		const double reach = -surf.deck_end_x_m + 0.5 * len_max + JOINT_MARGIN_M;
+		const int half = (int)ceil(reach / JOINT_DX_M), npt = 2 * half + 1;
+		r = -ENOMEM;
+		if (!(weight = malloc(sizeof(*weight) * (size_t)npt * 2 * na)))
+			goto free_ss;
+		const double drop_m = g->lamella_drop_mm * 1e-3;
+		for (int i = 0; i < na; i++)
+			for (int s = 0; s < 2; s++)
+				for (int k = 0; k < npt; k++) {
+					double z;
+					wim_spectral_joint_height(&surf, drop_m, len[s][i],
+								  (k - half) * JOINT_DX_M, &z,
+								  &weight[(size_t)(2 * i + s) * npt + k]);
+				}
+		win = (struct wim_spectral_window){
+			.x0_m = -half * JOINT_DX_M, .dx_m = JOINT_DX_M, .n_points = npt, .weight = weight
+		};
+		in.window = &win;
+	}
 	r = wim_spectral_run(&in, ret, psd);
 	free(weight);
 free_ss:
@@ -784,4 +757,19 @@ free_ss:
 free_veh:
 	wim_veh_free(v);
 	return r;
+}
+
+int wim_spectral_vehicle(const struct wim_veh_params *p, const double *payload_kg,
+			 const struct wim_road_params *road, double speed_m_s, double f_limit_hz, int n_freq,
+			 struct wim_spectral_result *ret, const struct wim_spectral_psd *psd)
+{
+	return vehicle_run(p, payload_kg, road, NULL, speed_m_s, f_limit_hz, n_freq, ret, psd);
+}
+
+int wim_spectral_vehicle_on_joint(const struct wim_veh_params *p, const double *payload_kg,
+				  const struct wim_road_params *road, const struct wim_joint_geometry *g,
+				  double speed_m_s, double f_limit_hz, int n_freq,
+				  struct wim_spectral_result *ret, const struct wim_spectral_psd *psd)
+{
+	return vehicle_run(p, payload_kg, road, g, speed_m_s, f_limit_hz, n_freq, ret, psd);
 }
