@@ -228,12 +228,15 @@ static int find_humps(const double *ss, int n, double thr, struct hump *h, int m
  * which depend on the patch's position only. Returns the time difference in seconds, or 0 where
  * the plateau is shorter than two periods of the dominant mode (at speed, where the force
  * cannot change much over the crossing) or the fit is implausible. */
+/* the longest tyre patch the stage reckons with: the patch is wholly on the joint while its
+ * centre is within (total width − PATCH_MAX_M) / 2 of the joint's centre */
+#define PATCH_MAX_M 0.30
+
 static double normalised_dt(const struct pl_lane *l, double *const *sig, const double *ss, int n, int i0,
 			    int i1, double tc_s, double v_mps, double width_m, int period,
 			    const double T[2][2], const double U[2][2])
 {
-	const double patch_max_m = 0.30;
-	double half_m = 0.5 * (width_m - patch_max_m);
+	double half_m = 0.5 * (width_m - PATCH_MAX_M);
 	if (!(v_mps > 0) || half_m <= 0.02)
 		return 0;
 	double tcs = tc_s / l->dt, hs = half_m / v_mps / l->dt;
@@ -627,11 +630,11 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 				v = K / dn;
 		}
 		if (v > 0.5 && v < 75) {
-			/* how much the tyre force varied while the whole patch (up to 0.30 m, as in
-			 * normalised_dt) was on the joint: what disturbs this axle's speed, so it sets
-			 * the axle's weight in the vehicle's speed (assembly.c) */
+			/* how much the tyre force varied while the whole patch (up to PATCH_MAX_M, as
+			 * in normalised_dt) was on the joint: what disturbs this axle's speed, so it
+			 * sets the axle's weight in the vehicle's speed (assembly.c) */
 			double tcs = (area != 0 ? (M[0] + M[1]) / area : hu[a].c * l->dt) / l->dt;
-			double hs = 0.5 * (wim_joint_total_width_m(g, gap) - 0.30) / v / l->dt;
+			double hs = 0.5 * (wim_joint_total_width_m(g, gap) - PATCH_MAX_M) / v / l->dt;
 			double fmin_kn = INFINITY, fmax_kn = -INFINITY, fsum = 0;
 			int cnt = 0;
 			for (int i = (int)ceil(tcs - hs); i <= (int)floor(tcs + hs); i++)
