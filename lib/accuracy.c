@@ -10,6 +10,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "wim/classify.h"
+
 /* ---------------------------------------------------------------- distributions */
 
 double wim_normal_cdf(double x)
@@ -1000,11 +1002,6 @@ static int tls_index(const char *c)
 	return 0;
 }
 
-static int is_heavy(const char *c)
-{
-	return !strcmp(c, "Lkw") || !strcmp(c, "LkwA") || !strcmp(c, "Sattel-Kfz") || !strcmp(c, "Bus");
-}
-
 const char *wim_acc_quantity_name(enum wim_acc_quantity q)
 {
 	static const char *const n[WIM_ACC_N_QUANTITIES] = {
@@ -1411,7 +1408,7 @@ int wim_acc_evaluate(const struct wim_truth_vehicle *truth, int nt, const struct
 		int row = tls_index(t->class_tls);
 		r->confusion[row][j >= 0 ? tls_index(rec[j].class_tls) : WIM_ACC_N_TLS]++;
 		int class_ok = j >= 0 && !strcmp(rec[j].class_tls, t->class_tls);
-		if (is_heavy(t->class_tls)) {
+		if (wim_class_is_heavy(t->class_tls)) {
 			c->heavy++;
 			c->heavy_class_ok += class_ok;
 		}

@@ -579,15 +579,6 @@ double wim_heavy_load_kn(const struct wim_calibration_cfg *c, double load_uncal_
 	return c->heavy_factor * load_uncal_kn + wim_heavy_offset_kn(c, speed_kmh);
 }
 
-bool wim_class_is_heavy(const char *class_tls)
-{
-	static const char *const heavy[] = { "Lkw", "LkwA", "Sattel-Kfz", "Bus" };
-	for (size_t i = 0; i < sizeof(heavy) / sizeof(heavy[0]); i++)
-		if (!strcmp(class_tls, heavy[i]))
-			return true;
-	return false;
-}
-
 /* ------------------------------------------------------------------------------------------ */
 /* statistics */
 

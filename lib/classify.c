@@ -177,3 +177,12 @@ void wim_check_limits(const struct wim_limits_cfg *l, struct wim_vehicle_record 
 		ov |= WIM_OVERLOAD_GROSS;
 	r->overload |= ov;
 }
+
+bool wim_class_is_heavy(const char *class_tls)
+{
+	static const char *const heavy[] = { "Lkw", "LkwA", "Sattel-Kfz", "Bus" };
+	for (size_t i = 0; i < sizeof(heavy) / sizeof(heavy[0]); i++)
+		if (!strcmp(class_tls, heavy[i]))
+			return true;
+	return false;
+}

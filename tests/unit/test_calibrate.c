@@ -17,6 +17,7 @@
 #include <unistd.h>
 
 #include "wim/calibrate.h"
+#include "wim/classify.h"
 #include "wim/config.h"
 #include "wim/sim/rng.h"
 

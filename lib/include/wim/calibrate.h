@@ -154,8 +154,6 @@ double wim_heavy_offset_kn(const struct wim_calibration_cfg *c, double speed_kmh
 /* A heavy axle's calibrated load from its uncalibrated one (the factor over speed without the
  * term). */
 double wim_heavy_load_kn(const struct wim_calibration_cfg *c, double load_uncal_kn, double speed_kmh);
-/* Whether a TLS 8+1 class gets the heavy-vehicle term: Lkw, LkwA, Sattel-Kfz, Bus. */
-bool wim_class_is_heavy(const char *class_tls);
 
 /* ---- statistics ---- */
 

@@ -5,6 +5,8 @@
 #ifndef WIM_CLASSIFY_H
 #define WIM_CLASSIFY_H
 
+#include <stdbool.h>
+
 #include "wim/config.h"
 #include "wim/record.h"
 
@@ -32,5 +34,9 @@ void wim_group_axles(double group_spacing_m, struct wim_vehicle_record *r);
  * its axles. Call wim_group_axles() first; without groups every axle counts as single.
  * The other overload bits of r->overload are kept. */
 void wim_check_limits(const struct wim_limits_cfg *l, struct wim_vehicle_record *r);
+
+/* Whether a TLS 8+1 class is a heavy vehicle: Lkw, LkwA, Sattel-Kfz, Bus (the heavy-vehicle
+ * calibration term, the accuracy evaluation's heavy-vehicle counts). */
+bool wim_class_is_heavy(const char *class_tls);
 
 #endif
