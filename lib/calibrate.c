@@ -572,6 +572,28 @@ double wim_heavy_offset_kn(const struct wim_calibration_cfg *c, double speed_kmh
 	return c->heavy_kn_per_kmh * v + c->heavy_kn_per_kmh2 * v * v;
 }
 
+double wim_heavy_offset_max_kn(const struct wim_calibration_cfg *c, double *ret_at_kmh)
+{
+	/* |c1 v + c2 v²| is largest at an end of the range or at the parabola's vertex */
+	double cand[3] = { c->min_speed_kmh, c->max_speed_kmh, c->min_speed_kmh };
+	if (c->heavy_kn_per_kmh2 != 0) {
+		double vx = -c->heavy_kn_per_kmh / (2 * c->heavy_kn_per_kmh2);
+		if (vx > c->min_speed_kmh && vx < c->max_speed_kmh)
+			cand[2] = vx;
+	}
+	double best = 0, at = c->min_speed_kmh;
+	for (int i = 0; i < 3; i++) {
+		double v = cand[i], off = fabs(c->heavy_kn_per_kmh * v + c->heavy_kn_per_kmh2 * v * v);
+		if (off > best) {
+			best = off;
+			at = v;
+		}
+	}
+	if (ret_at_kmh)
+		*ret_at_kmh = at;
+	return best;
+}
+
 double wim_heavy_load_kn(const struct wim_calibration_cfg *c, double load_uncal_kn, double speed_kmh)
 {
 	if (!c->has_heavy)

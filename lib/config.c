@@ -7,13 +7,13 @@
 #include <arpa/inet.h>
 #include <ctype.h>
 #include <limits.h>
-#include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
+#include "wim/calibrate.h"
 #include "wim/yamldoc.h"
 
 /* 1 t of mass as a weight in kN (standard gravity, as the EU directive's tonnes are meant) */
@@ -470,18 +470,12 @@ static void parse_heavy_offset(struct wim_yctx *y, const struct wim_ynode *cal_n
 	if (y->err)
 		return;
 	cal->has_heavy = true;
-	double v0 = cal->min_speed_kmh, v1 = cal->max_speed_kmh;
-	for (int i = 0; i <= 50; i++) {
-		double v = v0 + (v1 - v0) * i / 50.0;
-		double off = cal->heavy_kn_per_kmh * v + cal->heavy_kn_per_kmh2 * v * v;
-		if (fabs(off) > HEAVY_OFFSET_MAX_KN) {
-			wim_y_error(y, h,
-				    "heavy_offset adds %.1f kN per axle at %.0f km/h (at most %.0f kN "
-				    "within min_speed_kmh..max_speed_kmh)",
-				    off, v, HEAVY_OFFSET_MAX_KN);
-			return;
-		}
-	}
+	double v, off = wim_heavy_offset_max_kn(cal, &v);
+	if (off > HEAVY_OFFSET_MAX_KN)
+		wim_y_error(y, h,
+			    "heavy_offset adds %.1f kN per axle at %.0f km/h (at most %.0f kN within "
+			    "min_speed_kmh..max_speed_kmh)",
+			    off, v, HEAVY_OFFSET_MAX_KN);
 }
 
 static void parse_calibration(struct parse *ps, const struct wim_ynode *n, struct wim_calibration_cfg *cal,

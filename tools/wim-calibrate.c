@@ -721,16 +721,14 @@ static int fit_heavy(struct lane_cal *l, const struct wim_ref_truck *t)
 		     l->lane, l->heavy_fit.resid_sd_kn, 100 * HEAVY_RESID_MAX_REL, mean_kn);
 		goto free_work;
 	}
-	for (int i = 0; i <= 100; i++) {
-		double v = c.min_speed_kmh + (c.max_speed_kmh - c.min_speed_kmh) * i / 100.0;
-		double off = wim_heavy_offset_kn(&c, v);
-		if (fabs(off) > HEAVY_OFFSET_MAX_REL * l->lightest_kn) {
-			fail("lane %d: implausible heavy-vehicle offset %+.1f kN per axle at %.0f km/h (more "
-			     "than %.0f %% of the lightest reference axle, %.1f kN; --no-heavy calibrates "
-			     "the factor only)",
-			     l->lane, off, v, 100 * HEAVY_OFFSET_MAX_REL, l->lightest_kn);
-			goto free_work;
-		}
+	double v_off, off_max = wim_heavy_offset_max_kn(&c, &v_off);
+	if (off_max > HEAVY_OFFSET_MAX_REL * l->lightest_kn) {
+		fail("lane %d: implausible heavy-vehicle offset %+.1f kN per axle at %.0f km/h (more than "
+		     "%.0f %% of the lightest reference axle, %.1f kN; --no-heavy calibrates the factor "
+		     "only)",
+		     l->lane, wim_heavy_offset_kn(&c, v_off), v_off, 100 * HEAVY_OFFSET_MAX_REL,
+		     l->lightest_kn);
+		goto free_work;
 	}
 	k = 0;
 	for (int i = 0; i < l->n_passes; i++) {

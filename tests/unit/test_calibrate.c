@@ -512,6 +512,17 @@ static void heavy_term_applied(void **state)
 	/* held beyond the calibrated range */
 	assert_float_equal(wim_heavy_offset_kn(&c, 160), wim_heavy_offset_kn(&c, 130), 1e-12);
 	assert_float_equal(wim_heavy_offset_kn(&c, 3), 0.08 * 10 - 0.0002 * 100, 1e-12);
+	/* the largest offset within the range: the vertex (200 km/h) is beyond it, so at 130 km/h;
+	 * with c2 -0.0008 over 10-90 km/h at the vertex, 50 km/h (2 kN against 0.72 kN at the ends) */
+	double at;
+	assert_float_equal(wim_heavy_offset_max_kn(&c, &at), 0.08 * 130 - 0.0002 * 130 * 130, 1e-9);
+	assert_float_equal(at, 130, 1e-12);
+	c.heavy_kn_per_kmh2 = -0.0008;
+	c.max_speed_kmh = 90;
+	assert_float_equal(wim_heavy_offset_max_kn(&c, &at), 2.0, 1e-9);
+	assert_float_equal(at, 50, 1e-9);
+	c.heavy_kn_per_kmh2 = -0.0002;
+	c.max_speed_kmh = 130;
 	assert_true(wim_class_is_heavy("Sattel-Kfz") && wim_class_is_heavy("Lkw") &&
 		    wim_class_is_heavy("LkwA") && wim_class_is_heavy("Bus"));
 	assert_false(wim_class_is_heavy("Pkw") || wim_class_is_heavy("Lfw") || wim_class_is_heavy("PkwA") ||

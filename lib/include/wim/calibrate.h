@@ -151,6 +151,9 @@ int wim_cal_fit_heavy(const struct wim_heavy_obs *o, int n, struct wim_heavy_fit
 /* The heavy-vehicle offset (kN per axle) at a speed, held beyond the calibrated speed range;
  * 0 without the term. */
 double wim_heavy_offset_kn(const struct wim_calibration_cfg *c, double speed_kmh);
+/* The largest |offset| of the term over min_speed_kmh..max_speed_kmh (where it is not held), and
+ * the speed where it is (ret_at_kmh may be NULL); 0 without a term. */
+double wim_heavy_offset_max_kn(const struct wim_calibration_cfg *c, double *ret_at_kmh);
 /* A heavy axle's calibrated load from its uncalibrated one (the factor over speed without the
  * term). */
 double wim_heavy_load_kn(const struct wim_calibration_cfg *c, double load_uncal_kn, double speed_kmh);
