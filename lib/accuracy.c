@@ -786,6 +786,21 @@ static int floor_payloads(const json_t *pl, size_t i, struct wim_acc_floor_point
 	return 0;
 }
 
+/* A point's joint term, per axle and gross; nonzero when a value is not a number of magnitude
+ * below lim (INFINITY: any finite number). */
+static int joint_terms(const json_t *axles, const json_t *gross, int n, double lim, double *ret_axle,
+		       double *ret_gross)
+{
+	*ret_gross = json_number_value(gross);
+	int bad = !(fabs(*ret_gross) < lim);
+	for (int a = 0; a < n; a++) {
+		json_t *x = json_array_get(axles, (size_t)a);
+		ret_axle[a] = json_is_number(x) ? json_number_value(x) : NAN;
+		bad |= !(fabs(ret_axle[a]) < lim);
+	}
+	return bad;
+}
+
 int wim_acc_floor_from_json(const char *text, size_t len, struct wim_acc_floor *ret, struct wim_diag *d)
 {
 	json_error_t je;
@@ -843,24 +858,11 @@ int wim_acc_floor_from_json(const char *text, size_t len, struct wim_acc_floor *
 		int bad = !(fp->speed_kmh > 0) || !(fp->gross_rel >= 0);
 		for (int a = 0; a < fp->n_axles; a++)
 			bad |= !(fp->axle_rel[a] >= 0 && fp->axle_rel[a] < 10);
-		if ((fp->has_joint = aj != NULL)) {
-			fp->gross_joint_rel = json_number_value(gj);
-			bad |= !(fabs(fp->gross_joint_rel) < 10);
-			for (int a = 0; a < fp->n_axles; a++) {
-				json_t *x = json_array_get(aj, (size_t)a);
-				fp->axle_joint_rel[a] = json_is_number(x) ? json_number_value(x) : NAN;
-				bad |= !(fabs(fp->axle_joint_rel[a]) < 10);
-			}
-		}
-		if ((fp->has_joint_kn = ak != NULL)) {
-			fp->gross_joint_kn = json_number_value(gk);
-			bad |= !isfinite(fp->gross_joint_kn);
-			for (int a = 0; a < fp->n_axles; a++) {
-				json_t *x = json_array_get(ak, (size_t)a);
-				fp->axle_joint_kn[a] = json_is_number(x) ? json_number_value(x) : NAN;
-				bad |= !isfinite(fp->axle_joint_kn[a]);
-			}
-		}
+		if ((fp->has_joint = aj != NULL))
+			bad |= joint_terms(aj, gj, fp->n_axles, 10, fp->axle_joint_rel, &fp->gross_joint_rel);
+		if ((fp->has_joint_kn = ak != NULL))
+			bad |= joint_terms(ak, gk, fp->n_axles, INFINITY, fp->axle_joint_kn,
+					   &fp->gross_joint_kn);
 		if (bad) {
 			wim_diag_set(d, e, NULL, 0, 0,
 				     "floor: points[%zu]: speed must be > 0, ratios in [0, 10) (joint terms "
