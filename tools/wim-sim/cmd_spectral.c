@@ -95,18 +95,22 @@ static int spectral_table(const struct wim_veh_params *pp, const double *payload
 	if (td_s > 0)
 		printf(" %10s %9s", "td_sig_kn", "spec/td");
 	printf(" %9s %9s%s\n", "joint/st", "joint_kn", isfinite(frac) ? "   payload" : "");
-	int ret = 0;
+	int ret = 0, nf = WIM_SPECTRAL_DEFAULT_NFREQ;
+	double *fbuf = NULL, *abuf = NULL;
+	struct wim_spectral_psd psd = { 0 };
+	if (psd_out) {
+		fbuf = calloc((size_t)nf, sizeof(double));
+		abuf = calloc((size_t)nf * na, sizeof(double));
+		if (!fbuf || !abuf) {
+			fprintf(stderr, "wim-sim: out of memory\n");
+			ret = 1;
+			n_speeds = 0;
+		}
+		psd.f_hz = fbuf;
+		psd.axle_n2_hz = abuf;
+	}
 	for (int k = 0; k < n_speeds; k++) {
 		struct wim_spectral_result res, td;
-		int nf = WIM_SPECTRAL_DEFAULT_NFREQ;
-		double *fbuf = NULL, *abuf = NULL;
-		struct wim_spectral_psd psd = { 0 };
-		if (psd_out) {
-			fbuf = calloc((size_t)nf, sizeof(double));
-			abuf = calloc((size_t)nf * na, sizeof(double));
-			psd.f_hz = fbuf;
-			psd.axle_n2_hz = abuf;
-		}
 		double v_m_s = speeds[k] / 3.6;
 		int e = wim_spectral_vehicle_on_joint(&p, payload, &road,
 						      args->instantaneous ? NULL : args->joint, v_m_s, 0, nf,
@@ -114,8 +118,6 @@ static int spectral_table(const struct wim_veh_params *pp, const double *payload
 		if (e) {
 			fprintf(stderr, "wim-sim: spectral method failed: %s\n", wim_strerror(e));
 			ret = 1;
-			free(fbuf);
-			free(abuf);
 			break;
 		}
 		int td_e =
@@ -123,16 +125,12 @@ static int spectral_table(const struct wim_veh_params *pp, const double *payload
 		if (td_e && td_e != -ERANGE) {
 			fprintf(stderr, "wim-sim: time domain failed: %s\n", wim_strerror(td_e));
 			ret = 1;
-			free(fbuf);
-			free(abuf);
 			break;
 		}
 		struct wim_spectral_joint_result jr;
 		if ((e = wim_spectral_joint(&p, payload, args->joint, v_m_s, &jr))) {
 			fprintf(stderr, "wim-sim: joint profile term failed: %s\n", wim_strerror(e));
 			ret = 1;
-			free(fbuf);
-			free(abuf);
 			break;
 		}
 		for (int i = 0; i <= na; i++) {
@@ -170,9 +168,9 @@ static int spectral_table(const struct wim_veh_params *pp, const double *payload
 				fputc('\n', psd_out);
 			}
 		}
-		free(fbuf);
-		free(abuf);
 	}
+	free(fbuf);
+	free(abuf);
 	return ret;
 }
 
