@@ -22,15 +22,18 @@ import sys
 # ---------------------------------------------------------------- floor
 
 
+SPECTRAL_FIELDS = {"rel": "sigma/st", "joint_rel": "joint/st", "joint_kn": "joint_kn",
+                   "static_kn": "static_kn", "sigma_kn": "sigma_kn"}
+
+
 def parse_spectral(path):
     """One `wim-sim spectral` table (or one per payload point, --payload-points): vehicle name,
-    {payload fraction or None: {speed: row}} with row = (axle ratios, gross ratio, axle joint
-    terms, gross joint term, axle joint kN, gross joint kN, axle static kN, gross static kN,
-    axle sigma kN, gross sigma kN). Columns by the header line; tables from before the joint/st
-    column give no joint terms (None), tables without a payload column the key None. The σ is of the
-    load averaged over the axle's time on the joint if the first comment line says so, of the
-    instantaneous load if it says "(instantaneous)", unknown (older tables) otherwise: windowed is
-    True, False or None."""
+    {payload fraction or None: {speed: row}} with row = {"axle": {field: [per axle]},
+    "gross": {field: value}} for the fields of SPECTRAL_FIELDS. Columns by the header line;
+    tables from before the joint/st column give no joint terms (None), tables without a payload
+    column the key None. The σ is of the load averaged over the axle's time on the joint if the
+    first comment line says so, of the instantaneous load if it says "(instantaneous)", unknown
+    (older tables) otherwise: windowed is True, False or None."""
     vehicle, tables, cols, windowed = None, {}, None, None
     with open(path) as f:
         for line in f:
@@ -48,15 +51,14 @@ def parse_spectral(path):
                 continue
             v = float(p[0])
             frac = float(p[cols["payload"]]) if "payload" in cols else None
-            row = tables.setdefault(frac, {}).setdefault(v, tuple([] if i % 2 == 0 else [None] for i in range(10)))
-            joint = float(p[cols["joint/st"]]) if "joint/st" in cols else None
-            jkn = float(p[cols["joint_kn"]]) if "joint_kn" in cols else None
-            vals = (float(p[cols["sigma/st"]]), joint, jkn, float(p[cols["static_kn"]]), float(p[cols["sigma_kn"]]))
-            for k, x in enumerate(vals):
+            row = tables.setdefault(frac, {}).setdefault(
+                v, {"axle": {k: [] for k in SPECTRAL_FIELDS}, "gross": dict.fromkeys(SPECTRAL_FIELDS)})
+            for k, col in SPECTRAL_FIELDS.items():
+                x = float(p[cols[col]]) if col in cols else None
                 if p[1] == "gross":
-                    row[2 * k + 1][0] = x
+                    row["gross"][k] = x
                 else:
-                    row[2 * k].append(x)
+                    row["axle"][k].append(x)
     if not vehicle or not tables:
         sys.exit(f"accuracy_report: {path}: not a wim-sim spectral table")
     return vehicle, tables, windowed
@@ -72,24 +74,24 @@ def cmd_floor(a):
         rows = tables[top]
         fracs = sorted(k for k in tables if k is not None)
         for v in sorted(rows):
-            axles, gross, axle_joint, gross_joint, axle_jkn, gross_jkn = rows[v][:6]
-            pt = {"vehicle": vehicle, "speed_kmh": v, "axle_rel": axles, "gross_rel": gross[0]}
-            if gross_joint[0] is not None and None not in axle_joint:
+            ax, gr = rows[v]["axle"], rows[v]["gross"]
+            pt = {"vehicle": vehicle, "speed_kmh": v, "axle_rel": ax["rel"], "gross_rel": gr["rel"]}
+            if gr["joint_rel"] is not None and None not in ax["joint_rel"]:
                 # the deterministic load of the joint's own profile, signed (wim_spectral_joint)
-                pt["axle_joint_rel"] = axle_joint
-                pt["gross_joint_rel"] = gross_joint[0]
-            if gross_jkn[0] is not None and None not in axle_jkn:
+                pt["axle_joint_rel"] = ax["joint_rel"]
+                pt["gross_joint_rel"] = gr["joint_rel"]
+            if gr["joint_kn"] is not None and None not in ax["joint_kn"]:
                 # the same in kN: nearly independent of the payload, so it is divided by each
                 # passage's own static load
-                pt["axle_joint_kn"] = axle_jkn
-                pt["gross_joint_kn"] = gross_jkn[0]
+                pt["axle_joint_kn"] = ax["joint_kn"]
+                pt["gross_joint_kn"] = gr["joint_kn"]
             if len(fracs) >= 2 and all(v in tables[q] for q in fracs):
                 # the road's sigma in kN at each payload point: read at each passage's own
                 # static load (wim_acc_floor_road_at)
-                pt["payloads"] = [{"fraction": q, "axle_static_kn": tables[q][v][6],
-                                   "axle_sigma_kn": tables[q][v][8],
-                                   "gross_static_kn": tables[q][v][7][0],
-                                   "gross_sigma_kn": tables[q][v][9][0]} for q in fracs]
+                pt["payloads"] = [{"fraction": q, "axle_static_kn": tables[q][v]["axle"]["static_kn"],
+                                   "axle_sigma_kn": tables[q][v]["axle"]["sigma_kn"],
+                                   "gross_static_kn": tables[q][v]["gross"]["static_kn"],
+                                   "gross_sigma_kn": tables[q][v]["gross"]["sigma_kn"]} for q in fracs]
             points.append(pt)
     road_window = ("of the load averaged over each axle's time on the joint" if windows == {True}
                    else "of the instantaneous load" if windows <= {False, None} else "mixed windows")
