@@ -396,6 +396,40 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 	}
 	if (na == 0)
 		return 0;
+	/* A hump ends where the tyre has left the joint: at speed the smoothed sum stays above the
+	 * threshold for a while in ringing that leaks through the smoothing (the modes other than
+	 * the dominant one), and a window edge placed late lengthens the lever arm of the tail
+	 * fit's error on the moment times (a van at 105-125 km/h on a smooth road: speed error
+	 * sd 2.6 % -> 0.8 %). The crossing is located by the half-height width of the hump, which
+	 * is the loaded width over the speed whatever the patch length; the tyre is on the joint
+	 * within half the total width plus half the longest patch of the crossing's middle, with
+	 * 25 % allowed on that speed, and the smoothed sum half a box longer. The window margin
+	 * (box/2 + 2 ms) follows as before: edges nearer still gave better speeds but worse
+	 * loads at speed (the fit then starts too soon after the tyre has left). A hump only ever
+	 * shrinks, and never past its peak. */
+	{
+		double wt = wim_joint_total_width_m(g, l->gap_m);
+		double loaded = g->n_lamellae * g->lamella_width_m + (g->n_lamellae - 1) * l->gap_m;
+		for (int a = 0; a < na; a++) {
+			int first = -1, last = -1;
+			for (int k = hu[a].lo; k < hu[a].hi; k++)
+				if (ss[k] > 0.5 * hu[a].peak) {
+					if (first < 0)
+						first = k;
+					last = k;
+				}
+			if (first < 0 || last <= first)
+				continue;
+			double v_est = loaded / ((last - first + 1) * l->dt);
+			double mid = 0.5 * (first + last);
+			int ext = (int)ceil(1.25 * 0.5 * (wt + PATCH_MAX_M) / v_est / l->dt) + box / 2 + 1;
+			int hi = (int)ceil(mid) + ext, lo = (int)floor(mid) - ext;
+			if (hi < hu[a].hi && hi > hu[a].c)
+				hu[a].hi = hi;
+			if (lo > hu[a].lo && lo < hu[a].c)
+				hu[a].lo = lo;
+		}
+	}
 	/* Windows: each axle from just before its hump to just after it, so that noise over long
 	 * quiet stretches does not enter its moments. The ringing present at a window's start
 	 * and end is the free vibration fitted in the quiet interval around it; its tail

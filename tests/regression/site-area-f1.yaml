@@ -4,9 +4,9 @@
 lanes:
   - lane: 1
     modes:
-      - {f_hz: 109.059, zeta: 0.01662}
-      - {f_hz: 129.885, zeta: 0.02101}
-      - {f_hz: 138.684, zeta: 0.02522}
+      - {f_hz: 109.061, zeta: 0.01666}
+      - {f_hz: 129.885, zeta: 0.02106}
+      - {f_hz: 138.681, zeta: 0.02459}
       - {f_hz: 98.0497, zeta: 0.01434}
       - {f_hz: 277.278, zeta: 0.03234}
     calibration:
@@ -18,20 +18,20 @@ lanes:
         - {speed_kmh: 29.919, factor: 1.00276}
         - {speed_kmh: 49.2085, factor: 1.0161}
         - {speed_kmh: 68.5549, factor: 1.02113}
-        - {speed_kmh: 88.3465, factor: 1.01874}
-        - {speed_kmh: 108.104, factor: 1.0176}
-        - {speed_kmh: 127.932, factor: 1.01629}
-      speed_factor: 1.01223
+        - {speed_kmh: 88.3459, factor: 1.01875}
+        - {speed_kmh: 108.147, factor: 1.01719}
+        - {speed_kmh: 128.015, factor: 1.01562}
+      speed_factor: 1.01208
       min_speed_kmh: 9.96958
-      max_speed_kmh: 131.648
+      max_speed_kmh: 131.67
       max_load_kn: 104.522
       residual_rel: 0.05077
       steer_target_kn: 0
   - lane: 2
     modes:
       - {f_hz: 109.047, zeta: 0.01661}
-      - {f_hz: 129.895, zeta: 0.02073}
-      - {f_hz: 138.707, zeta: 0.02378}
+      - {f_hz: 129.895, zeta: 0.02083}
+      - {f_hz: 138.767, zeta: 0.02402}
       - {f_hz: 142.925, zeta: 0.02774}
       - {f_hz: 98.3237, zeta: 0.0118}
       - {f_hz: 277.329, zeta: 0.03225}
@@ -41,22 +41,22 @@ lanes:
       factor: 1
       speed_points:
         - {speed_kmh: 10.0491, factor: 0.995127}
-        - {speed_kmh: 29.9185, factor: 1.00277}
+        - {speed_kmh: 29.9184, factor: 1.00277}
         - {speed_kmh: 49.2831, factor: 1.01461}
-        - {speed_kmh: 68.3948, factor: 1.02353}
+        - {speed_kmh: 68.3949, factor: 1.02353}
         - {speed_kmh: 88.2894, factor: 1.01946}
-        - {speed_kmh: 107.959, factor: 1.01895}
-        - {speed_kmh: 128.185, factor: 1.01434}
-      speed_factor: 1.01268
+        - {speed_kmh: 108.004, factor: 1.01852}
+        - {speed_kmh: 128.251, factor: 1.0138}
+      speed_factor: 1.01254
       min_speed_kmh: 9.95394
-      max_speed_kmh: 130.715
+      max_speed_kmh: 130.751
       max_load_kn: 104.522
-      residual_rel: 0.04914
+      residual_rel: 0.04915
       steer_target_kn: 0
 history:
-  - date: "2026-12-13T04:41:53Z"
+  - date: "2026-12-13T05:42:01Z"
     tool: "wim-calibrate joint"
-    summary: "hits.wcap: lane 1 5 modes from 43 decays, strongest 109.06 Hz zeta 0.0166; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
-  - date: "2026-12-13T04:41:54Z"
+    summary: "hits.wcap: lane 1 5 modes from 43 decays, strongest 109.06 Hz zeta 0.0167; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
+  - date: "2026-12-13T05:42:02Z"
     tool: "wim-calibrate reference"
-    summary: "method area, reference.wcap: lane 1 piecewise 1.0425, speed 1.0122, residual 5.08 %, 70 passes, heavy term; lane 2 piecewise 1.0470, speed 1.0127, residual 4.91 %, 70 passes, heavy term;"
+    summary: "method area, reference.wcap: lane 1 piecewise 1.0426, speed 1.0121, residual 5.08 %, 70 passes, heavy term; lane 2 piecewise 1.0471, speed 1.0125, residual 4.91 %, 70 passes, heavy term;"
