@@ -305,21 +305,35 @@ free_doc:
 	return r;
 }
 
+/* spacings that fit this much worse than the best truck's are another geometry */
+#define MATCH_SAME_GEOMETRY_REL 0.02
+
 int wim_ref_truck_match(const struct wim_ref_truck *t, int n, const struct wim_vehicle_record *r,
 			double tol_rel)
 {
-	int best = -1;
-	double best_dev = INFINITY;
-	for (int k = 0; k < n; k++) {
+	double dev[WIM_CAL_MAX_TRUCKS], best_dev = INFINITY;
+	for (int k = 0; k < n && k < WIM_CAL_MAX_TRUCKS; k++) {
+		dev[k] = INFINITY;
 		if (t[k].n_axles != r->n_axles)
 			continue;
-		double dev = 0;
+		double d = 0;
 		for (int i = 1; i < r->n_axles; i++)
-			dev = fmax(dev, fabs(r->axles[i].spacing_m - t[k].spacing_m[i - 1]) /
-						t[k].spacing_m[i - 1]);
-		if (dev < tol_rel && dev < best_dev) {
+			d = fmax(d,
+				 fabs(r->axles[i].spacing_m - t[k].spacing_m[i - 1]) / t[k].spacing_m[i - 1]);
+		dev[k] = d;
+		best_dev = fmin(best_dev, d);
+	}
+	/* the same truck weighed at two loads has one geometry: among the trucks whose spacings fit
+	 * as well as the best one's (within the spacing's own scatter), the nearest gross weight */
+	int best = -1;
+	double best_gross = INFINITY;
+	for (int k = 0; k < n && k < WIM_CAL_MAX_TRUCKS; k++) {
+		if (!(dev[k] < tol_rel) || dev[k] > best_dev + MATCH_SAME_GEOMETRY_REL)
+			continue;
+		double g = t[k].gross_kn > 0 && r->gvw_kn > 0 ? fabs(log(r->gvw_kn / t[k].gross_kn)) : 0;
+		if (g < best_gross) {
 			best = k;
-			best_dev = dev;
+			best_gross = g;
 		}
 	}
 	return best;
@@ -516,9 +530,43 @@ double wim_calibration_factor(const struct wim_calibration_cfg *c, double v_kmh)
 /* ------------------------------------------------------------------------------------------ */
 /* heavy-vehicle term */
 
-int wim_cal_fit_heavy(const struct wim_heavy_obs *o, int n, struct wim_heavy_fit *ret)
+/* the F-test level and the smallest effect over the speed range for the factor's slope */
+#define HEAVY_SLOPE_ALPHA 0.01
+#define HEAVY_SLOPE_MIN_EFFECT 0.005
+
+/* Least squares of the heavy term with (np 4) or without (np 3) the factor's slope; x in the
+ * scaled units of the columns (speed in 100 km/h), ret_rss the residual sum of squares. */
+static int heavy_lstsq(const struct wim_heavy_obs *o, int n, int np, double *A, double *b, double *x,
+		       double *ret_rss)
 {
-	if (n < 4)
+	for (int i = 0; i < n; i++) {
+		double u = o[i].speed_kmh / 100.0;
+		double *row = A + (size_t)np * i;
+		row[0] = o[i].measured_kn;
+		row[1] = u;
+		row[2] = u * u;
+		if (np == 4)
+			row[3] = u * o[i].measured_kn;
+		b[i] = o[i].static_kn;
+	}
+	int r = wim_la_lstsq(n, np, A, b, x);
+	if (r)
+		return r;
+	double rss = 0;
+	for (int i = 0; i < n; i++) {
+		double u = o[i].speed_kmh / 100.0;
+		double m = x[0] * o[i].measured_kn + x[1] * u + x[2] * u * u;
+		if (np == 4)
+			m += x[3] * u * o[i].measured_kn;
+		rss += (o[i].static_kn - m) * (o[i].static_kn - m);
+	}
+	*ret_rss = rss;
+	return 0;
+}
+
+int wim_cal_fit_heavy(const struct wim_heavy_obs *o, int n, bool two_loads, struct wim_heavy_fit *ret)
+{
+	if (n < 5)
 		return -EINVAL;
 	double vmin = INFINITY, vmax = -INFINITY;
 	for (int i = 0; i < n; i++) {
@@ -527,33 +575,31 @@ int wim_cal_fit_heavy(const struct wim_heavy_obs *o, int n, struct wim_heavy_fit
 	}
 	if (!(vmax - vmin >= 20))
 		return -EDOM;
-	double *A = malloc(sizeof(double) * 3 * (size_t)n), *b = malloc(sizeof(double) * (size_t)n);
+	double *A = malloc(sizeof(double) * 4 * (size_t)n), *b = malloc(sizeof(double) * (size_t)n);
 	int r = -ENOMEM;
 	if (!A || !b)
 		goto free_work;
-	/* the speed columns in units of 100 km/h keep the columns of similar size */
-	for (int i = 0; i < n; i++) {
-		double u = o[i].speed_kmh / 100.0;
-		A[3 * i] = o[i].measured_kn;
-		A[3 * i + 1] = u;
-		A[3 * i + 2] = u * u;
-		b[i] = o[i].static_kn;
-	}
-	double x[3];
-	if ((r = wim_la_lstsq(n, 3, A, b, x)))
+	double x3[3], x4[4], rss3, rss4;
+	if ((r = heavy_lstsq(o, n, 3, A, b, x3, &rss3)) || (r = heavy_lstsq(o, n, 4, A, b, x4, &rss4)))
 		goto free_work;
-	struct wim_heavy_fit f = { .factor = x[0], .kn_per_kmh = x[1] / 100.0, .kn_per_kmh2 = x[2] / 1e4 };
+	struct wim_heavy_fit f = { .p_factor_speed = 1.0 };
+	if (two_loads && n > 4 && rss4 > 0 && rss3 > rss4) {
+		double fs = (rss3 - rss4) / (rss4 / (n - 4));
+		f.p_factor_speed = wim_f_sf(fs, 1, n - 4);
+	}
+	double slope = x4[3] / 100.0;
+	f.factor_over_speed =
+		f.p_factor_speed < HEAVY_SLOPE_ALPHA && fabs(slope) * (vmax - vmin) >= HEAVY_SLOPE_MIN_EFFECT;
+	const double *x = f.factor_over_speed ? x4 : x3;
+	f.factor = x[0];
+	f.factor_per_kmh = f.factor_over_speed ? slope : 0;
+	f.kn_per_kmh = x[1] / 100.0;
+	f.kn_per_kmh2 = x[2] / 1e4;
 	f.n_obs = n;
 	f.min_speed_kmh = vmin;
 	f.max_speed_kmh = vmax;
-	double s2 = 0;
-	for (int i = 0; i < n; i++) {
-		double v = o[i].speed_kmh;
-		double e = o[i].static_kn -
-			   (f.factor * o[i].measured_kn + f.kn_per_kmh * v + f.kn_per_kmh2 * v * v);
-		s2 += e * e;
-	}
-	f.resid_sd_kn = n > 3 ? sqrt(s2 / (n - 3)) : 0;
+	int np = f.factor_over_speed ? 4 : 3;
+	f.resid_sd_kn = sqrt((f.factor_over_speed ? rss4 : rss3) / (n - np));
 	*ret = f;
 free_work:
 	free(A);
@@ -598,7 +644,11 @@ double wim_heavy_load_kn(const struct wim_calibration_cfg *c, double load_uncal_
 {
 	if (!c->has_heavy)
 		return load_uncal_kn * wim_calibration_factor(c, speed_kmh);
-	return c->heavy_factor * load_uncal_kn + wim_heavy_offset_kn(c, speed_kmh);
+	double v = speed_kmh;
+	if (c->max_speed_kmh > c->min_speed_kmh)
+		v = fmin(fmax(v, c->min_speed_kmh), c->max_speed_kmh);
+	return (c->heavy_factor + c->heavy_factor_per_kmh * v) * load_uncal_kn +
+	       wim_heavy_offset_kn(c, speed_kmh);
 }
 
 /* ------------------------------------------------------------------------------------------ */

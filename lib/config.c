@@ -455,8 +455,8 @@ static void parse_station(struct parse *ps, const struct wim_ynode *n, struct wi
  * loaded axle; the rig's joint costs about 6 kN at 100 km/h */
 #define HEAVY_OFFSET_MAX_KN 30.0
 
-/* heavy_offset: {factor, kn_per_kmh, kn_per_kmh2}, after the speed range (its offset is held
- * beyond the range, so only the range is checked) */
+/* heavy_offset: {factor, factor_per_kmh, kn_per_kmh, kn_per_kmh2}, after the speed range (its
+ * offset and factor are held beyond the range, so only the range is checked) */
 static void parse_heavy_offset(struct wim_yctx *y, const struct wim_ynode *cal_node,
 			       struct wim_calibration_cfg *cal)
 {
@@ -464,12 +464,24 @@ static void parse_heavy_offset(struct wim_yctx *y, const struct wim_ynode *cal_n
 	if (!h || y->err)
 		return;
 	cal->heavy_factor = wim_y_num(y, h, "factor", false, 1.0, 0.5, 2.0);
+	cal->heavy_factor_per_kmh = wim_y_num(y, h, "factor_per_kmh", false, 0, -0.005, 0.005);
 	cal->heavy_kn_per_kmh = wim_y_num(y, h, "kn_per_kmh", false, 0, -1.0, 1.0);
 	cal->heavy_kn_per_kmh2 = wim_y_num(y, h, "kn_per_kmh2", false, 0, -0.01, 0.01);
 	wim_y_check_unused(y, h);
 	if (y->err)
 		return;
 	cal->has_heavy = true;
+	for (int e = 0; e < 2; e++) {
+		double ve = e ? cal->max_speed_kmh : cal->min_speed_kmh;
+		double fe = cal->heavy_factor + cal->heavy_factor_per_kmh * ve;
+		if (!(fe >= 0.5 && fe <= 2.0)) {
+			wim_y_error(y, h,
+				    "heavy_offset's factor is %.3f at %.0f km/h (must be 0.5..2 within "
+				    "min_speed_kmh..max_speed_kmh)",
+				    fe, ve);
+			return;
+		}
+	}
 	double v, off = wim_heavy_offset_max_kn(cal, &v);
 	if (off > HEAVY_OFFSET_MAX_KN)
 		wim_y_error(y, h,
@@ -1887,9 +1899,10 @@ char *wim_site_to_yaml(const struct wim_site *s)
 			    c->residual_rel, c->steer_target_kn);
 			if (c->has_heavy)
 				put(&t,
-				    "      heavy_offset: {factor: %.6g, kn_per_kmh: %.6g, kn_per_kmh2: "
-				    "%.6g}\n",
-				    c->heavy_factor, c->heavy_kn_per_kmh, c->heavy_kn_per_kmh2);
+				    "      heavy_offset: {factor: %.6g, factor_per_kmh: %.6g, kn_per_kmh: "
+				    "%.6g, kn_per_kmh2: %.6g}\n",
+				    c->heavy_factor, c->heavy_factor_per_kmh, c->heavy_kn_per_kmh,
+				    c->heavy_kn_per_kmh2);
 		}
 	}
 	put(&t, "history:%s\n", s->n_history ? "" : " []");

@@ -669,8 +669,9 @@ static void print_table(const struct lane_cal *l, const struct wim_ref_truck *t,
  * three times that is a loads file that does not belong to the trucks */
 #define HEAVY_RESID_MAX_REL 0.15
 
-/* The heavy-vehicle term from the reference axles (measured with factor 1): static = f · measured
- * + c1 · v + c2 · v² at the vehicle's speed; refused (nonzero) when implausible. The
+/* The heavy-vehicle term from the reference axles (measured with factor 1): static = (f + f1 · v)
+ * · measured + c1 · v + c2 · v² at the vehicle's speed (f1 where the data support it); refused
+ * (nonzero) when implausible. The
  * residuals with it, per axle and gross, go into l. */
 static int fit_heavy(struct lane_cal *l, const struct wim_ref_truck *t)
 {
@@ -696,7 +697,20 @@ static int fit_heavy(struct lane_cal *l, const struct wim_ref_truck *t)
 			sum_kn += tr->axle_kn[x];
 		}
 	}
-	int err = wim_cal_fit_heavy(ob, k, &l->heavy_fit);
+	/* the same truck at two loads: two reference trucks of one geometry whose gross weights
+	 * differ by a quarter or more, both passed (wim_ref_truck_match tells them apart) */
+	bool two_loads = false;
+	for (int i = 0; i < l->n_passes && !two_loads; i++)
+		for (int j = 0; j < l->n_passes && !two_loads; j++) {
+			const struct wim_ref_truck *a = &t[l->passes[i].truck], *b = &t[l->passes[j].truck];
+			if (a == b || a->n_axles != b->n_axles || !(b->gross_kn > 1.25 * a->gross_kn))
+				continue;
+			bool same = true;
+			for (int x = 0; x + 1 < a->n_axles; x++)
+				same &= fabs(a->spacing_m[x] - b->spacing_m[x]) <= 0.02 * a->spacing_m[x];
+			two_loads = same;
+		}
+	int err = wim_cal_fit_heavy(ob, k, two_loads, &l->heavy_fit);
 	if (err) {
 		fail("lane %d: the heavy-vehicle term cannot be fitted (%s): reference runs at several "
 		     "speeds are needed (--no-heavy calibrates the factor only)",
@@ -706,12 +720,18 @@ static int fit_heavy(struct lane_cal *l, const struct wim_ref_truck *t)
 	struct wim_calibration_cfg c = l->cal;
 	c.has_heavy = true;
 	c.heavy_factor = l->heavy_fit.factor;
+	c.heavy_factor_per_kmh = l->heavy_fit.factor_per_kmh;
 	c.heavy_kn_per_kmh = l->heavy_fit.kn_per_kmh;
 	c.heavy_kn_per_kmh2 = l->heavy_fit.kn_per_kmh2;
-	if (!(c.heavy_factor >= FACTOR_MIN && c.heavy_factor <= FACTOR_MAX)) {
-		fail("lane %d: implausible heavy-vehicle factor %.4f (outside %.1f..%.1f)", l->lane,
-		     c.heavy_factor, FACTOR_MIN, FACTOR_MAX);
-		goto free_work;
+	for (int end = 0; end < 2; end++) {
+		double v = end ? c.max_speed_kmh : c.min_speed_kmh;
+		double fv = c.heavy_factor + c.heavy_factor_per_kmh * v;
+		if (!(fv >= FACTOR_MIN && fv <= FACTOR_MAX)) {
+			fail("lane %d: implausible heavy-vehicle factor %.4f at %.0f km/h (outside "
+			     "%.1f..%.1f)",
+			     l->lane, fv, v, FACTOR_MIN, FACTOR_MAX);
+			goto free_work;
+		}
 	}
 	double mean_kn = sum_kn / k;
 	if (l->heavy_fit.resid_sd_kn > HEAVY_RESID_MAX_REL * mean_kn) {
@@ -761,9 +781,16 @@ static void print_heavy(const struct lane_cal *l)
 		return;
 	}
 	const struct wim_heavy_fit *h = &l->heavy_fit;
-	printf("  heavy vehicles (TLS Lkw, LkwA, Sattel-Kfz, Bus): static = %.4f * measured %+.5f kN/(km/h) "
-	       "* v %+.7f kN/(km/h)^2 * v^2 (%d axles, residual sd %.2f kN)\n",
-	       h->factor, h->kn_per_kmh, h->kn_per_kmh2, h->n_obs, h->resid_sd_kn);
+	printf("  heavy vehicles (TLS Lkw, LkwA, Sattel-Kfz, Bus): static = (%.4f %+.7f/(km/h) * v) * "
+	       "measured %+.5f kN/(km/h) * v %+.7f kN/(km/h)^2 * v^2 (%d axles, residual sd %.2f kN)\n",
+	       h->factor, h->factor_per_kmh, h->kn_per_kmh, h->kn_per_kmh2, h->n_obs, h->resid_sd_kn);
+	if (h->p_factor_speed < 1)
+		printf("  heavy factor over speed: %s (F-test p = %.2g; needs p < 0.01 and 0.5 %% over "
+		       "the range)\n",
+		       h->factor_over_speed ? "fitted" : "not supported, held constant", h->p_factor_speed);
+	else
+		printf("  heavy factor over speed: held constant (no truck passed at two loads, which "
+		       "the factor's slope needs)\n");
 	printf("  heavy offset per axle:");
 	const struct wim_cal_fit *f = &l->fit;
 	for (int b = 0; b < f->n_bins; b++)
@@ -839,7 +866,12 @@ static int cmd_reference(const struct opts *o)
 		for (int k = 0; k < n_lc; k++) {
 			/* the ratio reference / measured per pass, over the measured speed: the bias of
 			 * the speed estimate changes with speed (how the tyre force varies over the
-			 * lamellae does), so it is fitted like the load factor, by speed bins */
+			 * lamellae does), so it is fitted like the load factor, by speed bins. The
+			 * vehicle's speed, not its axles': the factor scales every axle's estimate at
+			 * that speed alike, so it scales the vehicle's speed, which the pipeline forms
+			 * with its own weights (trusted axles, load over the expected scatter); an
+			 * unweighted mean over axles would let tandem and tridem axles, which scatter
+			 * and are biased by the overlap, set it */
 			struct wim_cal_obs *so =
 				calloc((size_t)lc[k].n_passes * WIM_RECORD_MAX_AXLES + 1, sizeof(*so));
 			int n = 0, n_obs = 0;
@@ -852,15 +884,9 @@ static int cmd_reference(const struct opts *o)
 				const struct ref_speed *s = nearest_speed(speeds, n_speeds, r->t_ns);
 				if (!s || !(r->speed_kmh > 0))
 					continue;
-				/* per axle: the factor is applied to each axle's own estimate, from
-				 * which the pipeline derives its load and the vehicle's speed */
 				n++;
-				for (int j = 0; j < r->n_axles; j++)
-					if (r->axles[j].speed_kmh > 0)
-						so[n_obs++] =
-							(struct wim_cal_obs){ r->axles[j].speed_kmh,
-									      s->speed_kmh /
-										      r->axles[j].speed_kmh };
+				so[n_obs++] =
+					(struct wim_cal_obs){ r->speed_kmh, s->speed_kmh / r->speed_kmh };
 			}
 			lc[k].n_speed_refs = n;
 			if (n < o->min_passes) {

@@ -438,6 +438,24 @@ static void loads_and_matching(void **state)
 	assert_int_equal(wim_ref_truck_match(t, n, &r, 0.10), -1);
 	r.n_axles = 2;
 	assert_int_equal(wim_ref_truck_match(t, n, &r, 0.10), -1);
+	/* one truck weighed at two loads: the nearer gross weight decides, the geometry first */
+	write_file(path, "trucks:\n"
+			 "  - {name: full, axles: 3, spacings_m: [3.9, 1.35], axle_loads_kn: [73.4, 91.2, "
+			 "90.4], gross_kn: 255.0}\n"
+			 "  - {name: part, axles: 3, spacings_m: [3.9, 1.35], axle_loads_kn: [62.0, 59.4, "
+			 "45.3], gross_kn: 166.7}\n"
+			 "  - {name: other, axles: 3, spacings_m: [3.5, 1.35], axle_loads_kn: [60, 55, 52], "
+			 "gross_kn: 167}\n");
+	assert_int_equal(wim_ref_trucks_load(path, t, 4, &n, &d), 0);
+	r.n_axles = 3;
+	r.axles[1].spacing_m = 3.88;
+	r.axles[2].spacing_m = 1.36;
+	r.gvw_kn = 178; /* 7 % heavy: still the part-loaded truck, not the full one */
+	assert_int_equal(wim_ref_truck_match(t, n, &r, 0.15), 1);
+	r.gvw_kn = 240;
+	assert_int_equal(wim_ref_truck_match(t, n, &r, 0.15), 0);
+	r.axles[1].spacing_m = 3.52; /* the other geometry, whatever the weight */
+	assert_int_equal(wim_ref_truck_match(t, n, &r, 0.15), 2);
 	/* a gross weight that is not the sum, at its position */
 	write_file(path, "trucks:\n  - {name: a, axles: 2, spacings_m: [4], axle_loads_kn: [50, 60], "
 			 "gross_kn: 120}\n");
@@ -473,7 +491,15 @@ static void heavy_fit_recovers_term(void **state)
 				}
 		assert_int_equal(n, 280);
 		struct wim_heavy_fit h;
-		assert_int_equal(wim_cal_fit_heavy(o, n, &h), 0);
+		assert_int_equal(wim_cal_fit_heavy(o, n, false, &h), 0);
+		assert_false(h.factor_over_speed);
+		assert_float_equal(h.p_factor_speed, 1.0, 1e-12);
+		assert_float_equal(h.factor_per_kmh, 0, 1e-12);
+		/* axles at several loads allow the factor's slope, but the data have none */
+		struct wim_heavy_fit h2;
+		assert_int_equal(wim_cal_fit_heavy(o, n, true, &h2), 0);
+		assert_false(h2.factor_over_speed);
+		assert_float_equal(h2.factor, h.factor, 1e-9);
 		printf("# noise %d kN: f %.5f c1 %.5f c2 %.7f, resid %.3f kN\n", pass, h.factor, h.kn_per_kmh,
 		       h.kn_per_kmh2, h.resid_sd_kn);
 		double tol = pass ? 1 : 1e-6;
@@ -490,8 +516,57 @@ static void heavy_fit_recovers_term(void **state)
 	for (int i = 0; i < 20; i++)
 		o[i].speed_kmh = 80 + 0.5 * i;
 	struct wim_heavy_fit h;
-	assert_int_equal(wim_cal_fit_heavy(o, 20, &h), -EDOM);
-	assert_int_equal(wim_cal_fit_heavy(o, 3, &h), -EINVAL);
+	assert_int_equal(wim_cal_fit_heavy(o, 20, false, &h), -EDOM);
+	assert_int_equal(wim_cal_fit_heavy(o, 4, false, &h), -EINVAL);
+}
+
+/* A factor that falls with speed (the lamellae deflecting more under the tyre at speed), on
+ * axles of 30-110 kN with 1 kN of scatter: found with two loads, held constant without. */
+static void heavy_fit_factor_over_speed(void **state)
+{
+	const double f = 0.995, f1 = -0.0004, c1 = 0.086, c2 = -0.00014;
+	struct wim_heavy_obs o[280];
+	struct wim_rng r;
+	wim_rng_seed(&r, 7);
+	int n = 0;
+	for (int v = 10; v <= 130; v += 20)
+		for (int rep = 0; rep < 5; rep++)
+			for (int a = 0; a < 8; a++) {
+				double m = 30 + 10 * a + 3 * rep, sp = v + 0.5 * rep;
+				o[n++] = (struct wim_heavy_obs){
+					sp, m, (f + f1 * sp) * m + c1 * sp + c2 * sp * sp + wim_rng_normal(&r)
+				};
+			}
+	struct wim_heavy_fit h;
+	assert_int_equal(wim_cal_fit_heavy(o, n, true, &h), 0);
+	printf("# slope: f %.5f f1 %.7f c1 %.5f c2 %.7f p %.2g\n", h.factor, h.factor_per_kmh, h.kn_per_kmh,
+	       h.kn_per_kmh2, h.p_factor_speed);
+	assert_true(h.factor_over_speed);
+	assert_true(h.p_factor_speed < 1e-6);
+	assert_float_equal(h.factor_per_kmh, f1, 0.0001);
+	assert_float_equal(h.factor, f, 0.006);
+	assert_float_equal(h.resid_sd_kn, 1.0, 0.15);
+	/* 80 kN at 100 km/h: the model's load within 0.3 kN */
+	double want = (f + f1 * 100) * 80 + c1 * 100 + c2 * 1e4;
+	assert_float_equal((h.factor + h.factor_per_kmh * 100) * 80 + h.kn_per_kmh * 100 +
+				   h.kn_per_kmh2 * 1e4,
+			   want, 0.3);
+	/* one load: the slope is not tried, the factor is held constant */
+	assert_int_equal(wim_cal_fit_heavy(o, n, false, &h), 0);
+	assert_false(h.factor_over_speed);
+	assert_float_equal(h.factor_per_kmh, 0, 1e-12);
+	/* applied: the factor at the axle's speed, held beyond the range like the offset */
+	struct wim_calibration_cfg c;
+	wim_calibration_defaults(&c);
+	c.min_speed_kmh = 10;
+	c.max_speed_kmh = 130;
+	c.has_heavy = true;
+	c.heavy_factor = f;
+	c.heavy_factor_per_kmh = f1;
+	c.heavy_kn_per_kmh = c1;
+	c.heavy_kn_per_kmh2 = c2;
+	assert_float_equal(wim_heavy_load_kn(&c, 80, 100), want, 1e-9);
+	assert_float_equal(wim_heavy_load_kn(&c, 80, 160), wim_heavy_load_kn(&c, 80, 130), 1e-12);
 }
 
 static void heavy_term_applied(void **state)
@@ -542,6 +617,7 @@ int main(void)
 		cmocka_unit_test(site_overrides_config),
 		cmocka_unit_test(loads_and_matching),
 		cmocka_unit_test(heavy_fit_recovers_term),
+		cmocka_unit_test(heavy_fit_factor_over_speed),
 		cmocka_unit_test(heavy_term_applied),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);

@@ -76,7 +76,8 @@ int wim_ref_trucks_load(const char *path, struct wim_ref_truck *ret, int max, in
 			struct wim_diag *diag);
 
 /* The reference truck a record is: same axle count, every spacing within tol_rel of the truck's
- * (the closest if several); -1 if none. */
+ * (the closest if several; among trucks of the same geometry, the one weighed nearest the
+ * record's gross weight: one truck weighed at two loads); -1 if none. */
 int wim_ref_truck_match(const struct wim_ref_truck *t, int n, const struct wim_vehicle_record *r,
 			double tol_rel);
 
@@ -138,15 +139,23 @@ struct wim_heavy_obs {
 };
 
 struct wim_heavy_fit {
-	double factor, kn_per_kmh, kn_per_kmh2; /* static = f · measured + c1 · v + c2 · v² */
+	/* static = (f + f1 · v) · measured + c1 · v + c2 · v² */
+	double factor, factor_per_kmh, kn_per_kmh, kn_per_kmh2;
 	int n_obs;
 	double resid_sd_kn; /* standard deviation of static − model */
 	double min_speed_kmh, max_speed_kmh;
+	bool factor_over_speed; /* f1 was fitted: the data support it (else f1 = 0) */
+	double p_factor_speed; /* the F-test's p for f1 (1 when it could not be tested) */
 };
 
-/* Least squares fit of the heavy-vehicle term over reference axles. -EINVAL with fewer than 4
- * observations, -EDOM when the speeds span less than 20 km/h (no shape over speed to fit). */
-int wim_cal_fit_heavy(const struct wim_heavy_obs *o, int n, struct wim_heavy_fit *ret);
+/* Least squares fit of the heavy-vehicle term over reference axles. The factor's slope over
+ * speed f1 is tried only with two_loads (the same trucks weighed loaded and at a part load: the
+ * same axle at two loads tells a factor on the load from an offset in kN, where axles of one
+ * load would confound the load with the axle's type) and kept only where an F-test against the
+ * model without it gives p < 0.01 and it moves the factor by at least 0.5 % over the speed range.
+ * -EINVAL with fewer than 5 observations, -EDOM when the speeds span less than 20 km/h (no shape
+ * over speed to fit). */
+int wim_cal_fit_heavy(const struct wim_heavy_obs *o, int n, bool two_loads, struct wim_heavy_fit *ret);
 
 /* The heavy-vehicle offset (kN per axle) at a speed, held beyond the calibrated speed range;
  * 0 without the term. */

@@ -66,12 +66,14 @@ struct wim_calibration_cfg {
 	double max_load_kn; /* calibrated load range; above: flag */
 	double residual_rel; /* relative standard deviation left after calibration */
 	double steer_target_kn; /* steer-axle drift tracking target (0: off) */
-	/* heavy vehicles (TLS Lkw, LkwA, Sattel-Kfz, Bus): load = heavy_factor · uncalibrated load +
-	 * heavy_kn_per_kmh · v + heavy_kn_per_kmh2 · v² per axle, v the vehicle's speed at the axle
-	 * held within min/max_speed_kmh, instead of the factor over speed; the joint's lamella drop
-	 * costs an axle a roughly fixed force at a speed whatever its payload (docs/calibration.md) */
+	/* heavy vehicles (TLS Lkw, LkwA, Sattel-Kfz, Bus): load = (heavy_factor + heavy_factor_per_kmh
+	 * · v) · uncalibrated load + heavy_kn_per_kmh · v + heavy_kn_per_kmh2 · v² per axle, v the
+	 * vehicle's speed at the axle held within min/max_speed_kmh, instead of the factor over speed;
+	 * the joint's lamella drop costs an axle a roughly fixed force at a speed whatever its
+	 * payload, the lamellae's deflection one in proportion to it (docs/calibration.md) */
 	bool has_heavy;
 	double heavy_factor;
+	double heavy_factor_per_kmh;
 	double heavy_kn_per_kmh;
 	double heavy_kn_per_kmh2;
 };
