@@ -280,17 +280,35 @@ static double normalised_dt(const struct pl_lane *l, double *const *sig, const d
 	for (int k = 0; k < 3; k++)
 		if (!(fv[k] > 0.7 * c0 && fv[k] < 1.3 * c0))
 			return 0;
-	double A[2] = { 0, 0 }, M[2] = { 0, 0 };
+	/* Outside the plateau the tyre is on the outer lamellae and the pavement; above 40 km/h the
+	 * ramps are short enough for the force's trend to carry on over their first part, so the
+	 * quadratic runs on to τ = ±1.3 (bench, road B, first axles at 30-60 km/h: speed sd 1.02
+	 * -> 0.80 %); slower, or farther out, the quadratic cannot follow the wheel hop and the
+	 * speed gets worse (±1.3 at all speeds: road A 85.1 -> 78.6 % within 1 %) */
+	double tmax = v_mps > 40 / 3.6 ? 1.3 : 1.0;
+	double A[2] = { 0, 0 }, M[2] = { 0, 0 }, wb[2];
+	for (int e = 0; e < 2; e++) {
+		double tb = e ? tmax : -tmax, fb = c0 + c1 * tb + c2 * tb * tb;
+		wb[e] = c0 / fmin(fmax(fb, 0.5 * c0), 1.5 * c0);
+	}
 	for (int i = i0; i < i1; i++) {
 		double tau = (i - tcs) / hs;
-		tau = tau < -1 ? -1 : tau > 1 ? 1 : tau;
-		double wgt = c0 / (c0 + c1 * tau + c2 * tau * tau);
+		if (tau <= -tmax || tau >= tmax) {
+			double wgt = wb[tau > 0];
+			for (int sg = 0; sg < 2; sg++) {
+				A[sg] += wgt * sig[sg][i];
+				M[sg] += wgt * (double)i * sig[sg][i];
+			}
+			continue;
+		}
+		double fq = c0 + c1 * tau + c2 * tau * tau;
+		double wgt = c0 / fmin(fmax(fq, 0.5 * c0), 1.5 * c0);
 		for (int sg = 0; sg < 2; sg++) {
 			A[sg] += wgt * sig[sg][i];
 			M[sg] += wgt * (double)i * sig[sg][i];
 		}
 	}
-	double w0 = c0 / (c0 - c1 + c2), w1 = c0 / (c0 + c1 + c2);
+	double w0 = wb[0], w1 = wb[1];
 	for (int sg = 0; sg < 2; sg++) {
 		A[sg] *= l->dt;
 		M[sg] *= l->dt * l->dt;
