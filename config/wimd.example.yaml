@@ -47,10 +47,11 @@ lanes:
       residual_rel: 0.06       # relative standard deviation left after calibration, 0..1, default 0.10
       steer_target_kn: 63.0    # steer-axle drift tracking target (loaded 5-axle semis), 0..200 kN, 0 = off (default)
       # heavy vehicles (TLS Lkw, LkwA, Sattel-Kfz, Bus) instead of the factor over speed: per axle
-      # load = factor * uncalibrated load + kn_per_kmh * v + kn_per_kmh2 * v^2 (v held within
-      # min/max_speed_kmh); factor 0.5..2 (default 1), kn_per_kmh -1..1, kn_per_kmh2 -0.01..0.01
-      # (default 0), at most 30 kN per axle in the speed range; default: none (wim-calibrate writes it)
-      # heavy_offset: {factor: 0.986, kn_per_kmh: 0.0749, kn_per_kmh2: -0.000175}
+      # load = (factor + factor_per_kmh * v) * uncalibrated load + kn_per_kmh * v + kn_per_kmh2 * v^2
+      # (v held within min/max_speed_kmh); factor 0.5..2 (default 1, and within 0.5..2 over the speed
+      # range), factor_per_kmh -0.005..0.005, kn_per_kmh -1..1, kn_per_kmh2 -0.01..0.01 (default 0),
+      # at most 30 kN per axle in the speed range; default: none (wim-calibrate writes it)
+      # heavy_offset: {factor: 0.993, factor_per_kmh: -0.000365, kn_per_kmh: 0.087, kn_per_kmh2: -0.000147}
     channels:                  # required: front and rear for every bar, at most one gap channel
       # name: unique, letters/digits/_-.; stream: DAQ stream id 0..4294967295; index: position in
       # the stream's frames 0..63, (stream, index) unique; bar: 1..n_bars (not for gap); end:

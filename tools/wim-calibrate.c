@@ -669,6 +669,24 @@ static void print_table(const struct lane_cal *l, const struct wim_ref_truck *t,
  * three times that is a loads file that does not belong to the trucks */
 #define HEAVY_RESID_MAX_REL 0.15
 
+/* Whether the lane has passes of the same truck weighed heavier than truck k: a reference truck
+ * of k's geometry (axle count, spacings within 2 %) whose gross weight is a quarter or more
+ * above k's (wim_ref_truck_match tells the two apart by gross weight). */
+static bool heavier_passed(const struct lane_cal *l, const struct wim_ref_truck *t, int k)
+{
+	for (int i = 0; i < l->n_passes; i++) {
+		const struct wim_ref_truck *a = &t[k], *b = &t[l->passes[i].truck];
+		if (a->n_axles != b->n_axles || !(b->gross_kn > 1.25 * a->gross_kn))
+			continue;
+		bool same = true;
+		for (int x = 0; x + 1 < a->n_axles; x++)
+			same &= fabs(a->spacing_m[x] - b->spacing_m[x]) <= 0.02 * a->spacing_m[x];
+		if (same)
+			return true;
+	}
+	return false;
+}
+
 /* The heavy-vehicle term from the reference axles (measured with factor 1): static = (f + f1 · v)
  * · measured + c1 · v + c2 · v² at the vehicle's speed (f1 where the data support it); refused
  * (nonzero) when implausible. The
@@ -697,19 +715,10 @@ static int fit_heavy(struct lane_cal *l, const struct wim_ref_truck *t)
 			sum_kn += tr->axle_kn[x];
 		}
 	}
-	/* the same truck at two loads: two reference trucks of one geometry whose gross weights
-	 * differ by a quarter or more, both passed (wim_ref_truck_match tells them apart) */
+	/* the same truck at two loads: a pass whose truck was also passed heavier */
 	bool two_loads = false;
 	for (int i = 0; i < l->n_passes && !two_loads; i++)
-		for (int j = 0; j < l->n_passes && !two_loads; j++) {
-			const struct wim_ref_truck *a = &t[l->passes[i].truck], *b = &t[l->passes[j].truck];
-			if (a == b || a->n_axles != b->n_axles || !(b->gross_kn > 1.25 * a->gross_kn))
-				continue;
-			bool same = true;
-			for (int x = 0; x + 1 < a->n_axles; x++)
-				same &= fabs(a->spacing_m[x] - b->spacing_m[x]) <= 0.02 * a->spacing_m[x];
-			two_loads = same;
-		}
+		two_loads = heavier_passed(l, t, l->passes[i].truck);
 	int err = wim_cal_fit_heavy(ob, k, two_loads, &l->heavy_fit);
 	if (err) {
 		fail("lane %d: the heavy-vehicle term cannot be fitted (%s): reference runs at several "
@@ -954,11 +963,19 @@ static int cmd_reference(const struct opts *o)
 			fail("out of memory");
 			goto free_all;
 		}
+		/* The factor over speed is what light vehicles get: from the loaded trucks only where
+		 * a truck was also passed at a part load. The lamella drop costs a truck's axle a
+		 * roughly fixed force, so a part load loses a larger fraction than a loaded truck; a
+		 * light vehicle's soft tyres lose about the loaded truck's fraction (bench, road A,
+		 * cars at 60-130 km/h against static: +0.3 % with the loaded trucks' factor, +2.4 %
+		 * with both loads'). The heavy-vehicle term takes every pass. */
+		int n_ob = 0;
 		for (int i = 0; i < l->n_passes; i++)
-			ob[i] = (struct wim_cal_obs){ l->passes[i].r->speed_kmh,
-						      trucks[l->passes[i].truck].gross_kn /
-							      l->passes[i].r->gvw_kn };
-		int e = wim_cal_fit_factor(ob, l->n_passes, NULL, &l->fit);
+			if (!heavier_passed(l, trucks, l->passes[i].truck))
+				ob[n_ob++] = (struct wim_cal_obs){ l->passes[i].r->speed_kmh,
+								   trucks[l->passes[i].truck].gross_kn /
+									   l->passes[i].r->gvw_kn };
+		int e = wim_cal_fit_factor(ob, n_ob, NULL, &l->fit);
 		free(ob);
 		if (e) {
 			fail("lane %d: the factor fit failed: %s", l->lane, wim_strerror(e));

@@ -68,11 +68,11 @@ check("vehicles matched (fraction)", c["matched"] / rec["truth_vehicles"], 0.97)
 check("assembled correctly (fraction)", c["ok"] / rec["truth_vehicles"], 0.95)
 check("ghost records", c["ghosts"], None, 1)
 check("heavy: TLS class right (fraction)", c["heavy_class_ok"] / c["heavy"], 0.95)
-# load factor 1 against the instantaneous tyre force: +0.07 ± 0.61 %, p95 1.08 %, 100 % within
-# ±2 % (2026-12-13; +0.10 ± 0.64 % before the humps were ended where the tyre leaves the
-# joint; 98 % within before the ringing tails were averaged, 93 % before the loads were
+# load factor 1 against the instantaneous tyre force: +0.04 ± 0.61 %, p95 1.12 %, 100 % within
+# ±2 % (2026-12-13, with the reference trucks at two loads; +0.07 ± 0.61 % with loaded ones only,
+# +0.10 ± 0.64 % before the humps were ended where the tyre leaves the joint; 98 % within before the ringing tails were averaged, 93 % before the loads were
 # re-derived with the variance-weighted mean speed, 88 % before the timing was normalised by
-# the tyre force); gross ± 0.61 %, p95 1.13 %
+# the tyre force); gross ± 0.61 %, p95 1.07 %
 check("axle vs instantaneous: n", o["axle_inst"]["n"], 105)
 check("axle vs instantaneous: mean (%)", o["axle_inst"]["mean"], -1.0, 1.0)
 check("axle vs instantaneous: sd (%)", o["axle_inst"]["sd"], None, 0.9)
@@ -81,8 +81,9 @@ check("axle vs instantaneous: within ±2 %", o["axle_inst"]["within"], 0.97)
 # gross vs the sum of instantaneous forces: ± 0.79 %, p95 1.54 % (± 1.37 %, p95 2.98 % before)
 check("gross vs instantaneous: sd (%)", o["gross_inst"]["sd"], None, 0.9)
 check("gross vs instantaneous: p95 |e| (%)", o["gross_inst"]["p95_abs"], None, 1.7)
-# speed +0.03 %, p95 1.13 %; spacing p95 1.11 % (2026-12-13, with each hump ended where the tyre
-# has left the joint; 1.31 % and 1.18 % before; 2.17 % and 1.69 % before the ringing tails were
+# speed +0.01 %, p95 1.20 %; spacing p95 1.21 % (2026-12-13, the speed factor fitted on the
+# reference trucks at two loads; 1.13 % and 1.11 % with loaded ones only, with each hump ended
+# where the tyre has left the joint; 1.31 % and 1.18 % before that; 2.17 % and 1.69 % before the ringing tails were
 # averaged over a period of boundaries; 3.06 % and 3.29 % before the vehicle's speed line was
 # weighted by the axles' force variation); offset p95 0.0031 m
 check("speed: mean (%)", o["speed"]["mean"], -1.0, 1.0)

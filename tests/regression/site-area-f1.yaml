@@ -4,8 +4,8 @@
 lanes:
   - lane: 1
     modes:
-      - {f_hz: 109.061, zeta: 0.01666}
-      - {f_hz: 129.885, zeta: 0.02106}
+      - {f_hz: 109.058, zeta: 0.01667}
+      - {f_hz: 129.894, zeta: 0.02108}
       - {f_hz: 138.681, zeta: 0.02459}
       - {f_hz: 98.0497, zeta: 0.01434}
       - {f_hz: 277.278, zeta: 0.03234}
@@ -14,25 +14,25 @@ lanes:
       date: "2026-06-01"
       factor: 1
       speed_points:
-        - {speed_kmh: 10.0706, factor: 0.993003}
-        - {speed_kmh: 29.919, factor: 1.00276}
-        - {speed_kmh: 49.2085, factor: 1.0161}
-        - {speed_kmh: 68.5549, factor: 1.02113}
-        - {speed_kmh: 88.3459, factor: 1.01875}
-        - {speed_kmh: 108.147, factor: 1.01719}
-        - {speed_kmh: 128.015, factor: 1.01562}
-      speed_factor: 1.01208
-      min_speed_kmh: 9.96958
-      max_speed_kmh: 131.67
+        - {speed_kmh: 10.0974, factor: 0.990379}
+        - {speed_kmh: 29.9343, factor: 1.00225}
+        - {speed_kmh: 49.1654, factor: 1.017}
+        - {speed_kmh: 68.6054, factor: 1.02037}
+        - {speed_kmh: 88.2336, factor: 1.02005}
+        - {speed_kmh: 107.996, factor: 1.01862}
+        - {speed_kmh: 128.355, factor: 1.01285}
+      speed_factor: 1.01164
+      min_speed_kmh: 9.94323
+      max_speed_kmh: 131.314
       max_load_kn: 104.522
-      residual_rel: 0.05077
+      residual_rel: 0.07172
       steer_target_kn: 0
   - lane: 2
     modes:
-      - {f_hz: 109.047, zeta: 0.01661}
-      - {f_hz: 129.895, zeta: 0.02083}
+      - {f_hz: 109.05, zeta: 0.01661}
+      - {f_hz: 129.895, zeta: 0.02087}
       - {f_hz: 138.767, zeta: 0.02402}
-      - {f_hz: 142.925, zeta: 0.02774}
+      - {f_hz: 142.925, zeta: 0.02813}
       - {f_hz: 98.3237, zeta: 0.0118}
       - {f_hz: 277.329, zeta: 0.03225}
     calibration:
@@ -40,23 +40,23 @@ lanes:
       date: "2026-06-01"
       factor: 1
       speed_points:
-        - {speed_kmh: 10.0491, factor: 0.995127}
-        - {speed_kmh: 29.9184, factor: 1.00277}
-        - {speed_kmh: 49.2831, factor: 1.01461}
-        - {speed_kmh: 68.3949, factor: 1.02353}
-        - {speed_kmh: 88.2894, factor: 1.01946}
-        - {speed_kmh: 108.004, factor: 1.01852}
-        - {speed_kmh: 128.251, factor: 1.0138}
-      speed_factor: 1.01254
-      min_speed_kmh: 9.95394
-      max_speed_kmh: 130.751
+        - {speed_kmh: 10.0831, factor: 0.991765}
+        - {speed_kmh: 29.9, factor: 1.00338}
+        - {speed_kmh: 49.2699, factor: 1.01484}
+        - {speed_kmh: 68.5556, factor: 1.0211}
+        - {speed_kmh: 88.3702, factor: 1.01847}
+        - {speed_kmh: 107.897, factor: 1.01957}
+        - {speed_kmh: 128.235, factor: 1.01379}
+      speed_factor: 1.01185
+      min_speed_kmh: 9.95299
+      max_speed_kmh: 130.372
       max_load_kn: 104.522
-      residual_rel: 0.04915
+      residual_rel: 0.07355
       steer_target_kn: 0
 history:
-  - date: "2026-12-13T05:42:01Z"
+  - date: "2026-12-13T06:06:44Z"
     tool: "wim-calibrate joint"
-    summary: "hits.wcap: lane 1 5 modes from 43 decays, strongest 109.06 Hz zeta 0.0167; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
-  - date: "2026-12-13T05:42:02Z"
+    summary: "hits.wcap: lane 1 5 modes from 44 decays, strongest 109.06 Hz zeta 0.0167; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
+  - date: "2026-12-13T06:06:47Z"
     tool: "wim-calibrate reference"
-    summary: "method area, reference.wcap: lane 1 piecewise 1.0426, speed 1.0121, residual 5.08 %, 70 passes, heavy term; lane 2 piecewise 1.0471, speed 1.0125, residual 4.91 %, 70 passes, heavy term;"
+    summary: "method area, reference.wcap: lane 1 piecewise 1.0438, speed 1.0116, residual 7.17 %, 140 passes, heavy term; lane 2 piecewise 1.0506, speed 1.0118, residual 7.36 %, 140 passes, heavy term;"

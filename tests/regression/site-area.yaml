@@ -4,77 +4,77 @@
 lanes:
   - lane: 1
     modes:
-      - {f_hz: 109.061, zeta: 0.01666}
-      - {f_hz: 129.885, zeta: 0.02106}
+      - {f_hz: 109.058, zeta: 0.01667}
+      - {f_hz: 129.894, zeta: 0.02108}
       - {f_hz: 138.681, zeta: 0.02459}
       - {f_hz: 98.0497, zeta: 0.01434}
       - {f_hz: 277.278, zeta: 0.03234}
     calibration:
       id: "SIM-A9-L1-2026-06-01-ref"
       date: "2026-06-01"
-      factor: 1.04258
+      factor: 1.0438
       points:
-        - {speed_kmh: 10.006, factor: 1.00587}
-        - {speed_kmh: 29.993, factor: 1.00773}
-        - {speed_kmh: 49.9858, factor: 1.03417}
-        - {speed_kmh: 70.0623, factor: 1.04725}
-        - {speed_kmh: 90.0613, factor: 1.0365}
-        - {speed_kmh: 110.041, factor: 1.088}
-        - {speed_kmh: 130.219, factor: 1.07851}
+        - {speed_kmh: 9.97432, factor: 1.00873}
+        - {speed_kmh: 29.9743, factor: 1.00868}
+        - {speed_kmh: 50.0657, factor: 1.03348}
+        - {speed_kmh: 69.9596, factor: 1.05298}
+        - {speed_kmh: 90.0974, factor: 1.04031}
+        - {speed_kmh: 110.285, factor: 1.08206}
+        - {speed_kmh: 130.026, factor: 1.08039}
       speed_points:
-        - {speed_kmh: 10.0706, factor: 0.993003}
-        - {speed_kmh: 29.919, factor: 1.00276}
-        - {speed_kmh: 49.2085, factor: 1.0161}
-        - {speed_kmh: 68.5549, factor: 1.02113}
-        - {speed_kmh: 88.3459, factor: 1.01875}
-        - {speed_kmh: 108.147, factor: 1.01719}
-        - {speed_kmh: 128.015, factor: 1.01562}
-      speed_factor: 1.01208
-      min_speed_kmh: 9.96958
-      max_speed_kmh: 131.67
+        - {speed_kmh: 10.0974, factor: 0.990379}
+        - {speed_kmh: 29.9343, factor: 1.00225}
+        - {speed_kmh: 49.1654, factor: 1.017}
+        - {speed_kmh: 68.6054, factor: 1.02037}
+        - {speed_kmh: 88.2336, factor: 1.02005}
+        - {speed_kmh: 107.996, factor: 1.01862}
+        - {speed_kmh: 128.355, factor: 1.01285}
+      speed_factor: 1.01164
+      min_speed_kmh: 9.94323
+      max_speed_kmh: 131.314
       max_load_kn: 104.522
-      residual_rel: 0.05077
+      residual_rel: 0.07172
       steer_target_kn: 0
-      heavy_offset: {factor: 0.986314, kn_per_kmh: 0.0747736, kn_per_kmh2: -0.000173295}
+      heavy_offset: {factor: 0.993196, factor_per_kmh: -0.000364958, kn_per_kmh: 0.0869672, kn_per_kmh2: -0.000146789}
   - lane: 2
     modes:
-      - {f_hz: 109.047, zeta: 0.01661}
-      - {f_hz: 129.895, zeta: 0.02083}
+      - {f_hz: 109.05, zeta: 0.01661}
+      - {f_hz: 129.895, zeta: 0.02087}
       - {f_hz: 138.767, zeta: 0.02402}
-      - {f_hz: 142.925, zeta: 0.02774}
+      - {f_hz: 142.925, zeta: 0.02813}
       - {f_hz: 98.3237, zeta: 0.0118}
       - {f_hz: 277.329, zeta: 0.03225}
     calibration:
       id: "SIM-A9-L2-2026-06-01-ref"
       date: "2026-06-01"
-      factor: 1.04709
+      factor: 1.05062
       points:
-        - {speed_kmh: 10.0047, factor: 1.00668}
-        - {speed_kmh: 29.9939, factor: 1.00931}
-        - {speed_kmh: 50.0451, factor: 1.02312}
-        - {speed_kmh: 70.0697, factor: 1.06808}
-        - {speed_kmh: 90.15, factor: 1.04495}
-        - {speed_kmh: 110.07, factor: 1.09784}
-        - {speed_kmh: 130.014, factor: 1.07967}
+        - {speed_kmh: 9.98507, factor: 1.00705}
+        - {speed_kmh: 29.9875, factor: 1.00828}
+        - {speed_kmh: 50.0501, factor: 1.02878}
+        - {speed_kmh: 69.8196, factor: 1.06218}
+        - {speed_kmh: 89.9658, factor: 1.05476}
+        - {speed_kmh: 109.965, factor: 1.09975}
+        - {speed_kmh: 129.884, factor: 1.09356}
       speed_points:
-        - {speed_kmh: 10.0491, factor: 0.995127}
-        - {speed_kmh: 29.9184, factor: 1.00277}
-        - {speed_kmh: 49.2831, factor: 1.01461}
-        - {speed_kmh: 68.3949, factor: 1.02353}
-        - {speed_kmh: 88.2894, factor: 1.01946}
-        - {speed_kmh: 108.004, factor: 1.01852}
-        - {speed_kmh: 128.251, factor: 1.0138}
-      speed_factor: 1.01254
-      min_speed_kmh: 9.95394
-      max_speed_kmh: 130.751
+        - {speed_kmh: 10.0831, factor: 0.991765}
+        - {speed_kmh: 29.9, factor: 1.00338}
+        - {speed_kmh: 49.2699, factor: 1.01484}
+        - {speed_kmh: 68.5556, factor: 1.0211}
+        - {speed_kmh: 88.3702, factor: 1.01847}
+        - {speed_kmh: 107.897, factor: 1.01957}
+        - {speed_kmh: 128.235, factor: 1.01379}
+      speed_factor: 1.01185
+      min_speed_kmh: 9.95299
+      max_speed_kmh: 130.372
       max_load_kn: 104.522
-      residual_rel: 0.04915
+      residual_rel: 0.07355
       steer_target_kn: 0
-      heavy_offset: {factor: 0.979163, kn_per_kmh: 0.105551, kn_per_kmh2: -0.000345463}
+      heavy_offset: {factor: 0.994124, factor_per_kmh: -0.000334212, kn_per_kmh: 0.0770428, kn_per_kmh2: 5.72552e-06}
 history:
-  - date: "2026-12-13T05:42:01Z"
+  - date: "2026-12-13T06:06:44Z"
     tool: "wim-calibrate joint"
-    summary: "hits.wcap: lane 1 5 modes from 43 decays, strongest 109.06 Hz zeta 0.0167; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
-  - date: "2026-12-13T05:42:02Z"
+    summary: "hits.wcap: lane 1 5 modes from 44 decays, strongest 109.06 Hz zeta 0.0167; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
+  - date: "2026-12-13T06:06:47Z"
     tool: "wim-calibrate reference"
-    summary: "method area, reference.wcap: lane 1 piecewise 1.0426, speed 1.0121, residual 5.08 %, 70 passes, heavy term; lane 2 piecewise 1.0471, speed 1.0125, residual 4.91 %, 70 passes, heavy term;"
+    summary: "method area, reference.wcap: lane 1 piecewise 1.0438, speed 1.0116, residual 7.17 %, 140 passes, heavy term; lane 2 piecewise 1.0506, speed 1.0118, residual 7.36 %, 140 passes, heavy term;"
