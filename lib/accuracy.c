@@ -1022,6 +1022,7 @@ const char *wim_acc_quantity_name(enum wim_acc_quantity q)
 		"ideal_group_static",
 		"ideal_single_static",
 		"ideal_axle_of_group_static",
+		"moments_speed",
 	};
 	return (unsigned)q < WIM_ACC_N_QUANTITIES ? n[q] : "?";
 }
@@ -1092,6 +1093,7 @@ static double tolerance_of(const struct wim_acc_options *o, int q)
 	case WIM_ACC_IDEAL_GROSS_STATIC:
 		return 100 * o->within_load_rel;
 	case WIM_ACC_SPEED:
+	case WIM_ACC_MOMENTS_SPEED:
 		return 100 * o->within_speed_rel;
 	case WIM_ACC_SPACING:
 		return 100 * o->within_spacing_rel;
@@ -1427,6 +1429,15 @@ int wim_acc_evaluate(const struct wim_truth_vehicle *truth, int nt, const struct
 		if (o->valid_only && !rec[j].valid)
 			continue;
 		if ((e = add_sample(&v, WIM_ACC_SPEED, b, rel_pct(rec[j].speed_kmh, t->speed_kmh), NAN)))
+			goto free_match;
+		double mw = 0, mv = 0;
+		for (int a = 0; a < t->n_axles; a++)
+			if (t->axles[a].speed_moments_kmh > 0) {
+				mw += t->axles[a].static_kn;
+				mv += t->axles[a].static_kn * t->axles[a].speed_moments_kmh;
+			}
+		if (mw > 0 &&
+		    (e = add_sample(&v, WIM_ACC_MOMENTS_SPEED, b, rel_pct(mv / mw, t->speed_kmh), NAN)))
 			goto free_match;
 		if (rec[j].n_axles == t->n_axles && m.truth_status[i] != WIM_ACC_T_MERGED &&
 		    (e = vehicle_errors(t, &rec[j], b, o, fl, sink, &v, &c->offset_skipped)))

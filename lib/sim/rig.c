@@ -39,6 +39,8 @@ struct active {
 	/* ground truth accumulators */
 	double sum_n[2][WIM_VEH_MAX_AXLES]; /* Σ force · share carried by the lamellae */
 	double sum_w[2][WIM_VEH_MAX_AXLES]; /* Σ share */
+	/* Σ load and Σ load · t (s after the passage's joint time) per lamella, for the moments */
+	double lam_w[WIM_VEH_MAX_AXLES][WIM_MAX_LAMELLAE], lam_t[WIM_VEH_MAX_AXLES][WIM_MAX_LAMELLAE];
 	int n_on[WIM_VEH_MAX_AXLES];
 	int lanes_mask;
 	int parked;
@@ -297,6 +299,30 @@ static int activate(struct wim_rig *r, const struct wim_passage *ps, struct wim_
 	return 0;
 }
 
+/* The correction stage's speed from the applied lamella loads (event.c): lamella j at s_j along
+ * the direction of travel, its load shared (1/2 ∓ s_j / L_bar) to the front and rear bearings, the
+ * first-moment times of the two sums, v = K / (t̄_rear − t̄_front), K = 4 Σ s_j² / (n L_bar); with
+ * lane 1's geometry and gap (the lanes share the joint's design). 0 if undefined. */
+static double moments_speed_kmh(const struct wim_rig *r, const struct active *a, int i)
+{
+	const struct wim_joint_geometry *g = &r->lanes[0].geom;
+	double gap = r->lanes[0].gap_m, pitch = g->lamella_width_m + gap;
+	double l_bar = 2 * wim_joint_bearing_x_m(g, gap, WIM_END_REAR), sum_s2 = 0;
+	double af = 0, mf = 0, ar = 0, mr = 0;
+	for (int j = 0; j < g->n_lamellae; j++) {
+		double s = g->direction * (j - 0.5 * (g->n_lamellae - 1)) * pitch;
+		sum_s2 += s * s;
+		af += (0.5 - s / l_bar) * a->lam_w[i][j];
+		mf += (0.5 - s / l_bar) * a->lam_t[i][j];
+		ar += (0.5 + s / l_bar) * a->lam_w[i][j];
+		mr += (0.5 + s / l_bar) * a->lam_t[i][j];
+	}
+	if (!(af > 0 && ar > 0 && l_bar > 0))
+		return 0;
+	double dt = mr / ar - mf / af, k = 4 * sum_s2 / (g->n_lamellae * l_bar);
+	return dt > 0 ? k / dt * 3.6 : 0;
+}
+
 static void finish_truth(const struct wim_rig *r, const struct active *a, struct wim_truth_vehicle *t)
 {
 	const struct wim_passage *ps = a->ps;
@@ -345,12 +371,12 @@ static void finish_truth(const struct wim_rig *r, const struct active *a, struct
 				*(side ? &ax->mean_right_kn : &ax->mean_left_kn) = m * 1e-3;
 			}
 			ax->mean_kn = ax->mean_left_kn + ax->mean_right_kn;
+			ax->speed_moments_kmh = moments_speed_kmh(r, a, i);
 		}
 		t->gvw_kn += ax->static_kn;
 	}
 	t->length_m = a->pos_m[a->n_axles - 1];
 	t->overall_length_m = t->length_m + vp->front_overhang_m + vp->rear_overhang_m;
-	(void)r;
 }
 
 /* One vehicle at sample time t: step if due, load the lamellae. Returns 1 when done. */
@@ -410,6 +436,7 @@ static int advance_vehicle(struct wim_rig *r, struct active *a, int64_t t_ns)
 	memcpy(a->zr, zr, sizeof(zr));
 	a->t_prev_ns = t_ns;
 	wim_veh_wheel_forces(a->veh, a->force[0], a->force[1]);
+	double tj_s = (double)(t_ns - a->ps->t_joint_ns) * 1e-9;
 	for (int i = 0; i < a->n_axles; i++) {
 		double x = xf - a->pos_m[i];
 		if (!(fabs(x) < half + 0.3) || !touching[i])
@@ -428,6 +455,9 @@ static int advance_vehicle(struct wim_rig *r, struct active *a, int64_t t_ns)
 						wim_joint_add_load(ls->joint, j, ty->y_local_m,
 								   f_tyre * pt->share_lamella[j]);
 						ls->loaded = 1;
+						double fj = f_tyre * pt->share_lamella[j];
+						a->lam_w[i][j] += fj;
+						a->lam_t[i][j] += fj * tj_s;
 						share += pt->share_lamella[j] / a->tps[i];
 					}
 			}

@@ -148,6 +148,15 @@ static void amplification(const char *vehicle, double v_kmh, double *ret_peak, d
 			res = fmax(res, fabs(c.sum[0][i] - preload));
 		sum_pk += pk / ax->static_kn;
 		sum_res += res / ax->static_kn;
+		/* the moment principle on the applied lamella loads: the true speed but for how the
+		 * tyre force varies over the crossing (the lamella drop on this quiet road) */
+		printf("# %s %.0f km/h axle %d: speed from the applied loads' moments %.3f km/h\n", vehicle,
+		       v_kmh, a, ax->speed_moments_kmh);
+		/* within 0.8 % at 30 km/h, 1-2 % low at 90-120 km/h (the speed factor's ~1.02) */
+		double e = ax->speed_moments_kmh / v_kmh - 1;
+		assert_true(fabs(e) < (v_kmh < 60 ? 0.01 : 0.03));
+		if (v_kmh >= 90)
+			assert_true(e < -0.005);
 	}
 	*ret_peak = sum_pk / t->n_axles;
 	*ret_resid = sum_res / t->n_axles;

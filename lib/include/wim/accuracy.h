@@ -224,7 +224,12 @@ enum wim_acc_quantity {
 	WIM_ACC_IDEAL_GROUP_STATIC = 12,
 	WIM_ACC_IDEAL_SINGLE_STATIC = 13,
 	WIM_ACC_IDEAL_AXLE_OF_GROUP_STATIC = 14,
-	WIM_ACC_N_QUANTITIES = 15,
+	/* the measuring principle: the speed the first moments of the loads the tyres apply to the
+	 * lamellae give (the truth's speed_moments_kmh, load-weighted over the axles), for the same
+	 * vehicles as WIM_ACC_SPEED; %, uncalibrated (its mean is the joint's bias the speed factor
+	 * removes, its sd what no removal of the joint's dynamics can) */
+	WIM_ACC_MOMENTS_SPEED = 15,
+	WIM_ACC_N_QUANTITIES = 16,
 };
 
 struct wim_acc_stat {

@@ -22,6 +22,11 @@ struct wim_truth_axle {
 	 * weighted by the share of the force the lamellae carry (what the joint can know) */
 	double mean_kn, mean_left_kn, mean_right_kn;
 	int samples_on_joint;
+	/* the speed the correction stage's moment principle gives when the joint's dynamics are
+	 * removed exactly: K / (t̄_rear − t̄_front) of the applied lamella loads, each lamella's share
+	 * to the front and rear bearings by the lever rule (docs/correction.md); it differs from
+	 * speed_kmh by how the tyre force varies over the crossing. 0 when not on the joint. */
+	double speed_moments_kmh;
 };
 
 struct wim_truth_vehicle {
