@@ -16,11 +16,11 @@ lanes:
   - lane: 1
   - lane: 2
 runs:
-  - {type: ref_truck3, lane: 1, speeds_kmh: [10, 30, 50, 70, 90, 110, 130], passes: 5, offset_sd_m: 0.15}
-  - {type: ref_semi5, lane: 1, speeds_kmh: [10, 30, 50, 70, 90, 110, 130], passes: 5, offset_sd_m: 0.15}
-  - {type: ref_truck3, lane: 2, speeds_kmh: [10, 30, 50, 70, 90, 110, 130], passes: 5, offset_sd_m: 0.15}
-  - {type: ref_semi5, lane: 2, speeds_kmh: [10, 30, 50, 70, 90, 110, 130], passes: 5, offset_sd_m: 0.15}
-  - {type: ref_truck3_part, lane: 1, speeds_kmh: [10, 30, 50, 70, 90, 110, 130], passes: 5, offset_sd_m: 0.15}
-  - {type: ref_semi5_part, lane: 1, speeds_kmh: [10, 30, 50, 70, 90, 110, 130], passes: 5, offset_sd_m: 0.15}
-  - {type: ref_truck3_part, lane: 2, speeds_kmh: [10, 30, 50, 70, 90, 110, 130], passes: 5, offset_sd_m: 0.15}
-  - {type: ref_semi5_part, lane: 2, speeds_kmh: [10, 30, 50, 70, 90, 110, 130], passes: 5, offset_sd_m: 0.15}
+  - {type: ref_truck3, lane: 1, speeds_kmh: [5, 10, 30, 50, 70, 90, 110, 130], passes: 5, offset_sd_m: 0.15}
+  - {type: ref_semi5, lane: 1, speeds_kmh: [5, 10, 30, 50, 70, 90, 110, 130], passes: 5, offset_sd_m: 0.15}
+  - {type: ref_truck3, lane: 2, speeds_kmh: [5, 10, 30, 50, 70, 90, 110, 130], passes: 5, offset_sd_m: 0.15}
+  - {type: ref_semi5, lane: 2, speeds_kmh: [5, 10, 30, 50, 70, 90, 110, 130], passes: 5, offset_sd_m: 0.15}
+  - {type: ref_truck3_part, lane: 1, speeds_kmh: [5, 10, 30, 50, 70, 90, 110, 130], passes: 5, offset_sd_m: 0.15}
+  - {type: ref_semi5_part, lane: 1, speeds_kmh: [5, 10, 30, 50, 70, 90, 110, 130], passes: 5, offset_sd_m: 0.15}
+  - {type: ref_truck3_part, lane: 2, speeds_kmh: [5, 10, 30, 50, 70, 90, 110, 130], passes: 5, offset_sd_m: 0.15}
+  - {type: ref_semi5_part, lane: 2, speeds_kmh: [5, 10, 30, 50, 70, 90, 110, 130], passes: 5, offset_sd_m: 0.15}

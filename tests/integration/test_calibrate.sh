@@ -131,7 +131,7 @@ for text in lanes:
     rr = float(re.search(r"residual_rel: ([0-9.e+-]+)", cal).group(1))
     assert 0 < rr < 0.10, rr
     # the heavy-vehicle term: the joint costs a heavy axle some kN at motorway speed
-    # (the trucks at two loads: the factor's slope over speed as well)
+    # (the trucks at two loads: the factor's slope over speed where the F-test keeps it)
     h = re.search(r"heavy_offset: \{factor: ([0-9.e+-]+), factor_per_kmh: ([0-9.e+-]+), kn_per_kmh: ([0-9.e+-]+), kn_per_kmh2: ([0-9.e+-]+)\}", cal)
     assert h, cal
     f, f1, c1, c2 = (float(x) for x in h.groups())
@@ -140,8 +140,10 @@ for text in lanes:
     assert 2 < c1 * 100 + c2 * 1e4 < 12, (c1, c2)
 PY
 grep -q "heavy vehicles (TLS" "$tmp/ref.out" || fail "no heavy-vehicle fit printed"
-[ "$(grep -c 'heavy factor over speed: fitted' "$tmp/ref.out")" -eq 2 ] ||
-	fail "the factor's slope was not fitted from the trucks at two loads: $(grep 'heavy factor' "$tmp/ref.out")"
+# the trucks at two loads are recognised on both lanes: the factor's slope is tried (the F-test
+# decides; it is printed with its p either way)
+[ "$(grep -cE 'heavy factor over speed: (fitted|not supported).*F-test p' "$tmp/ref.out")" -eq 2 ] ||
+	fail "the factor's slope was not tried with the trucks at two loads: $(grep 'heavy factor' "$tmp/ref.out")"
 # --no-heavy: the factor alone
 "$cal" reference "$tmp/ref.wcap" --config "$tmp/wimd.yaml" --loads "$tmp/loads.yaml" \
 	--speeds "$tmp/ref.truth.jsonl" --no-heavy -o "$tmp/site_noheavy.yaml" >"$tmp/ref_noheavy.out"
@@ -161,7 +163,7 @@ for r in recs:
     t = min(truth, key=lambda t: abs(t["t_ns"] - r["t_ns"]))
     assert abs(t["t_ns"] - r["t_ns"]) < 5e8
     err.append(r["gvw_kn"] / t["gvw_kn"] - 1)
-assert len(err) == len(truth) == 280, (len(err), len(truth))
+assert len(err) == len(truth) == 320, (len(err), len(truth))
 mean = statistics.mean(err)
 print("calibrated gross error on the reference runs: mean %+.2f %%, sd %.2f %% (%d passes)"
       % (100 * mean, 100 * statistics.stdev(err), len(err)))

@@ -14,18 +14,19 @@ lanes:
       date: "2026-06-01"
       factor: 1
       speed_points:
-        - {speed_kmh: 10.0974, factor: 0.990379}
-        - {speed_kmh: 29.9343, factor: 1.00225}
-        - {speed_kmh: 49.1654, factor: 1.017}
-        - {speed_kmh: 68.6054, factor: 1.02037}
-        - {speed_kmh: 88.2336, factor: 1.02005}
-        - {speed_kmh: 107.996, factor: 1.01862}
-        - {speed_kmh: 128.355, factor: 1.01285}
-      speed_factor: 1.01164
-      min_speed_kmh: 9.94323
-      max_speed_kmh: 131.314
+        - {speed_kmh: 4.99334, factor: 1.00133}
+        - {speed_kmh: 10.0985, factor: 0.990274}
+        - {speed_kmh: 29.9002, factor: 1.00335}
+        - {speed_kmh: 49.2155, factor: 1.01596}
+        - {speed_kmh: 68.7005, factor: 1.01895}
+        - {speed_kmh: 88.1506, factor: 1.02102}
+        - {speed_kmh: 108.028, factor: 1.0183}
+        - {speed_kmh: 128.347, factor: 1.01293}
+      speed_factor: 1.01027
+      min_speed_kmh: 4.99044
+      max_speed_kmh: 131.408
       max_load_kn: 104.522
-      residual_rel: 0.07172
+      residual_rel: 0.07208
       steer_target_kn: 0
   - lane: 2
     modes:
@@ -40,23 +41,24 @@ lanes:
       date: "2026-06-01"
       factor: 1
       speed_points:
-        - {speed_kmh: 10.0831, factor: 0.991765}
-        - {speed_kmh: 29.9, factor: 1.00338}
-        - {speed_kmh: 49.2699, factor: 1.01484}
-        - {speed_kmh: 68.5556, factor: 1.0211}
-        - {speed_kmh: 88.3702, factor: 1.01847}
-        - {speed_kmh: 107.897, factor: 1.01957}
-        - {speed_kmh: 128.235, factor: 1.01379}
-      speed_factor: 1.01185
-      min_speed_kmh: 9.95299
-      max_speed_kmh: 130.372
+        - {speed_kmh: 4.99784, factor: 1.00044}
+        - {speed_kmh: 10.0918, factor: 0.990931}
+        - {speed_kmh: 29.9777, factor: 1.00078}
+        - {speed_kmh: 49.2884, factor: 1.01446}
+        - {speed_kmh: 68.8218, factor: 1.01714}
+        - {speed_kmh: 88.3785, factor: 1.01837}
+        - {speed_kmh: 107.826, factor: 1.02019}
+        - {speed_kmh: 128.279, factor: 1.01346}
+      speed_factor: 1.00947
+      min_speed_kmh: 4.99297
+      max_speed_kmh: 131.066
       max_load_kn: 104.522
-      residual_rel: 0.07355
+      residual_rel: 0.05887
       steer_target_kn: 0
 history:
-  - date: "2026-12-13T06:06:44Z"
+  - date: "2026-12-13T06:25:59Z"
     tool: "wim-calibrate joint"
     summary: "hits.wcap: lane 1 5 modes from 44 decays, strongest 109.06 Hz zeta 0.0167; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
-  - date: "2026-12-13T06:06:47Z"
+  - date: "2026-12-13T06:26:04Z"
     tool: "wim-calibrate reference"
-    summary: "method area, reference.wcap: lane 1 piecewise 1.0438, speed 1.0116, residual 7.17 %, 140 passes, heavy term; lane 2 piecewise 1.0506, speed 1.0118, residual 7.36 %, 140 passes, heavy term;"
+    summary: "method area, reference.wcap: lane 1 piecewise 1.0368, speed 1.0103, residual 7.21 %, 160 passes, heavy term; lane 2 piecewise 1.0422, speed 1.0095, residual 5.89 %, 160 passes, heavy term;"
