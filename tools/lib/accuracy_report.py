@@ -256,8 +256,11 @@ def targets(road, rep, rep_f1=None):
         txt, met = inst_target(rep_f1)
         out.append(("95 % of axles ≥ 20 kN within ±2 % of the instantaneous force, every band "
                     "(load factor 1)", txt, met))
-        txt, met = inst_target(rep)
-        out.append(("the same with the calibrated loads", txt, met))
+        # not a target: the calibration maps the loads to the static ones (the heavy-vehicle
+        # term adds kN the tyre never put on the joint), so this row is for information
+        txt, _ = inst_target(rep)
+        out.append(("the same with the calibrated loads (for information: they aim at the static "
+                    "load)", txt, None))
     else:
         txt, met = inst_target(rep)
         out.append(("95 % of axles ≥ 20 kN within ±2 % of the instantaneous force, every band", txt, met))
@@ -747,7 +750,8 @@ def cmd_doc(a):
             if name not in tgt_rows:
                 tgt_rows[name] = {}
                 order.append(name)
-            tgt_rows[name][(r, m)] = f"{mark(met)}: {val}"
+            info = met is None and "for information" in name
+            tgt_rows[name][(r, m)] = val if info else f"{mark(met)}: {val}"
     w(table(hdr, [[n] + [tgt_rows[n].get(c, "–") for c in cols] for n in order],
             ["l"] * (len(cols) + 1)))
     w("\nA COST 323 class that the floor already makes impossible counts as met when δ_min is within "
@@ -760,7 +764,7 @@ def cmd_doc(a):
         res = targets(r.upper(), reps[r][default], reps1[r][default] if calibrated else None)
         met = [n for n, _, ok in res if ok]
         notmet = [(n, v) for n, v, ok in res if ok is False]
-        w(f"- Road class {r.upper()}, `{default}`: {len(met)} of {len(res)} targets met"
+        w(f"- Road class {r.upper()}, `{default}`: {len(met)} of {sum(ok is not None for _, _, ok in res)} targets met"
           + (": " + "; ".join(met) if met else "") + ".")
         if notmet:
             w(" Not met: " + "; ".join(f"{n} ({v})" for n, v in notmet) + ".")
