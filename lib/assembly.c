@@ -483,6 +483,7 @@ static int lane_of_y(const struct wim_pipeline *p, double y, int fallback)
 #define HEAVY_AXLE_KN 40.0 /* an axle no light vehicle or its trailer carries */
 #define CAR_LIGHT_KN 12.0 /* lighter than any axle of a truck, bus or truck trailer */
 #define SLOW_TRAFFIC_KMH 50.0 /* below it, loads separate vehicles the spacing cannot */
+#define COUPLING_SPACING_M 6.0 /* longer than any spacing but a coupling's (king pin, drawbar) */
 
 static int fits(const struct wim_pipeline *p, const struct pl_vehicle_open *ov, const struct pl_axle *a)
 {
@@ -516,7 +517,19 @@ static int fits(const struct wim_pipeline *p, const struct pl_vehicle_open *ov, 
 	if (a->load_kn > 0.35 * heaviest && (speed_trusted(a) || dy > UNTRUSTED_OFFSET_M) &&
 	    fabs(a->speed_kmh - v_kmh) > vtol * fmax(v_kmh, 1))
 		return 0;
+	/* An axle twice as fast or half as fast as the vehicle, and so far behind at its own speed
+	 * that no vehicle is that long, is another vehicle (a van at 112 km/h one second behind a
+	 * bus at 15 km/h). A hopping empty trailer's axle alone reads up to 85 % fast on a class B
+	 * road, so speed alone cannot tell (nor can the trusted flag, on that road). */
+	double own_spacing = a->speed_kmh / 3.6 * (double)(a->t_ns - last->t_ns) * 1e-9;
+	if ((a->speed_kmh > 2 * v_kmh || 2 * a->speed_kmh < v_kmh) && own_spacing > pc->max_axle_spacing_m)
+		return 0;
 	if (dy > pc->offset_tolerance_m)
+		return 0;
+	/* A gap as long as a coupling: in queued traffic the next vehicle can follow as close (one
+	 * second at 30 km/h is 8 m), so there the axle must keep the vehicle's track closely (a
+	 * trailer follows its tractor's track; the offset does not depend on the tyre force) */
+	if (spacing >= COUPLING_SPACING_M && dy > 0.5 * pc->offset_tolerance_m)
 		return 0;
 	/* nothing follows a trailer's tridem */
 	int group = 1;

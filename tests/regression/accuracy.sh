@@ -107,3 +107,25 @@ check("baseline worse than the default (p95)",
 print(f"{checks - len(fails)} passed, {len(fails)} failed")
 sys.exit(1 if fails else 0)
 EOF2
+
+# Queued traffic: the benchmark's class A traffic with another seed (777), whose first three
+# minutes hold a van at 112 km/h one second behind a bus at 15 km/h on the same lane (passages 54
+# and 55). They were one record of four axles before an axle twice as fast and too far behind
+# at its own speed started a new vehicle; the later minutes held three more such pairs (a
+# second's gap in slow traffic is as long as a coupling, where the track now decides).
+"$sim" traffic "$src/config/scenarios/bench-class-a.yaml" --seed 777 --duration 180 -o "$tmp/q.wcap" \
+	-t "$tmp/q.truth.jsonl" >/dev/null
+"$proc" "$tmp/q.wcap" --config "$tmp/site-area.config.yaml" -o "$tmp/q.jsonl" --quiet
+"$acc" --truth "$tmp/q.truth.jsonl" --records "$tmp/q.jsonl" --json "$tmp/q.json" --quiet
+python3 - "$tmp/q.json" <<'EOF3'
+import json
+import sys
+
+c = json.load(open(sys.argv[1]))["results"][0]["counts"]
+print(f"queued traffic (seed 777, 180 s): {c['ok']}/{c['matched']} assembled right, "
+      f"{c['merged_records']} merged records, {c['split']} split passages")
+# measured when written: 61/62 right, 0 merged, 1 split (a semi-trailer's last tridem axle
+# read 31 % fast on its own); before the fix: the bus and the van as one record
+assert c["merged_records"] == 0, c
+assert c["ok"] >= c["matched"] - 2, c
+EOF3
