@@ -583,7 +583,7 @@ int wim_cal_fit_heavy(const struct wim_heavy_obs *o, int n, bool two_loads, stru
 	if ((r = heavy_lstsq(o, n, 3, A, b, x3, &rss3)) || (r = heavy_lstsq(o, n, 4, A, b, x4, &rss4)))
 		goto free_work;
 	struct wim_heavy_fit f = { .p_factor_speed = 1.0 };
-	if (two_loads && n > 4 && rss4 > 0 && rss3 > rss4) {
+	if (two_loads && rss4 > 0 && rss3 > rss4) {
 		double fs = (rss3 - rss4) / (rss4 / (n - 4));
 		f.p_factor_speed = wim_f_sf(fs, 1, n - 4);
 	}

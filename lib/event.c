@@ -218,6 +218,19 @@ static int find_humps(const double *ss, int n, double thr, struct hump *h, int m
 	return nh;
 }
 
+/* the weight 1/F of an instant, relative to the plateau's mean force c0, with the fitted force
+ * held within ±50 % of c0 */
+static double force_weight(double c0, double f)
+{
+	return c0 / fmin(fmax(f, 0.5 * c0), 1.5 * c0);
+}
+
+/* the width a tyre load reaches the lamellae over: the lamellae and the gaps between them */
+static double loaded_width_m(const struct wim_joint_geometry *g, double gap_m)
+{
+	return g->n_lamellae * g->lamella_width_m + (g->n_lamellae - 1) * gap_m;
+}
+
 /* The speed with the tyre force's own variation over the crossing taken out. The first-moment
  * times weight each instant by the tyre force F(t); a force that dips while the wheel is on the
  * joint (the lamellae lie below the pavement, the wheel drops and rebounds) weights the middle
@@ -289,7 +302,7 @@ static double normalised_dt(const struct pl_lane *l, double *const *sig, const d
 	double A[2] = { 0, 0 }, M[2] = { 0, 0 }, wb[2];
 	for (int e = 0; e < 2; e++) {
 		double tb = e ? tmax : -tmax, fb = c0 + c1 * tb + c2 * tb * tb;
-		wb[e] = c0 / fmin(fmax(fb, 0.5 * c0), 1.5 * c0);
+		wb[e] = force_weight(c0, fb);
 	}
 	for (int i = i0; i < i1; i++) {
 		double tau = (i - tcs) / hs;
@@ -302,7 +315,7 @@ static double normalised_dt(const struct pl_lane *l, double *const *sig, const d
 			continue;
 		}
 		double fq = c0 + c1 * tau + c2 * tau * tau;
-		double wgt = c0 / fmin(fmax(fq, 0.5 * c0), 1.5 * c0);
+		double wgt = force_weight(c0, fq);
 		for (int sg = 0; sg < 2; sg++) {
 			A[sg] += wgt * sig[sg][i];
 			M[sg] += wgt * (double)i * sig[sg][i];
@@ -427,7 +440,7 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 	 * shrinks, and never past its peak. */
 	{
 		double wt = wim_joint_total_width_m(g, l->gap_m);
-		double loaded = g->n_lamellae * g->lamella_width_m + (g->n_lamellae - 1) * l->gap_m;
+		double loaded = loaded_width_m(g, l->gap_m);
 		for (int a = 0; a < na; a++) {
 			int first = -1, last = -1;
 			for (int k = hu[a].lo; k < hu[a].hi; k++)
@@ -567,13 +580,7 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 
 	/* geometry at the measured gap */
 	double gap = l->gap_m, pitch = g->lamella_width_m + gap;
-	double sum_x2 = 0;
-	for (int j = 0; j < g->n_lamellae; j++) {
-		double xj = (j - 0.5 * (g->n_lamellae - 1)) * pitch;
-		sum_x2 += xj * xj;
-	}
-	double l_bar = 2 * wim_joint_bearing_x_m(g, gap, WIM_END_REAR);
-	double K = 4 * sum_x2 / (g->n_lamellae * l_bar);
+	double K = wim_joint_moment_k_m(g, gap);
 	double b_eff = g->n_lamellae * pitch;
 	if (!l->gap_ok)
 		flags |= WIM_FLAG_GAP_FALLBACK;
@@ -716,7 +723,7 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 			int wh = 0;
 			for (int i = hu[a].lo; i < hu[a].hi; i++)
 				wh += ss[i] > 0.5 * hu[a].peak;
-			double loaded_m = g->n_lamellae * g->lamella_width_m + (g->n_lamellae - 1) * gap;
+			double loaded_m = loaded_width_m(g, gap);
 			ax.dur_ratio = loaded_m > 0 ? wh * l->dt * v / loaded_m : 0;
 		}
 		double w_area = v > 0 ? v * area / b_eff : 0;

@@ -14,6 +14,17 @@ double wim_joint_total_width_m(const struct wim_joint_geometry *g, double gap_m)
 	return (g->n_lamellae + 1) * gap_m + g->n_lamellae * g->lamella_width_m;
 }
 
+double wim_joint_moment_k_m(const struct wim_joint_geometry *g, double gap_m)
+{
+	double pitch = g->lamella_width_m + gap_m, sum_x2 = 0;
+	for (int j = 0; j < g->n_lamellae; j++) {
+		double xj = (j - 0.5 * (g->n_lamellae - 1)) * pitch;
+		sum_x2 += xj * xj;
+	}
+	double l_bar = 2 * wim_joint_bearing_x_m(g, gap_m, WIM_END_REAR);
+	return l_bar > 0 ? 4 * sum_x2 / (g->n_lamellae * l_bar) : 0;
+}
+
 double wim_joint_lamella_x_m(const struct wim_joint_geometry *g, double gap_m, int lamella)
 {
 	double w = wim_joint_total_width_m(g, gap_m);

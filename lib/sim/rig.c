@@ -301,17 +301,16 @@ static int activate(struct wim_rig *r, const struct wim_passage *ps, struct wim_
 
 /* The correction stage's speed from the applied lamella loads (event.c): lamella j at s_j along
  * the direction of travel, its load shared (1/2 ∓ s_j / L_bar) to the front and rear bearings, the
- * first-moment times of the two sums, v = K / (t̄_rear − t̄_front), K = 4 Σ s_j² / (n L_bar); with
+ * first-moment times of the two sums, v = K / (t̄_rear − t̄_front) (wim_joint_moment_k_m); with
  * lane 1's geometry and gap (the lanes share the joint's design). 0 if undefined. */
 static double moments_speed_kmh(const struct wim_rig *r, const struct active *a, int i)
 {
 	const struct wim_joint_geometry *g = &r->lanes[0].geom;
 	double gap = r->lanes[0].gap_m, pitch = g->lamella_width_m + gap;
-	double l_bar = 2 * wim_joint_bearing_x_m(g, gap, WIM_END_REAR), sum_s2 = 0;
+	double l_bar = 2 * wim_joint_bearing_x_m(g, gap, WIM_END_REAR);
 	double af = 0, mf = 0, ar = 0, mr = 0;
 	for (int j = 0; j < g->n_lamellae; j++) {
 		double s = g->direction * (j - 0.5 * (g->n_lamellae - 1)) * pitch;
-		sum_s2 += s * s;
 		af += (0.5 - s / l_bar) * a->lam_w[i][j];
 		mf += (0.5 - s / l_bar) * a->lam_t[i][j];
 		ar += (0.5 + s / l_bar) * a->lam_w[i][j];
@@ -319,8 +318,8 @@ static double moments_speed_kmh(const struct wim_rig *r, const struct active *a,
 	}
 	if (!(af > 0 && ar > 0 && l_bar > 0))
 		return 0;
-	double dt = mr / ar - mf / af, k = 4 * sum_s2 / (g->n_lamellae * l_bar);
-	return dt > 0 ? k / dt * 3.6 : 0;
+	double dt = mr / ar - mf / af;
+	return dt > 0 ? wim_joint_moment_k_m(g, gap) / dt * 3.6 : 0;
 }
 
 static void finish_truth(const struct wim_rig *r, const struct active *a, struct wim_truth_vehicle *t)

@@ -79,6 +79,10 @@ double wim_joint_total_width_m(const struct wim_joint_geometry *g, double gap_m)
 double wim_joint_lamella_x_m(const struct wim_joint_geometry *g, double gap_m, int lamella);
 /* x of a bar's front (bridge-side) and rear bearing. */
 double wim_joint_bearing_x_m(const struct wim_joint_geometry *g, double gap_m, enum wim_channel_end e);
+/* The lever constant of the moment speed: for a load crossing at v, the first-moment times of
+ * the rear and front bearing sums differ by K / v, K = 4 Σ x_j² / (n_lamellae · L_bar), x_j the
+ * lamella centres at the gap, L_bar the bearings' distance (lever rule; docs/correction.md). */
+double wim_joint_moment_k_m(const struct wim_joint_geometry *g, double gap_m);
 /* Default A9-like geometry (3 lamellae, 3 bars, 3.75 m segment). */
 void wim_joint_geometry_default(struct wim_joint_geometry *g);
 int wim_joint_geometry_check(const struct wim_joint_geometry *g, struct wim_diag *diag);
