@@ -19,6 +19,7 @@
 
 #include "wim/sim/spectral.h"
 #include "wim_build_config.h"
+#include "vehicle_type.h"
 
 #define MAX_X 16
 
@@ -617,20 +618,6 @@ static void delay_sign(void **state)
 #define TD_TOL 0.10
 #endif
 #define TD_SEED 7
-
-static void load_type(const char *name, bool linear_damper, struct wim_veh_params *p, double *payload)
-{
-	char path[512], msg[800];
-	struct wim_diag d = { 0 };
-	snprintf(path, sizeof(path), "%s/config/vehicles/%s.yaml", WIM_SOURCE_ROOT, name);
-	if (wim_veh_params_load(path, p, &d))
-		fail_msg("%s: %s", name, wim_diag_format(&d, msg, sizeof(msg)));
-	for (int b = 0; b < p->n_bodies; b++)
-		payload[b] = p->bodies[b].payload_max_kg; /* loaded */
-	if (linear_damper)
-		for (int i = 0; i < p->n_axles; i++)
-			p->axles[i].susp_pc_s_m = p->axles[i].susp_pr_s_m = 0;
-}
 
 /* Largest |spectral/time domain − 1| over the gross, axle and wheel sigmas; prints the case. */
 static double agreement(const char *what, const struct wim_spectral_result *s,

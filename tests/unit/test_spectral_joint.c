@@ -17,20 +17,7 @@
 
 #include "wim/sim/spectral.h"
 #include "wim_build_config.h"
-
-static void load_type(const char *name, bool linear_damper, struct wim_veh_params *p, double *payload)
-{
-	char path[512], msg[800];
-	struct wim_diag d = { 0 };
-	snprintf(path, sizeof(path), "%s/config/vehicles/%s.yaml", WIM_SOURCE_ROOT, name);
-	if (wim_veh_params_load(path, p, &d))
-		fail_msg("%s: %s", name, wim_diag_format(&d, msg, sizeof(msg)));
-	for (int b = 0; b < p->n_bodies; b++)
-		payload[b] = p->bodies[b].payload_max_kg; /* loaded, as the floor */
-	if (linear_damper)
-		for (int i = 0; i < p->n_axles; i++)
-			p->axles[i].susp_pc_s_m = p->axles[i].susp_pr_s_m = 0;
-}
+#include "vehicle_type.h"
 
 #define TD_DX_M 1e-3 /* half the FFT grid's step: the reference resolves the profile better */
 
