@@ -967,8 +967,9 @@ static int cmd_reference(const struct opts *o)
 		 * a truck was also passed at a part load. The lamella drop costs a truck's axle a
 		 * roughly fixed force, so a part load loses a larger fraction than a loaded truck; a
 		 * light vehicle's soft tyres lose about the loaded truck's fraction (bench, road A,
-		 * cars at 60-130 km/h against static: +0.3 % with the loaded trucks' factor, +2.4 %
-		 * with both loads'). The heavy-vehicle term takes every pass. */
+		 * cars' gross weight at 60-130 km/h against static: -0.05 % with the loaded trucks'
+		 * factor, +2.39 % with both loads'; docs/calibration.md). The heavy-vehicle term takes
+		 * every pass. */
 		int n_ob = 0;
 		for (int i = 0; i < l->n_passes; i++)
 			if (!heavier_passed(l, trucks, l->passes[i].truck))
