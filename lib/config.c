@@ -290,6 +290,10 @@ void wim_config_defaults(struct wim_config *c)
 	p->track_single_m = 2.05; /* truck steer axle (single tyres); cars are narrower */
 	p->track_dual_m = 1.82; /* between the centres of the dual-tyre pairs */
 	p->ghost_max_kn = 3.0; /* lighter than a car wheel pair: a lone ghost, not an axle */
+	/* the centroid's passage needs the joint's ringing smoothed out over a few mode periods,
+	 * which the crossing outlasts up to about 60-65 km/h on the rig's joint (docs/correction.md);
+	 * between the reference speeds 50 and 70 km/h, so each speed factor point is one method's */
+	p->level_speed_max_kmh = 55.0;
 
 	classification_defaults(&c->classification);
 	limits_defaults(&c->limits);
@@ -704,6 +708,8 @@ static void parse_processing(struct parse *ps, const struct wim_ynode *n, struct
 	p->track_single_m = wim_y_num(y, n, "track_single_m", false, p->track_single_m, 0.5, 3.5);
 	p->track_dual_m = wim_y_num(y, n, "track_dual_m", false, p->track_dual_m, 0.5, 3.5);
 	p->ghost_max_kn = wim_y_num(y, n, "ghost_max_kn", false, p->ghost_max_kn, 0, 100);
+	p->level_speed_max_kmh =
+		wim_y_num(y, n, "level_speed_max_kmh", false, p->level_speed_max_kmh, 0, 300);
 	wim_y_check_unused(y, n);
 }
 

@@ -18,8 +18,11 @@
  * equal halves: how the load spreads over three bars depends on the track width as strongly as
  * on the left/right split (a 0.1 m track error moves the middle bar's share by 4.5 %), so the
  * split cannot be told apart from the track; a straddler's two halves come from two segments.
- * The seed 001 method (dominant mode excited at contact, subtracted) and the raw peak are
- * computed as well and selectable. */
+ * Below processing.level_speed_max_kmh the speed comes instead from the times at which the load
+ * centroid along the bars passes the centres of the gaps between lamellae (level_speed): the
+ * centroid depends on the patch's position only, so the tyre force's variation, which weights the
+ * moments, drops out. The seed 001 method (dominant mode excited at contact, subtracted) and the
+ * raw peak are computed as well and selectable. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -333,6 +336,80 @@ static double normalised_dt(const struct pl_lane *l, double *const *sig, const d
 	return M[1] / A[1] - M[0] / A[0];
 }
 
+/* How many of the lane's modes (the strongest first) the centroid's signals are smoothed over,
+ * one moving average of one period each: the first alone leaves the second and third modes'
+ * ringing in the centroid at 40-60 km/h (bench, vehicles within 1 % of their speed there:
+ * 21/71 missed with one, 2/71 with three; docs/correction.md). */
+#define LEVEL_MODES 3
+
+/* x smoothed in place by moving averages of one period of each of the lane's first LEVEL_MODES
+ * modes (centred), with tmp as scratch */
+static void smooth_modes(const struct pl_lane *l, double *x, double *tmp, int n)
+{
+	const struct wim_lane_cfg *lc = l->cfg;
+	for (int m = 0; m < LEVEL_MODES && m < lc->n_modes; m++) {
+		if (!(lc->modes[m].f_hz > 0))
+			continue;
+		int bx = (int)lround(l->rate_hz / lc->modes[m].f_hz);
+		if (bx < 2)
+			continue;
+		memcpy(tmp, x, (size_t)n * sizeof(double));
+		double acc = 0;
+		for (int i = 0; i < n + bx / 2; i++) {
+			if (i < n)
+				acc += tmp[i];
+			if (i - bx >= 0)
+				acc -= tmp[i - bx];
+			int j = i - bx / 2;
+			if (j >= 0 && j < n)
+				x[j] = acc / bx;
+		}
+	}
+}
+
+/* The sample (fractional) where the centroid y = dir · (L_bar/2) · D/S first passes level lev,
+ * searched from sample k in steps of st (±1) while the sum stays above s_min; -1 if it does not. */
+static double level_time(const double *d, const double *s, int lo, int hi, int k, int st, double lev,
+			 double half_l, int dir, double s_min)
+{
+	double yp = 0;
+	for (int i = k; i >= lo && i < hi; i += st) {
+		if (!(s[i] > s_min))
+			return -1;
+		double y = dir * half_l * d[i] / s[i];
+		if (i != k && (yp - lev) * (y - lev) <= 0)
+			return (i - st) + st * (yp - lev) / (yp - y);
+		yp = y;
+	}
+	return -1;
+}
+
+/* The speed from the load centroid along the bars, the lever rule's (L_bar/2)·(R − F)/(R + F) of
+ * the smoothed rear and front sums d = R − F and s = R + F. With the patch centred on the middle
+ * of the gap between two lamellae the patch loads both equally, whatever its length, pressure or
+ * force, so the centroid is then at the gap's centre, ±pitch/2 from the middle lamella; the
+ * times of those two passages are pitch/v apart. The tyre force F(t) multiplies every lamella's
+ * share alike and cancels in the ratio. The smoothing keeps each passage's time where the
+ * centroid's change is locally symmetric about it, which holds while the smoothing spans less
+ * than the patch's travel between touching the third lamella: hence the speed limit. Returns
+ * m/s, or 0 where a passage is not found on the loaded part of the hump [lo, hi) around the
+ * axle's centre c (the sum above 30 % of its peak). */
+static double level_speed(const double *d, const double *s, int lo, int hi, int c, double dt, double pitch,
+			  double l_bar, int dir)
+{
+	double peak = 0;
+	for (int i = lo; i < hi; i++)
+		peak = fmax(peak, s[i]);
+	if (c < lo || c >= hi || !(peak > 0))
+		return 0;
+	double s_min = 0.3 * peak;
+	double ta = level_time(d, s, lo, hi, c, -1, -0.5 * pitch, 0.5 * l_bar, dir, s_min);
+	double tb = level_time(d, s, lo, hi, c, +1, +0.5 * pitch, 0.5 * l_bar, dir, s_min);
+	if (ta < 0 || tb < 0 || !(tb > ta))
+		return 0;
+	return pitch / ((tb - ta) * dt);
+}
+
 int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int64_t k1, uint32_t flags,
 		     uint32_t event_id)
 {
@@ -407,6 +484,18 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 		if (j >= 0 && j < n)
 			ss[j] = acc / box;
 	}
+	/* the smoothed rear-minus-front and lane sums for the load centroid (level_speed) */
+	double *ds = NULL, *s2 = NULL;
+	if (pc->level_speed_max_kmh > 0) {
+		ds = ss + n;
+		s2 = ds + n;
+		for (int i = 0; i < n; i++) {
+			ds[i] = sig[1][i] - sig[0][i];
+			s2[i] = S[i];
+		}
+		smooth_modes(l, ds, s2 + n, n);
+		smooth_modes(l, s2, s2 + n, n);
+	}
 	/* humps are axles only if they stand out: ringing leaking through the smoothing makes
 	 * short, low humps after heavy axles */
 	double smax = 0;
@@ -433,11 +522,15 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 	 * fit's error on the moment times (a van at 105-125 km/h on a smooth road: speed error
 	 * sd 2.6 % -> 0.8 %). The crossing is located by the half-height width of the hump, which
 	 * is the loaded width over the speed whatever the patch length; the tyre is on the joint
-	 * within half the total width plus half the longest patch of the crossing's middle, with
-	 * 25 % allowed on that speed, and the smoothed sum half a box longer. The window margin
-	 * (box/2 + 2 ms) follows as before: edges nearer still gave better speeds but worse
-	 * loads at speed (the fit then starts too soon after the tyre has left). A hump only ever
-	 * shrinks, and never past its peak. */
+	 * within half the total width plus half the longest patch of the crossing's middle, and
+	 * the smoothed sum half a box longer. The window margin (box/2 + 2 ms) follows. What the
+	 * window holds after the tyre has left is ringing and the sensors' noise, whose lever arm
+	 * on the moment times is long: a car's or van's speed at 90-130 km/h scattered by 0.7-1.1 %
+	 * with the rig's 0.02 kN of noise and by 0.5 % without it. 25 % allowed on the hump's speed
+	 * beyond that cost light vehicles' speeds (bench: 87.5 -> 88.6 % within 1 % on road A
+	 * without it); the fit's tail carried back to the tyre's exit instead of the samples was
+	 * worse still (the identified modes do not model the first milliseconds after it). A hump
+	 * only ever shrinks, and never past its peak. */
 	{
 		double wt = wim_joint_total_width_m(g, l->gap_m);
 		double loaded = loaded_width_m(g, l->gap_m);
@@ -453,7 +546,7 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 				continue;
 			double v_est = loaded / ((last - first + 1) * l->dt);
 			double mid = 0.5 * (first + last);
-			int ext = (int)ceil(1.25 * 0.5 * (wt + PATCH_MAX_M) / v_est / l->dt) + box / 2 + 1;
+			int ext = (int)ceil(0.5 * (wt + PATCH_MAX_M) / v_est / l->dt) + box / 2 + 1;
 			int hi = (int)ceil(mid) + ext, lo = (int)floor(mid) - ext;
 			if (hi < hu[a].hi && hi > hu[a].c)
 				hu[a].hi = hi;
@@ -688,6 +781,16 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 			if (dn > 0)
 				v = K / dn;
 		}
+		if (ds && v > 0.5 && v * 3.6 < pc->level_speed_max_kmh) {
+			int c = (int)lround((area != 0 ? (M[0] + M[1]) / area : hu[a].c * l->dt) / l->dt);
+			double vl = level_speed(ds, s2, hu[a].lo, hu[a].hi, c, l->dt, pitch,
+						2 * wim_joint_bearing_x_m(g, gap, WIM_END_REAR), g->direction);
+			/* a passage found in ringing rather than the centroid's change is far off */
+			if (vl > 0 && fabs(vl / v - 1) < 0.1) {
+				v = vl;
+				ax.level_speed = true;
+			}
+		}
 		if (v > 0.5 && v < 75) {
 			/* how much the tyre force varied while the whole patch (up to PATCH_MAX_M, as
 			 * in normalised_dt) was on the joint: what disturbs this axle's speed, so it
@@ -707,7 +810,8 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 		} else {
 			ax.force_var = 1.0;
 		}
-		v *= wim_speed_factor(&lc->cal, v * 3.6);
+		if (!ax.level_speed)
+			v *= wim_speed_factor(&lc->cal, v * 3.6);
 		if (!(v > 0.5 && v < 75)) {
 			ax.flags |= WIM_FLAG_IMPLAUSIBLE;
 			v = fmax(v, 0);

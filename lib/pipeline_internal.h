@@ -52,6 +52,9 @@ struct pl_axle {
 	/* (max − min) / mean of the smoothed lane sum while the whole patch is on the joint: how
 	 * much the tyre force varied over the crossing, which is what disturbs the axle's speed */
 	double force_var;
+	/* the speed is the load centroid's (level_speed), which the tyre force does not weight,
+	 * rather than the moments' (and so carries no speed factor) */
+	bool level_speed;
 	double load_kn; /* calibrated */
 	double load_uncal_kn;
 	double area_kns; /* corrected ∫S dt (kN·s); load = v · area / b_eff for the area method */

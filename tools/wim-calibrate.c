@@ -867,11 +867,18 @@ static int cmd_reference(const struct opts *o)
 			n_lc++;
 		}
 	}
+	/* The speed factor corrects the moments' speed, so it is fitted on the moments' speeds at
+	 * every reference speed; the load centroid's speed below level_speed_max_kmh needs none
+	 * (docs/calibration.md) and is back for the runs after the fit. */
+	double level_max_kmh = run->processing.level_speed_max_kmh;
+	if (speeds)
+		run->processing.level_speed_max_kmh = 0;
 	if (run_all(run, o, &rs) || match_passes(&rs, trucks, nt, lc, n_lc))
 		goto free_all;
 	/* speed factor from the reference speeds, then the loads again with it: the area method's
 	 * load is proportional to the speed, so the load factor must be found after it */
 	if (speeds) {
+		run->processing.level_speed_max_kmh = level_max_kmh;
 		for (int k = 0; k < n_lc; k++) {
 			/* the ratio reference / measured per pass, over the measured speed: the bias of
 			 * the speed estimate changes with speed (how the tyre force varies over the

@@ -118,6 +118,9 @@ struct wim_processing_cfg {
 	/* nominal tyre track widths for the left/right split */
 	double track_single_m, track_dual_m;
 	double ghost_max_kn; /* single axles lighter than this are ghost suspects */
+	/* axles slower than this take their speed from the load centroid's passage over the gap
+	 * centres (event.c, level_speed) instead of the moments; 0: the moments at every speed */
+	double level_speed_max_kmh;
 };
 
 /* ---- classification ---- */
