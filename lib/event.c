@@ -338,16 +338,16 @@ static double normalised_dt(const struct pl_lane *l, double *const *sig, const d
 
 /* How many of the lane's modes (the strongest first) the centroid's signals are smoothed over,
  * one moving average of one period each: the first alone leaves the second and third modes'
- * ringing in the centroid at 40-60 km/h (bench, vehicles within 1 % of their speed there:
- * 21/71 missed with one, 2/71 with three; docs/correction.md). */
+ * ringing in the centroid at 40-60 km/h (bench, road A, vehicles at 40-60 km/h more than 1 % off
+ * their speed: 17 of 71 with one, 2 with three; docs/correction.md). */
 #define LEVEL_MODES 3
 
 /* x smoothed in place by moving averages of one period of each of the lane's first LEVEL_MODES
  * modes (centred), with tmp as scratch */
-static void smooth_modes(const struct pl_lane *l, double *x, double *tmp, int n)
+static void smooth_modes(const struct pl_lane *l, double *x, double *tmp, int n, int m0, int m1)
 {
 	const struct wim_lane_cfg *lc = l->cfg;
-	for (int m = 0; m < LEVEL_MODES && m < lc->n_modes; m++) {
+	for (int m = m0; m < m1 && m < lc->n_modes; m++) {
 		if (!(lc->modes[m].f_hz > 0))
 			continue;
 		int bx = (int)lround(l->rate_hz / lc->modes[m].f_hz);
@@ -367,16 +367,16 @@ static void smooth_modes(const struct pl_lane *l, double *x, double *tmp, int n)
 	}
 }
 
-/* The sample (fractional) where the centroid y = dir · (L_bar/2) · D/S first passes level lev,
- * searched from sample k in steps of st (±1) while the sum stays above s_min; -1 if it does not. */
-static double level_time(const double *d, const double *s, int lo, int hi, int k, int st, double lev,
-			 double half_l, int dir, double s_min)
+/* The sample (fractional) where the centroid y first passes level lev, searched from sample k in
+ * steps of st (±1) while the sum s stays above s_min; -1 if it does not. */
+static double level_time(const double *y_m, const double *s, int lo, int hi, int k, int st, double lev,
+			 double s_min)
 {
 	double yp = 0;
 	for (int i = k; i >= lo && i < hi; i += st) {
 		if (!(s[i] > s_min))
 			return -1;
-		double y = dir * half_l * d[i] / s[i];
+		double y = y_m[i];
 		if (i != k && (yp - lev) * (y - lev) <= 0)
 			return (i - st) + st * (yp - lev) / (yp - y);
 		yp = y;
@@ -384,8 +384,8 @@ static double level_time(const double *d, const double *s, int lo, int hi, int k
 	return -1;
 }
 
-/* The speed from the load centroid along the bars, the lever rule's (L_bar/2)·(R − F)/(R + F) of
- * the smoothed rear and front sums d = R − F and s = R + F. With the patch centred on the middle
+/* The speed from the load centroid y along the bars, the lever rule's (L_bar/2)·(R − F)/(R + F) of
+ * the rear and front sums, valid where the lane sum s is loaded. With the patch centred on the middle
  * of the gap between two lamellae the patch loads both equally, whatever its length, pressure or
  * force, so the centroid is then at the gap's centre, ±pitch/2 from the middle lamella; the
  * times of those two passages are pitch/v apart. The tyre force F(t) multiplies every lamella's
@@ -394,8 +394,7 @@ static double level_time(const double *d, const double *s, int lo, int hi, int k
  * than the patch's travel between touching the third lamella: hence the speed limit. Returns
  * m/s, or 0 where a passage is not found on the loaded part of the hump [lo, hi) around the
  * axle's centre c (the sum above 30 % of its peak). */
-static double level_speed(const double *d, const double *s, int lo, int hi, int c, double dt, double pitch,
-			  double l_bar, int dir)
+static double level_speed(const double *y_m, const double *s, int lo, int hi, int c, double dt, double pitch)
 {
 	double peak = 0;
 	for (int i = lo; i < hi; i++)
@@ -403,8 +402,8 @@ static double level_speed(const double *d, const double *s, int lo, int hi, int 
 	if (c < lo || c >= hi || !(peak > 0))
 		return 0;
 	double s_min = 0.3 * peak;
-	double ta = level_time(d, s, lo, hi, c, -1, -0.5 * pitch, 0.5 * l_bar, dir, s_min);
-	double tb = level_time(d, s, lo, hi, c, +1, +0.5 * pitch, 0.5 * l_bar, dir, s_min);
+	double ta = level_time(y_m, s, lo, hi, c, -1, -0.5 * pitch, s_min);
+	double tb = level_time(y_m, s, lo, hi, c, +1, +0.5 * pitch, s_min);
 	if (ta < 0 || tb < 0 || !(tb > ta))
 		return 0;
 	return pitch / ((tb - ta) * dt);
@@ -484,7 +483,8 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 		if (j >= 0 && j < n)
 			ss[j] = acc / box;
 	}
-	/* the smoothed rear-minus-front and lane sums for the load centroid (level_speed) */
+	/* the load centroid along the bars, dir · (L_bar/2) · (R − F)/(R + F) (ds), and the lane sum it
+	 * is valid on (s2), for level_speed */
 	double *ds = NULL, *s2 = NULL;
 	if (pc->level_speed_max_kmh > 0) {
 		ds = ss + n;
@@ -493,8 +493,19 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 			ds[i] = sig[1][i] - sig[0][i];
 			s2[i] = S[i];
 		}
-		smooth_modes(l, ds, s2 + n, n);
-		smooth_modes(l, s2, s2 + n, n);
+		/* the dominant mode's ringing is taken out of both sums before the ratio, the next
+		 * modes' out of the centroid after it: smoothing the sums over all three first lets
+		 * the tyre force's variation within the smoothing's span (~25 ms) shift the passages
+		 * (a car on road B at 35 km/h read 0.6-1.2 % slow), smoothing the raw ratio leaves
+		 * the dominant mode's ringing in it (+0.5 % on the same car) */
+		smooth_modes(l, ds, s2 + n, n, 0, 1);
+		smooth_modes(l, s2, s2 + n, n, 0, 1);
+		double half_l = wim_joint_bearing_x_m(g, l->gap_m, WIM_END_REAR), s_max = 0;
+		for (int i = 0; i < n; i++)
+			s_max = fmax(s_max, s2[i]);
+		for (int i = 0; i < n; i++)
+			ds[i] = s2[i] > 0.05 * s_max ? g->direction * half_l * ds[i] / s2[i] : 0;
+		smooth_modes(l, ds, s2 + n, n, 1, LEVEL_MODES);
 	}
 	/* humps are axles only if they stand out: ringing leaking through the smoothing makes
 	 * short, low humps after heavy axles */
@@ -783,8 +794,7 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 		}
 		if (ds && v > 0.5 && v * 3.6 < pc->level_speed_max_kmh) {
 			int c = (int)lround((area != 0 ? (M[0] + M[1]) / area : hu[a].c * l->dt) / l->dt);
-			double vl = level_speed(ds, s2, hu[a].lo, hu[a].hi, c, l->dt, pitch,
-						2 * wim_joint_bearing_x_m(g, gap, WIM_END_REAR), g->direction);
+			double vl = level_speed(ds, s2, hu[a].lo, hu[a].hi, c, l->dt, pitch);
 			/* a passage found in ringing rather than the centroid's change is far off */
 			if (vl > 0 && fabs(vl / v - 1) < 0.1) {
 				v = vl;

@@ -53,7 +53,7 @@ struct frames {
 	int n, cap;
 	uint8_t **buf;
 	size_t *len;
-	struct wim_truth_vehicle truth[64];
+	struct wim_truth_vehicle truth[160];
 	int n_truth;
 };
 
@@ -78,7 +78,7 @@ static int on_frame(void *ctx, const struct wim_frame_header *h, const float *s)
 static int on_truth(void *ctx, const struct wim_truth_vehicle *t)
 {
 	struct frames *f = ctx;
-	if (f->n_truth < 64)
+	if (f->n_truth < 160)
 		f->truth[f->n_truth++] = *t;
 	return 0;
 }
@@ -458,13 +458,81 @@ static int teardown(void **state)
 	return 0;
 }
 
+/* Slow traffic on a class B road, where the tyre force varies most over a slow crossing: the
+ * load centroid's speed (event.c, level_speed) is within 0.5 % for every vehicle below 50 km/h,
+ * with no calibration, and beats the moments' speed the same run gives with it switched off. */
+static void level_speed_slow_rough(void **state)
+{
+	(void)state;
+	struct wim_scenario *s = calloc(1, sizeof(*s));
+	char path[512];
+	snprintf(path, sizeof(path), "%s/config/scenarios/bench-class-b.yaml", WIM_SOURCE_ROOT);
+	struct wim_diag d = { 0 };
+	assert_int_equal(wim_scenario_load(path, s, &d), 0);
+	s->duration_s = 240;
+	struct wim_plan plan;
+	assert_int_equal(wim_scenario_plan(s, &plan), 0);
+	struct wim_rig *rig;
+	assert_int_equal(wim_rig_create(s, &plan, &rig, &d), 0);
+	struct frames *fr = calloc(1, sizeof(*fr));
+	struct wim_rig_sink sink = { .ctx = fr, .frame = on_frame, .truth = on_truth };
+	assert_int_equal(wim_rig_run(rig, 0, &sink), 0);
+	wim_rig_free(rig);
+	wim_plan_free(&plan);
+	free(s);
+	double sum_err[2] = { 0, 0 };
+	int n_slow[2] = { 0, 0 };
+	for (int run = 0; run < 2; run++) {
+		struct result *res = calloc(1, sizeof(*res));
+		char text[sizeof(config_text) + 64];
+		/* run 1: the moments at every speed */
+		snprintf(text, sizeof(text), "%s%s", config_text,
+			 run ? "processing: {level_speed_max_kmh: 0}\n" : "");
+		struct wim_pipeline *p = new_pipeline_with(res, text);
+		for (int i = 0; i < fr->n; i++)
+			push_raw(p, fr->buf[i], fr->len[i]);
+		wim_pipeline_flush(p);
+		for (int t = 0; t < fr->n_truth; t++) {
+			const struct wim_truth_vehicle *tv = &fr->truth[t];
+			const struct wim_vehicle_record *r = find(res, tv->t_ns, tv->lanes_mask);
+			if (!r || tv->speed_kmh >= 50 || r->n_axles != tv->n_axles ||
+			    !strcmp(tv->vehicle, "motorcycle"))
+				continue;
+			double e = r->speed_kmh / tv->speed_kmh - 1;
+			printf("# %s %.1f km/h, %s: speed %+.2f %%\n", tv->vehicle, tv->speed_kmh,
+			       run ? "moments" : "centroid", 100 * e);
+			if (run == 0 && fabs(e) >= 0.005) {
+				char *j = wim_record_to_json(r);
+				fprintf(stderr, "truth v %.3f: %s\n", tv->speed_kmh, j);
+				free(j);
+			}
+			if (run == 0)
+				assert_true(fabs(e) < 0.005);
+			sum_err[run] += fabs(e);
+			n_slow[run]++;
+		}
+		wim_pipeline_free(p);
+		free(res);
+	}
+	printf("# below 50 km/h: mean |speed error| %.2f %% (centroid) against %.2f %% (moments), %d "
+	       "vehicles\n",
+	       100 * sum_err[0] / n_slow[0], 100 * sum_err[1] / n_slow[1], n_slow[0]);
+	assert_true(n_slow[0] >= 8 && n_slow[1] == n_slow[0]);
+	assert_true(sum_err[0] < 0.5 * sum_err[1]);
+	for (int i = 0; i < fr->n; i++)
+		free(fr->buf[i]);
+	free(fr->buf);
+	free(fr->len);
+	free(fr);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(vehicles_measured),	 cmocka_unit_test(interleaving_does_not_matter),
 		cmocka_unit_test(sequence_faults),	 cmocka_unit_test(channel_faults),
 		cmocka_unit_test(foreign_frames),	 cmocka_unit_test(missing_channel_refused),
-		cmocka_unit_test(heavy_term_heavy_only),
+		cmocka_unit_test(heavy_term_heavy_only), cmocka_unit_test(level_speed_slow_rough),
 	};
 	return cmocka_run_group_tests(tests, setup, teardown);
 }
