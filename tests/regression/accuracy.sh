@@ -81,14 +81,22 @@ check("axle vs instantaneous: within ±2 %", o["axle_inst"]["within"], 0.97)
 # gross vs the sum of instantaneous forces: ± 0.79 %, p95 1.54 % (± 1.37 %, p95 2.98 % before)
 check("gross vs instantaneous: sd (%)", o["gross_inst"]["sd"], None, 0.9)
 check("gross vs instantaneous: p95 |e| (%)", o["gross_inst"]["p95_abs"], None, 1.7)
-# speed +0.01 %, p95 1.20 %; spacing p95 1.21 % (2026-12-13, the speed factor fitted on the
+# speed -0.04 %, p95 0.92 %; spacing p95 0.83 % (2026-12-13, with the load centroid's speed below
+# 55 km/h; 1.09 % and 1.10 % with the moments at every speed); +0.01 %, 1.20 % and 1.21 % with
+# the hump cut 25 % beyond the crossing (2026-12-13, the speed factor fitted on the
 # reference trucks at two loads; 1.13 % and 1.11 % with loaded ones only, with each hump ended
 # where the tyre has left the joint; 1.31 % and 1.18 % before that; 2.17 % and 1.69 % before the ringing tails were
 # averaged over a period of boundaries; 3.06 % and 3.29 % before the vehicle's speed line was
 # weighted by the axles' force variation); offset p95 0.0031 m
 check("speed: mean (%)", o["speed"]["mean"], -1.0, 1.0)
-check("speed: p95 |e| (%)", o["speed"]["p95_abs"], None, 1.6)
-check("spacing: p95 |e| (%)", o["spacing"]["p95_abs"], None, 1.5)
+# below 55 km/h the speed is the load centroid's passage over the gap centres (event.c,
+# level_speed): p95 0.09 % at 5-30 km/h and 0.14 % at 30-60 km/h when written, 1.28 % and 1.05 %
+# with the moments there (processing: {level_speed_max_kmh: 0})
+for b in rec["bands"]:
+    if (b["hi_kmh"] or 1e9) <= 60 and b["q"]["speed"]["n"]:
+        check(f"speed {b['lo_kmh']:.0f}-{b['hi_kmh']:.0f} km/h: p95 |e| (%)", b["q"]["speed"]["p95_abs"], None, 0.5)
+check("speed: p95 |e| (%)", o["speed"]["p95_abs"], None, 1.2)
+check("spacing: p95 |e| (%)", o["spacing"]["p95_abs"], None, 1.1)
 check("offset: p95 |e| (m)", o["offset"]["p95_abs"], None, 0.01)
 check("offset: within ±5 cm", o["offset"]["within"], 0.98)
 # calibrated against static: gross -0.83 ± 4.83 % C(15) (B(10) before the rig's tyre lags were

@@ -4,8 +4,8 @@
 lanes:
   - lane: 1
     modes:
-      - {f_hz: 109.058, zeta: 0.01667}
-      - {f_hz: 129.894, zeta: 0.02108}
+      - {f_hz: 109.055, zeta: 0.01658}
+      - {f_hz: 129.885, zeta: 0.02101}
       - {f_hz: 138.681, zeta: 0.02459}
       - {f_hz: 98.0497, zeta: 0.01434}
       - {f_hz: 277.278, zeta: 0.03234}
@@ -19,22 +19,22 @@ lanes:
         - {speed_kmh: 29.9002, factor: 1.00335}
         - {speed_kmh: 49.2155, factor: 1.01596}
         - {speed_kmh: 68.7005, factor: 1.01895}
-        - {speed_kmh: 88.1506, factor: 1.02102}
-        - {speed_kmh: 108.028, factor: 1.0183}
-        - {speed_kmh: 128.347, factor: 1.01293}
-      speed_factor: 1.01027
-      min_speed_kmh: 4.99044
-      max_speed_kmh: 131.408
+        - {speed_kmh: 88.1541, factor: 1.02098}
+        - {speed_kmh: 107.983, factor: 1.01873}
+        - {speed_kmh: 128.29, factor: 1.0134}
+      speed_factor: 1.01037
+      min_speed_kmh: 4.99917
+      max_speed_kmh: 131.469
       max_load_kn: 104.522
-      residual_rel: 0.07208
+      residual_rel: 0.07184
       steer_target_kn: 0
   - lane: 2
     modes:
-      - {f_hz: 109.05, zeta: 0.01661}
-      - {f_hz: 129.895, zeta: 0.02087}
-      - {f_hz: 138.767, zeta: 0.02402}
-      - {f_hz: 142.925, zeta: 0.02813}
-      - {f_hz: 98.3237, zeta: 0.0118}
+      - {f_hz: 109.054, zeta: 0.01661}
+      - {f_hz: 129.895, zeta: 0.02083}
+      - {f_hz: 138.707, zeta: 0.02378}
+      - {f_hz: 142.925, zeta: 0.02874}
+      - {f_hz: 98.3175, zeta: 0.0118}
       - {f_hz: 277.329, zeta: 0.03225}
     calibration:
       id: "SIM-A9-L2-2026-06-01-ref-factor1"
@@ -46,19 +46,22 @@ lanes:
         - {speed_kmh: 29.9777, factor: 1.00078}
         - {speed_kmh: 49.2884, factor: 1.01446}
         - {speed_kmh: 68.8218, factor: 1.01714}
-        - {speed_kmh: 88.3785, factor: 1.01837}
-        - {speed_kmh: 107.826, factor: 1.02019}
-        - {speed_kmh: 128.279, factor: 1.01346}
-      speed_factor: 1.00947
-      min_speed_kmh: 4.99297
-      max_speed_kmh: 131.066
+        - {speed_kmh: 88.392, factor: 1.01822}
+        - {speed_kmh: 107.761, factor: 1.0208}
+        - {speed_kmh: 128.228, factor: 1.01387}
+      speed_factor: 1.00958
+      min_speed_kmh: 4.99903
+      max_speed_kmh: 131.08
       max_load_kn: 104.522
-      residual_rel: 0.05887
+      residual_rel: 0.05841
       steer_target_kn: 0
 history:
-  - date: "2026-12-13T06:25:59Z"
+  - date: "2026-12-13T07:33:49Z"
     tool: "wim-calibrate joint"
-    summary: "hits.wcap: lane 1 5 modes from 44 decays, strongest 109.06 Hz zeta 0.0167; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
-  - date: "2026-12-13T06:26:04Z"
+    summary: "hits.wcap: lane 1 5 modes from 43 decays, strongest 109.06 Hz zeta 0.0166; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
+  - date: "2026-12-13T07:37:21Z"
+    tool: "wim-calibrate joint"
+    summary: "hits.wcap: lane 1 5 modes from 43 decays, strongest 109.06 Hz zeta 0.0166; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
+  - date: "2026-12-13T07:37:25Z"
     tool: "wim-calibrate reference"
-    summary: "method area, reference.wcap: lane 1 piecewise 1.0368, speed 1.0103, residual 7.21 %, 160 passes, heavy term; lane 2 piecewise 1.0422, speed 1.0095, residual 5.89 %, 160 passes, heavy term;"
+    summary: "method area, reference.wcap: lane 1 piecewise 1.0367, speed 1.0104, residual 7.18 %, 160 passes, heavy term; lane 2 piecewise 1.0419, speed 1.0096, residual 5.84 %, 160 passes, heavy term;"
