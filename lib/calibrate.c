@@ -347,6 +347,10 @@ void wim_cal_fit_opts_default(struct wim_cal_fit_opts *o)
 	o->min_bin_passes = 3;
 	o->bin_rel = 0.15;
 	o->bin_min_kmh = 5.0;
+	/* Runs at one target speed spread by well under this, runs at the next by 5 km/h and more:
+	 * without it a bin's width could end inside a cluster (the 10 km/h runs, measured at
+	 * 9.98-10.02 km/h from the load centroid, fell half into the 5 km/h bin) */
+	o->bin_gap_kmh = 2.0;
 	o->alpha = 0.01;
 	o->min_effect = 0.005;
 }
@@ -410,7 +414,8 @@ int wim_cal_fit_factor(const struct wim_cal_obs *obs, int n, const struct wim_ca
 	for (int i = 0; i < n;) {
 		double v0 = o[i].speed_kmh, w = fmax(opts->bin_min_kmh, opts->bin_rel * v0);
 		int j = i;
-		while (j < n && o[j].speed_kmh <= v0 + w)
+		while (j < n && o[j].speed_kmh <= v0 + w &&
+		       (j == i || o[j].speed_kmh - o[j - 1].speed_kmh <= opts->bin_gap_kmh))
 			j++;
 		b[nb++] = (struct bin){ i, j };
 		i = j;

@@ -202,6 +202,19 @@ static void factor_fit_recovers_speed_dependence(void **state)
 	assert_int_equal(f.n_bins, 2);
 	assert_int_equal(f.bin_n[1], 5);
 	assert_int_equal(wim_cal_fit_factor(o, 1, NULL, &f), -EINVAL);
+
+	/* runs at 5 and at 10 km/h, measured within ±0.02 km/h: the 5 km/h bin's width (5 km/h)
+	 * ends inside the 10 km/h cluster, the gap between the clusters ends the bin first */
+	n = 0;
+	for (int k = 0; k < 10; k++)
+		o[n++] = (struct wim_cal_obs){ 5.0 + 0.004 * (k - 5), 1.00 };
+	for (int k = 0; k < 10; k++)
+		o[n++] = (struct wim_cal_obs){ 10.0 + 0.004 * (k - 5), 1.02 };
+	assert_int_equal(wim_cal_fit_factor(o, n, NULL, &f), 0);
+	assert_int_equal(f.n_bins, 2);
+	assert_int_equal(f.bin_n[0], 10);
+	assert_int_equal(f.bin_n[1], 10);
+	assert_float_equal(f.bin_factor[1], 1.02, 1e-12);
 }
 
 static void statistics(void **state)

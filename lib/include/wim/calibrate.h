@@ -93,6 +93,7 @@ struct wim_cal_fit_opts {
 	int min_bin_passes; /* a speed bin needs this many passes (else it is merged), >= 2 */
 	double bin_rel; /* passes within this fraction ... */
 	double bin_min_kmh; /* ... or this many km/h of a bin's slowest pass share the bin */
+	double bin_gap_kmh; /* a gap wider than this between two passes in speed order ends a bin */
 	double alpha; /* significance of the speed dependence (one-way ANOVA F-test) */
 	double min_effect; /* and the bins' factors must differ from the mean by at least this */
 };
