@@ -393,20 +393,46 @@ static double level_time(const double *y_m, const double *s, int lo, int hi, int
  * centroid's change is locally symmetric about it, which holds while the smoothing spans less
  * than the patch's travel between touching the third lamella: hence the speed limit. Returns
  * m/s, or 0 where a passage is not found on the loaded part of the hump [lo, hi) around the
- * axle's centre c (the sum above 30 % of its peak). */
-static double level_speed(const double *y_m, const double *s, int lo, int hi, int c, double dt, double pitch)
+ * axle's centre c (the sum above 30 % of its peak). The centroid is formed over the hump and the
+ * smoothing's reach around it only, in work (3 × n doubles): slow vehicles' events are long. */
+static double level_speed(const struct pl_lane *l, double *const *sig, const double *S, int n, int lo, int hi,
+			  int c, double pitch, double *work)
 {
-	double peak = 0;
-	for (int i = lo; i < hi; i++)
-		peak = fmax(peak, s[i]);
-	if (c < lo || c >= hi || !(peak > 0))
+	const struct wim_lane_cfg *lc = l->cfg;
+	int reach = 2;
+	for (int m = 0; m < LEVEL_MODES && m < lc->n_modes; m++)
+		if (lc->modes[m].f_hz > 0)
+			reach += (int)lround(l->rate_hz / lc->modes[m].f_hz);
+	int r0 = lo - reach > 0 ? lo - reach : 0, r1 = hi + reach < n ? hi + reach : n, m = r1 - r0;
+	if (c < lo || c >= hi || m < 2)
 		return 0;
+	double *y_m = work, *s = work + m, *tmp = work + 2 * m;
+	for (int i = 0; i < m; i++) {
+		y_m[i] = sig[1][r0 + i] - sig[0][r0 + i];
+		s[i] = S[r0 + i];
+	}
+	/* the dominant mode's ringing is taken out of both sums before the ratio, the next modes'
+	 * out of the centroid after it: smoothing the sums over all three first lets the tyre
+	 * force's variation within the smoothing's span (~25 ms) shift the passages (a car on road
+	 * B at 35 km/h read 0.6-1.2 % slow), smoothing the raw ratio leaves the dominant mode's
+	 * ringing in it (+0.5 % on the same car) */
+	smooth_modes(l, y_m, tmp, m, 0, 1);
+	smooth_modes(l, s, tmp, m, 0, 1);
+	const struct wim_joint_geometry *g = &lc->geom;
+	double half_l = wim_joint_bearing_x_m(g, l->gap_m, WIM_END_REAR), peak = 0;
+	for (int i = lo - r0; i < hi - r0; i++)
+		peak = fmax(peak, s[i]);
+	if (!(peak > 0))
+		return 0;
+	for (int i = 0; i < m; i++)
+		y_m[i] = s[i] > 0.05 * peak ? g->direction * half_l * y_m[i] / s[i] : 0;
+	smooth_modes(l, y_m, tmp, m, 1, LEVEL_MODES);
 	double s_min = 0.3 * peak;
-	double ta = level_time(y_m, s, lo, hi, c, -1, -0.5 * pitch, s_min);
-	double tb = level_time(y_m, s, lo, hi, c, +1, +0.5 * pitch, s_min);
+	double ta = level_time(y_m, s, lo - r0, hi - r0, c - r0, -1, -0.5 * pitch, s_min);
+	double tb = level_time(y_m, s, lo - r0, hi - r0, c - r0, +1, +0.5 * pitch, s_min);
 	if (ta < 0 || tb < 0 || !(tb > ta))
 		return 0;
-	return pitch / ((tb - ta) * dt);
+	return pitch / ((tb - ta) * l->dt);
 }
 
 int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int64_t k1, uint32_t flags,
@@ -482,30 +508,6 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 		int j = i - box / 2;
 		if (j >= 0 && j < n)
 			ss[j] = acc / box;
-	}
-	/* the load centroid along the bars, dir · (L_bar/2) · (R − F)/(R + F) (ds), and the lane sum it
-	 * is valid on (s2), for level_speed */
-	double *ds = NULL, *s2 = NULL;
-	if (pc->level_speed_max_kmh > 0) {
-		ds = ss + n;
-		s2 = ds + n;
-		for (int i = 0; i < n; i++) {
-			ds[i] = sig[1][i] - sig[0][i];
-			s2[i] = S[i];
-		}
-		/* the dominant mode's ringing is taken out of both sums before the ratio, the next
-		 * modes' out of the centroid after it: smoothing the sums over all three first lets
-		 * the tyre force's variation within the smoothing's span (~25 ms) shift the passages
-		 * (a car on road B at 35 km/h read 0.6-1.2 % slow), smoothing the raw ratio leaves
-		 * the dominant mode's ringing in it (+0.5 % on the same car) */
-		smooth_modes(l, ds, s2 + n, n, 0, 1);
-		smooth_modes(l, s2, s2 + n, n, 0, 1);
-		double half_l = wim_joint_bearing_x_m(g, l->gap_m, WIM_END_REAR), s_max = 0;
-		for (int i = 0; i < n; i++)
-			s_max = fmax(s_max, s2[i]);
-		for (int i = 0; i < n; i++)
-			ds[i] = s2[i] > 0.05 * s_max ? g->direction * half_l * ds[i] / s2[i] : 0;
-		smooth_modes(l, ds, s2 + n, n, 1, LEVEL_MODES);
 	}
 	/* humps are axles only if they stand out: ringing leaking through the smoothing makes
 	 * short, low humps after heavy axles */
@@ -792,9 +794,9 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 			if (dn > 0)
 				v = K / dn;
 		}
-		if (ds && v > 0.5 && v * 3.6 < pc->level_speed_max_kmh) {
+		if (v > 0.5 && v * 3.6 < pc->level_speed_max_kmh) {
 			int c = (int)lround((area != 0 ? (M[0] + M[1]) / area : hu[a].c * l->dt) / l->dt);
-			double vl = level_speed(ds, s2, hu[a].lo, hu[a].hi, c, l->dt, pitch);
+			double vl = level_speed(l, sig, S, n, hu[a].lo, hu[a].hi, c, pitch, ss + n);
 			/* a passage found in ringing rather than the centroid's change is far off */
 			if (vl > 0 && fabs(vl / v - 1) < 0.1) {
 				v = vl;
