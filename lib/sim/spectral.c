@@ -165,6 +165,8 @@ int wim_spectral_run(const struct wim_spectral_input *in, struct wim_spectral_re
 	const struct wim_spectral_window *win = in->window;
 	if (win && !window_valid(win, 2 * na))
 		return -EINVAL;
+	if (in->n_extra < 0 || in->n_extra > WIM_VEH_MAX_AXLES || (in->n_extra > 0 && !in->extra_rows))
+		return -EINVAL;
 
 	double rate;
 	int r = slowest_decay_rate(ss, &rate);
@@ -188,7 +190,8 @@ int wim_spectral_run(const struct wim_spectral_input *in, struct wim_spectral_re
 	double complex *M = malloc(sizeof(*M) * (size_t)nx * nx);
 	double complex *X = malloc(sizeof(*X) * (size_t)nx * 2);
 	double complex *delay = malloc(sizeof(*delay) * (size_t)na);
-	double *var = calloc((size_t)(3 * na + 1), sizeof(double)); /* wheels, axles, gross */
+	/* wheels, axles, gross, extra outputs */
+	double *var = calloc((size_t)(3 * na + 1 + in->n_extra), sizeof(double));
 	double *wsum = win ? calloc((size_t)(2 * na), sizeof(double)) : NULL;
 	if (!M || !X || !delay || !var || (win && !wsum))
 		goto free_work;
@@ -257,6 +260,13 @@ int wim_spectral_run(const struct wim_spectral_input *in, struct wim_spectral_re
 		}
 		double sg = auto_psd(gross_h[0], gross_h[1], rho, g_t);
 		var[3 * na] += sg * df;
+		for (int e = 0; e < in->n_extra; e++) {
+			double complex h[2] = { 0, 0 };
+			for (int s = 0; s < 2; s++)
+				for (int q = 0; q < nx; q++)
+					h[s] += in->extra_rows[(size_t)e * nx + q] * X[(size_t)q * 2 + s];
+			var[3 * na + 1 + e] += auto_psd(h[0], h[1], rho, g_t) * df;
+		}
 		if (psd && psd->gross_n2_hz)
 			psd->gross_n2_hz[k] = sg;
 		if (psd && psd->f_hz)
@@ -267,6 +277,8 @@ int wim_spectral_run(const struct wim_spectral_input *in, struct wim_spectral_re
 	for (int i = 0; i < na; i++)
 		res.axle_sigma_n[i] = sqrt(var[2 * na + i]);
 	res.gross_sigma_n = sqrt(var[3 * na]);
+	for (int e = 0; e < in->n_extra; e++)
+		res.extra_sigma[e] = sqrt(var[3 * na + 1 + e]);
 	*ret = res;
 	r = 0;
 free_work:
@@ -690,6 +702,58 @@ free_veh:
 	return r;
 }
 
+/* Statistical (equivalent) linearisation of degressive dampers: each damper's slope becomes
+ * E[v·F(v)]/E[v²] at the σ of its compression velocity on this road at this speed, which the
+ * model linearised with those slopes gives; iterated to a fixed point. Linearised at rest (d0)
+ * the model responded 8-20 % less than the real one on a class B road at 60-120 km/h (semi5,
+ * loaded, spectral ÷ time domain 0.80-0.92 per axle, docs/virtual-test-rig.md): the degressive
+ * damper's slope falls with velocity. d (n_axles) receives the slopes; d0 for linear dampers
+ * and the 17-DOF model, which is linear. */
+#define EQ_MAX_ITER 50
+#define EQ_TOL 1e-4
+static int equivalent_dampers(const struct wim_veh *v, const struct wim_veh_params *p,
+			      const struct wim_spectral_input *base, double *d)
+{
+	int na = p->n_axles;
+	for (int i = 0; i < na; i++)
+		d[i] = p->axles[i].susp_d0_ns_m;
+	if (p->model == WIM_VEH_17DOF || !wim_veh_params_degressive(p))
+		return 0;
+	struct wim_veh_ss ss;
+	int r = wim_veh_state_space(v, &ss);
+	if (r)
+		return r;
+	double *rows = malloc(sizeof(double) * (size_t)na * (size_t)ss.nx);
+	wim_veh_ss_free(&ss);
+	if (!rows)
+		return -ENOMEM;
+	for (int it = 0; it < EQ_MAX_ITER; it++) {
+		if ((r = wim_veh_state_space_damped(v, d, &ss, rows)))
+			break;
+		struct wim_spectral_input in = *base;
+		in.ss = &ss;
+		in.window = NULL;
+		in.extra_rows = rows;
+		in.n_extra = na;
+		struct wim_spectral_result res;
+		r = wim_spectral_run(&in, &res, NULL);
+		wim_veh_ss_free(&ss);
+		if (r)
+			break;
+		double change = 0;
+		for (int i = 0; i < na; i++) {
+			double dn = wim_veh_damper_equivalent_ns_m(&p->axles[i], res.extra_sigma[i]);
+			if (d[i] > 0)
+				change = fmax(change, fabs(dn / d[i] - 1));
+			d[i] = dn;
+		}
+		if (change < EQ_TOL)
+			break;
+	}
+	free(rows);
+	return r;
+}
+
 /* The spectral method for a vehicle type at a payload: its linearised model and axle positions;
  * with a joint (g), the forces averaged over each tyre's time on the lamellae (the window of
  * lamella shares under its static patch, on the grid of wim_spectral_joint). */
@@ -708,14 +772,11 @@ static int vehicle_run(const struct wim_veh_params *p, const double *payload_kg,
 		return r;
 	struct wim_veh_ss ss;
 	double *weight = NULL;
-	if ((r = wim_veh_state_space(v, &ss)))
-		goto free_veh;
 	int na = wim_veh_n_axles(v);
-	double pos[WIM_VEH_MAX_AXLES];
+	double pos[WIM_VEH_MAX_AXLES], d_eq[WIM_VEH_MAX_AXLES];
 	for (int i = 0; i < na; i++)
 		pos[i] = wim_veh_axle_pos_m(v, i);
 	struct wim_spectral_input in = {
-		.ss = &ss,
 		.n_axles = na,
 		.axle_pos_m = pos,
 		.track_m = wim_spectral_track_m(p),
@@ -724,6 +785,12 @@ static int vehicle_run(const struct wim_veh_params *p, const double *payload_kg,
 		.f_limit_hz = f_limit_hz,
 		.n_freq = n_freq,
 	};
+	if ((r = equivalent_dampers(v, p, &in, d_eq)))
+		goto free_veh;
+	if ((r = p->model == WIM_VEH_17DOF ? wim_veh_state_space(v, &ss)
+					   : wim_veh_state_space_damped(v, d_eq, &ss, NULL)))
+		goto free_veh;
+	in.ss = &ss;
 	struct wim_spectral_window win;
 	if (g) {
 		double st[2][WIM_VEH_MAX_AXLES], len[2][WIM_VEH_MAX_AXLES];

@@ -481,6 +481,30 @@ double wim_veh_damper_force_n(const struct wim_veh_axle_params *a, double v_m_s)
 	return a->susp_d0_ns_m * v_m_s / (1 - a->susp_pr_s_m * v_m_s);
 }
 
+double wim_veh_damper_equivalent_ns_m(const struct wim_veh_axle_params *a, double sigma_m_s)
+{
+	if (!(sigma_m_s > 0) || (a->susp_pc_s_m == 0 && a->susp_pr_s_m == 0))
+		return a->susp_d0_ns_m;
+	/* Simpson over ±8σ of v·F(v)·φ(v/σ)/σ: the Gaussian's tails beyond carry nothing */
+	const int n = 800;
+	double h = 16.0 * sigma_m_s / n, num = 0;
+	for (int k = 0; k <= n; k++) {
+		double v = -8.0 * sigma_m_s + k * h, u = v / sigma_m_s;
+		double w = (k == 0 || k == n) ? 1 : (k % 2 ? 4 : 2);
+		num += w * v * wim_veh_damper_force_n(a, v) * exp(-0.5 * u * u);
+	}
+	num *= h / 3.0 / (sigma_m_s * sqrt(2.0 * M_PI));
+	return num / (sigma_m_s * sigma_m_s);
+}
+
+bool wim_veh_params_degressive(const struct wim_veh_params *p)
+{
+	for (int i = 0; i < p->n_axles; i++)
+		if (p->axles[i].susp_pc_s_m != 0 || p->axles[i].susp_pr_s_m != 0)
+			return true;
+	return false;
+}
+
 /* ODE right-hand side at state s with mean road heights zr per axle; the multipliers go to
  * ret_lambda when asked for. */
 static void planar_eval(const struct wim_veh *v, const double *s, const double *zr, double *ds,
@@ -601,8 +625,10 @@ static void planar_step(struct wim_veh *v, double dt, const double *zr0_left, co
 }
 
 /* Stiffness of suspensions (and of tyres when with_tyres) in full coordinates; damping when
- * ret_d is given (linear slope d0). Only tyres without lag states when lagged_out is set. */
-static void planar_kd(const struct wim_veh *v, bool with_tyres, bool lagged_out, double *ret_k, double *ret_d)
+ * ret_d is given (linear slope d0, or damper_ns_m[i] per axle when given). Only tyres without lag
+ * states when lagged_out is set. */
+static void planar_kd(const struct wim_veh *v, bool with_tyres, bool lagged_out, const double *damper_ns_m,
+		      double *ret_k, double *ret_d)
 {
 	const int nq = v->nq;
 	memset(ret_k, 0, sizeof(double) * nq * nq);
@@ -616,7 +642,9 @@ static void planar_kd(const struct wim_veh *v, bool with_tyres, bool lagged_out,
 			for (int s = 0; s < 3; s++) {
 				ret_k[idx[r] * nq + idx[s]] += a->susp_k_n_m * c[r] * c[s];
 				if (ret_d)
-					ret_d[idx[r] * nq + idx[s]] += a->susp_d0_ns_m * c[r] * c[s];
+					ret_d[idx[r] * nq + idx[s]] +=
+						(damper_ns_m ? damper_ns_m[i] : a->susp_d0_ns_m) * c[r] *
+						c[s];
 			}
 		if (with_tyres && !(lagged_out && a->tyre_lag_s > 0))
 			ret_k[idx[0] * nq + idx[0]] += a->tyre_k_n_m;
@@ -683,7 +711,7 @@ static int planar_init(struct wim_veh *v, struct wim_diag *diag)
 	v->bg_k = w * w;
 	v->bg_c = 2 * p->baumgarte_zeta * w;
 	double K[VEH_NQ_MAX * VEH_NQ_MAX];
-	planar_kd(v, true, false, K, NULL);
+	planar_kd(v, true, false, NULL, K, NULL);
 	if (kkt_invert(v, v->M, v->kkt_inv) || kkt_invert(v, K, v->static_inv))
 		return wim_diag_set(diag, -EINVAL, p->name, 0, 0, "singular mass or stiffness matrix");
 	return 0;
@@ -748,7 +776,7 @@ static int planar_modes(const struct wim_veh *v, struct wim_mode *ret, int max, 
 		Kr[VEH_NQ_MAX * VEH_NQ_MAX];
 	char labels[VEH_NQ_MAX][WIM_MODE_LABEL_LEN];
 	int nr = planar_reduction(v, T);
-	planar_kd(v, true, false, K, NULL);
+	planar_kd(v, true, false, NULL, K, NULL);
 	congruence(nq, nr, T, v->M, Mr);
 	congruence(nq, nr, T, K, Kr);
 	planar_labels(v, labels);
@@ -831,7 +859,8 @@ void wim_veh_ss_free(struct wim_veh_ss *ss)
 
 /* x = [q_r, q_r', F_D of the lagged axles]: reduced coordinates, so the constraints hold
  * exactly and no Baumgarte poles appear. */
-static int planar_state_space(const struct wim_veh *v, struct wim_veh_ss *ret)
+static int planar_state_space(const struct wim_veh *v, const double *damper_ns_m, struct wim_veh_ss *ret,
+			      double *ret_rows)
 {
 	const struct wim_veh_params *p = &v->p;
 	const int nq = v->nq, na = p->n_axles;
@@ -839,7 +868,7 @@ static int planar_state_space(const struct wim_veh *v, struct wim_veh_ss *ret)
 	double Mr[VEH_NQ_MAX * VEH_NQ_MAX], Kr[VEH_NQ_MAX * VEH_NQ_MAX], Dr[VEH_NQ_MAX * VEH_NQ_MAX];
 	double eye[VEH_NQ_MAX * VEH_NQ_MAX] = { 0 }, Mi[VEH_NQ_MAX * VEH_NQ_MAX];
 	int nr = planar_reduction(v, T);
-	planar_kd(v, true, true, K, D);
+	planar_kd(v, true, true, damper_ns_m, K, D);
 	congruence(nq, nr, T, v->M, Mr);
 	congruence(nq, nr, T, K, Kr);
 	congruence(nq, nr, T, D, Dr);
@@ -896,6 +925,15 @@ static int planar_state_space(const struct wim_veh *v, struct wim_veh_ss *ret)
 					0.25 * ax->tyre_k_n_m;
 			}
 		}
+	}
+	/* compression velocity u' = z_A' − z_B' − x·φ_B' = (row of T)·q_r' */
+	for (int i = 0; ret_rows && i < na; i++) {
+		const struct wim_veh_axle_params *ax = &p->axles[i];
+		double *row = ret_rows + (size_t)i * nx;
+		memset(row, 0, sizeof(double) * (size_t)nx);
+		for (int b = 0; b < nr; b++)
+			row[nr + b] = T[axle_q(v, i) * nr + b] - T[ZB(ax->body) * nr + b] -
+				      ax->x_m * T[PB(ax->body) * nr + b];
 	}
 	*ret = ss;
 	return 0;
@@ -1032,7 +1070,15 @@ int wim_veh_state_space(const struct wim_veh *v, struct wim_veh_ss *ret)
 {
 	if (v->p.model == WIM_VEH_17DOF)
 		return wim_veh17_state_space(v, ret);
-	return planar_state_space(v, ret);
+	return planar_state_space(v, NULL, ret, NULL);
+}
+
+int wim_veh_state_space_damped(const struct wim_veh *v, const double *damper_ns_m, struct wim_veh_ss *ret,
+			       double *ret_rows)
+{
+	if (v->p.model == WIM_VEH_17DOF)
+		return -ENOTSUP;
+	return planar_state_space(v, damper_ns_m, ret, ret_rows);
 }
 
 int wim_veh_modes(const struct wim_veh *v, struct wim_mode *ret, int max, int *ret_n)

@@ -682,10 +682,12 @@ static void real_models_linear(void **state)
 	}
 }
 
-/* The shipped truck3 with its degressive dampers: the spectral method linearises them with
- * their slope d0 at rest, but the incremental damping d0/(1 + p·|v|)² falls with the damper
- * velocity, so the real model responds more, the more so the rougher the road. Reported, with
- * the direction and a bound asserted against the linear-damper copy on the same road. */
+/* The shipped truck3 with its degressive dampers: the incremental damping d0/(1 + p·|v|)² falls
+ * with the damper velocity, so the real model responds more than with linear dampers, the more
+ * so the rougher the road (asserted against the linear-damper copy on the same road). The
+ * spectral method linearises each damper at the σ of its velocity (equivalent linearisation,
+ * spectral.c) and agrees with the time domain as the linear cases do; linearised at rest (d0)
+ * it gave 0.89-0.95 of the time domain's σ. */
 static void real_models_nonlinear(void **state)
 {
 	static const double speeds_kmh[] = { 30, 60, 90 };
@@ -711,7 +713,9 @@ static void real_models_nonlinear(void **state)
 			char what[64];
 			snprintf(what, sizeof(what), "truck3 degressive, %c, %.0f km/h", c ? 'B' : 'A',
 				 speeds_kmh[k]);
-			agreement(what, &s, &tn);
+			/* the dampers linearised at the σ of their velocity (equivalent linearisation):
+			 * as close as the linear cases (linearised at rest: 0.89-0.95) */
+			assert_true(agreement(what, &s, &tn) < TD_TOL);
 			excess[c] = tn.gross_sigma_n / ((c ? 2 : 1) * tl.gross_sigma_n);
 			print_message("%-30s degressive / linear damper on the same road: %.3f\n", "",
 				      excess[c]);

@@ -49,6 +49,11 @@ struct wim_spectral_input {
 	/* NULL: the σ of the instantaneous forces (the gross: their sum at one instant); else of
 	 * the forces averaged over the window (the gross: the sum of the axles' means) */
 	const struct wim_spectral_window *window;
+	/* optional further outputs y = row · x (n_extra rows of nx), whose instantaneous σ is
+	 * returned in extra_sigma (the suspensions' compression velocities, for the equivalent
+	 * linearisation of their dampers) */
+	const double *extra_rows;
+	int n_extra; /* at most WIM_VEH_MAX_AXLES */
 };
 
 struct wim_spectral_result {
@@ -56,6 +61,7 @@ struct wim_spectral_result {
 	double wheel_sigma_n[2 * WIM_VEH_MAX_AXLES]; /* standard deviation of each wheel's dynamic force */
 	double axle_sigma_n[WIM_VEH_MAX_AXLES]; /* of the axle load (left + right) */
 	double gross_sigma_n; /* of the sum of all wheels */
+	double extra_sigma[WIM_VEH_MAX_AXLES]; /* of the extra outputs (their unit) */
 	double f_lo_hz, f_hi_hz; /* integration range used */
 };
 

@@ -103,6 +103,11 @@ struct wim_veh_params {
 /* Suspension damper force of eq. 2 (N) at compression velocity v (m/s; v >= 0 compression,
  * v < 0 rebound): d0·v/(1 + p_C·v) or d0·v/(1 − p_R·v); linear when p_C = p_R = 0. */
 double wim_veh_damper_force_n(const struct wim_veh_axle_params *a, double v_m_s);
+/* The damper's equivalent linear slope for a Gaussian velocity of standard deviation σ (m/s):
+ * E[v·F(v)] / E[v²] (statistical linearisation); d0 at σ = 0 and for a linear damper. */
+double wim_veh_damper_equivalent_ns_m(const struct wim_veh_axle_params *a, double sigma_m_s);
+/* Whether any suspension damper of the type is degressive (p_C or p_R not 0). */
+bool wim_veh_params_degressive(const struct wim_veh_params *p);
 
 /* Read a vehicle data file; errors name the parameter and file:line:column. */
 int wim_veh_params_load(const char *path, struct wim_veh_params *ret, struct wim_diag *diag);
@@ -156,6 +161,11 @@ struct wim_veh_ss {
 	double *A, *B0, *B1, *C, *D0, *D1;
 };
 int wim_veh_state_space(const struct wim_veh *v, struct wim_veh_ss *ret);
+/* The same with each axle's suspension damper at slope damper_ns_m[i] (N·s/m) instead of its d0,
+ * and, if ret_rows is given, the rows (n_axles × nx, row-major) that give each suspension's
+ * compression velocity from the state; planar models only (-ENOTSUP for the 17-DOF model). */
+int wim_veh_state_space_damped(const struct wim_veh *v, const double *damper_ns_m, struct wim_veh_ss *ret,
+			       double *ret_rows);
 void wim_veh_ss_free(struct wim_veh_ss *ss);
 
 /* Undamped modal analysis (constraints eliminated exactly): natural frequencies ascending and,
