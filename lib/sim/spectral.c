@@ -710,7 +710,9 @@ free_veh:
  * damper's slope falls with velocity. d (n_axles) receives the slopes; d0 for linear dampers
  * and the 17-DOF model, which is linear. */
 #define EQ_MAX_ITER 50
-#define EQ_TOL 1e-4
+/* the slopes change by a fifth of their last change per step (semi5, class B, 90 km/h: 25 %,
+ * 4 %, 0.8 %, 0.14 %): a change under 0.1 % moves the forces' σ by less than 0.05 % */
+#define EQ_TOL 1e-3
 static int equivalent_dampers(const struct wim_veh *v, const struct wim_veh_params *p,
 			      const struct wim_spectral_input *base, double *d)
 {
