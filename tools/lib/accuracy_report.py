@@ -695,15 +695,17 @@ def cmd_doc(a):
     w("- Station: `config/bench.yaml` (the rig's two lane segments, as in `config/demo.yaml`), with "
       "`processing: method:` set per method and `site_file:` pointing at that method's site file.\n")
     w("- Site set-up: `wim-sim hits` → `wim-calibrate joint` (the modes of each lane segment, once); per "
-      "method `wim-sim reference --loads` (two reference trucks, 10–130 km/h in steps of 20, five passes each, both lanes, "
-      "class A road) → `wim-calibrate reference` (load factor over speed, speed factor). Nothing in the "
-      "correction stage sees the ground truth.\n")
+      "method `wim-sim reference --loads` (`config/scenarios/reference.yaml`: two reference trucks, each "
+      "loaded and at a part load, at 5, 10, 30, 50, 70, 90, 110 and 130 km/h, five passes each, both lanes, "
+      "class A road) → `wim-calibrate reference` (load factor over speed, speed factor, heavy-vehicle "
+      "term). Nothing in the correction stage sees the ground truth.\n")
     w("- Two runs per method: the calibrated one (what the station reports; every static-load figure) and "
       "the same site with load factor 1 (modes and speed factor kept), which is what the method itself "
       "makes of the joint's forces: the figures against the instantaneous tyre force come from it, since "
       "the calibration maps the joint's reading to static loads, not to the instantaneous force.\n")
-    w("- Floor: `wim-sim spectral` (the spectral method of seed 000, the vehicles' linearised models) per "
-      "vehicle type, speed and road class, at each passage's own payload, in two parts. (1) The road: the "
+    w("- Floor: `wim-sim spectral` (the spectral method of seed 000 on the vehicles' models, linearised "
+      "with each degressive damper at the σ of its own velocity, which matches the time domain within a "
+      "few per cent, virtual-test-rig.md) per vehicle type, speed and road class, at each passage's own payload, in two parts. (1) The road: the "
       "standard deviation σ_road of the dynamic load caused by the ISO 8608 roughness, averaged over the "
       "axle's time on the joint as a perfect joint sees it (each wheel's force weighted by its load share "
       "on the lamellae, the truth's `mean_kn`; in the spectral method S_FF(f)·|W(f)|², W the Fourier "
@@ -731,7 +733,7 @@ def cmd_doc(a):
       "dynamics perfectly, uncalibrated, would show. It contains the road's dynamics and the joint-profile "
       "load (with its band mean, which the floor leaves to calibration), and what the floor's linear "
       "model leaves out: the patch length following the dynamic force, the gap's seasonal and daily "
-      "change, the degressive dampers' softer response.\n\n")
+      "change.\n\n")
     for m in methods:
         w(f"<details><summary>calibration of <code>{m}</code></summary>\n\n```\n{calibration_text(work, m)}\n```\n"
           "</details>\n\n")
