@@ -26,7 +26,7 @@ lanes:
       min_speed_kmh: 4.99917
       max_speed_kmh: 131.469
       max_load_kn: 104.522
-      residual_rel: 0.07184
+      residual_rel: 0.07186
       steer_target_kn: 0
   - lane: 2
     modes:
@@ -53,15 +53,12 @@ lanes:
       min_speed_kmh: 4.99903
       max_speed_kmh: 131.08
       max_load_kn: 104.522
-      residual_rel: 0.05841
+      residual_rel: 0.0584
       steer_target_kn: 0
 history:
-  - date: "2026-12-13T07:33:49Z"
+  - date: "2026-12-13T08:07:28Z"
     tool: "wim-calibrate joint"
     summary: "hits.wcap: lane 1 5 modes from 43 decays, strongest 109.06 Hz zeta 0.0166; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
-  - date: "2026-12-13T07:37:21Z"
-    tool: "wim-calibrate joint"
-    summary: "hits.wcap: lane 1 5 modes from 43 decays, strongest 109.06 Hz zeta 0.0166; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
-  - date: "2026-12-13T07:37:25Z"
+  - date: "2026-12-13T08:07:32Z"
     tool: "wim-calibrate reference"
-    summary: "method area, reference.wcap: lane 1 piecewise 1.0367, speed 1.0104, residual 7.18 %, 160 passes, heavy term; lane 2 piecewise 1.0419, speed 1.0096, residual 5.84 %, 160 passes, heavy term;"
+    summary: "method area, reference.wcap: lane 1 piecewise 1.0367, speed 1.0104, residual 7.19 %, 160 passes, heavy term; lane 2 piecewise 1.0419, speed 1.0096, residual 5.84 %, 160 passes, heavy term;"

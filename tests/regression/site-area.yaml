@@ -14,8 +14,8 @@ lanes:
       date: "2026-06-01"
       factor: 1.03665
       points:
-        - {speed_kmh: 6.8745, factor: 1.00863}
-        - {speed_kmh: 10, factor: 1.00768}
+        - {speed_kmh: 5.00019, factor: 1.00696}
+        - {speed_kmh: 9.99901, factor: 1.00992}
         - {speed_kmh: 30.0124, factor: 1.00463}
         - {speed_kmh: 49.9012, factor: 1.02529}
         - {speed_kmh: 70.0605, factor: 1.0452}
@@ -35,7 +35,7 @@ lanes:
       min_speed_kmh: 4.99917
       max_speed_kmh: 131.469
       max_load_kn: 104.522
-      residual_rel: 0.07184
+      residual_rel: 0.07186
       steer_target_kn: 0
       heavy_offset: {factor: 0.999072, factor_per_kmh: -0.00051282, kn_per_kmh: 0.082665, kn_per_kmh2: -7.98254e-05}
   - lane: 2
@@ -51,8 +51,8 @@ lanes:
       date: "2026-06-01"
       factor: 1.04191
       points:
-        - {speed_kmh: 5.83328, factor: 1.00547}
-        - {speed_kmh: 10.001, factor: 1.00718}
+        - {speed_kmh: 5.0003, factor: 1.0051}
+        - {speed_kmh: 10.0005, factor: 1.00721}
         - {speed_kmh: 30.0185, factor: 1.00737}
         - {speed_kmh: 49.9018, factor: 1.02454}
         - {speed_kmh: 69.9126, factor: 1.03194}
@@ -72,16 +72,13 @@ lanes:
       min_speed_kmh: 4.99903
       max_speed_kmh: 131.08
       max_load_kn: 104.522
-      residual_rel: 0.05841
+      residual_rel: 0.0584
       steer_target_kn: 0
       heavy_offset: {factor: 0.997109, factor_per_kmh: 0, kn_per_kmh: 0.038293, kn_per_kmh2: 0.000110279}
 history:
-  - date: "2026-12-13T07:33:49Z"
+  - date: "2026-12-13T08:07:28Z"
     tool: "wim-calibrate joint"
     summary: "hits.wcap: lane 1 5 modes from 43 decays, strongest 109.06 Hz zeta 0.0166; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
-  - date: "2026-12-13T07:37:21Z"
-    tool: "wim-calibrate joint"
-    summary: "hits.wcap: lane 1 5 modes from 43 decays, strongest 109.06 Hz zeta 0.0166; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
-  - date: "2026-12-13T07:37:25Z"
+  - date: "2026-12-13T08:07:32Z"
     tool: "wim-calibrate reference"
-    summary: "method area, reference.wcap: lane 1 piecewise 1.0367, speed 1.0104, residual 7.18 %, 160 passes, heavy term; lane 2 piecewise 1.0419, speed 1.0096, residual 5.84 %, 160 passes, heavy term;"
+    summary: "method area, reference.wcap: lane 1 piecewise 1.0367, speed 1.0104, residual 7.19 %, 160 passes, heavy term; lane 2 piecewise 1.0419, speed 1.0096, residual 5.84 %, 160 passes, heavy term;"
