@@ -336,6 +336,21 @@ static double normalised_dt(const struct pl_lane *l, double *const *sig, const d
 	return M[1] / A[1] - M[0] / A[0];
 }
 
+/* y = x averaged over bx samples, centred (truncated at the ends) */
+static void moving_average(const double *x, double *y, int n, int bx)
+{
+	double acc = 0;
+	for (int i = 0; i < n + bx / 2; i++) {
+		if (i < n)
+			acc += x[i];
+		if (i - bx >= 0)
+			acc -= x[i - bx];
+		int j = i - bx / 2;
+		if (j >= 0 && j < n)
+			y[j] = acc / bx;
+	}
+}
+
 /* How many of the lane's modes (the strongest first) the centroid's signals are smoothed over,
  * one moving average of one period each: the first alone leaves the second and third modes'
  * ringing in the centroid at 40-60 km/h (bench, road A, vehicles at 40-60 km/h more than 1 % off
@@ -354,16 +369,7 @@ static void smooth_modes(const struct pl_lane *l, double *x, double *tmp, int n,
 		if (bx < 2)
 			continue;
 		memcpy(tmp, x, (size_t)n * sizeof(double));
-		double acc = 0;
-		for (int i = 0; i < n + bx / 2; i++) {
-			if (i < n)
-				acc += tmp[i];
-			if (i - bx >= 0)
-				acc -= tmp[i - bx];
-			int j = i - bx / 2;
-			if (j >= 0 && j < n)
-				x[j] = acc / bx;
-		}
+		moving_average(tmp, x, n, bx);
 	}
 }
 
@@ -499,16 +505,7 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 	int box = (int)lround(l->rate_hz / f_dom);
 	if (box < 1)
 		box = 1;
-	double acc = 0;
-	for (int i = 0; i < n + box / 2; i++) {
-		if (i < n)
-			acc += S[i];
-		if (i - box >= 0)
-			acc -= S[i - box];
-		int j = i - box / 2;
-		if (j >= 0 && j < n)
-			ss[j] = acc / box;
-	}
+	moving_average(S, ss, n, box);
 	/* humps are axles only if they stand out: ringing leaking through the smoothing makes
 	 * short, low humps after heavy axles */
 	double smax = 0;

@@ -85,23 +85,29 @@ static int on_truth(void *ctx, const struct wim_truth_vehicle *t)
 
 static struct frames frames;
 
-static void make_frames(void)
+/* the first duration_s of a scenario of config/scenarios, as frames and truth into fr */
+static void rig_frames(const char *scenario, double duration_s, struct frames *fr)
 {
 	struct wim_scenario *s = calloc(1, sizeof(*s));
 	char path[512];
-	snprintf(path, sizeof(path), "%s/config/scenarios/traffic.yaml", WIM_SOURCE_ROOT);
+	snprintf(path, sizeof(path), "%s/config/scenarios/%s", WIM_SOURCE_ROOT, scenario);
 	struct wim_diag d = { 0 };
 	assert_int_equal(wim_scenario_load(path, s, &d), 0);
-	s->duration_s = 40;
+	s->duration_s = duration_s;
 	struct wim_plan p;
 	assert_int_equal(wim_scenario_plan(s, &p), 0);
 	struct wim_rig *rig;
 	assert_int_equal(wim_rig_create(s, &p, &rig, &d), 0);
-	struct wim_rig_sink sink = { .ctx = &frames, .frame = on_frame, .truth = on_truth };
+	struct wim_rig_sink sink = { .ctx = fr, .frame = on_frame, .truth = on_truth };
 	assert_int_equal(wim_rig_run(rig, 0, &sink), 0);
 	wim_rig_free(rig);
 	wim_plan_free(&p);
 	free(s);
+}
+
+static void make_frames(void)
+{
+	rig_frames("traffic.yaml", 40, &frames);
 }
 
 struct result {
@@ -464,22 +470,8 @@ static int teardown(void **state)
 static void level_speed_slow_rough(void **state)
 {
 	(void)state;
-	struct wim_scenario *s = calloc(1, sizeof(*s));
-	char path[512];
-	snprintf(path, sizeof(path), "%s/config/scenarios/bench-class-b.yaml", WIM_SOURCE_ROOT);
-	struct wim_diag d = { 0 };
-	assert_int_equal(wim_scenario_load(path, s, &d), 0);
-	s->duration_s = 240;
-	struct wim_plan plan;
-	assert_int_equal(wim_scenario_plan(s, &plan), 0);
-	struct wim_rig *rig;
-	assert_int_equal(wim_rig_create(s, &plan, &rig, &d), 0);
 	struct frames *fr = calloc(1, sizeof(*fr));
-	struct wim_rig_sink sink = { .ctx = fr, .frame = on_frame, .truth = on_truth };
-	assert_int_equal(wim_rig_run(rig, 0, &sink), 0);
-	wim_rig_free(rig);
-	wim_plan_free(&plan);
-	free(s);
+	rig_frames("bench-class-b.yaml", 240, fr);
 	double sum_err[2] = { 0, 0 };
 	int n_slow[2] = { 0, 0 };
 	for (int run = 0; run < 2; run++) {
