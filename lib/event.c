@@ -247,6 +247,8 @@ static double loaded_width_m(const struct wim_joint_geometry *g, double gap_m)
 /* the longest tyre patch the stage reckons with: the patch is wholly on the joint while its
  * centre is within (total width − PATCH_MAX_M) / 2 of the joint's centre */
 #define PATCH_MAX_M 0.30
+/* a typical patch length, for the time variance of an axle's load (the axle's time) */
+#define TREND_PATCH_M 0.20
 
 static double normalised_dt(const struct pl_lane *l, double *const *sig, const double *ss, int n, int i0,
 			    int i1, double tc_s, double v_mps, double width_m, int period,
@@ -826,6 +828,21 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 			v = fmax(v, 0);
 		}
 		double tc = area != 0 ? (M[0] + M[1]) / area : (hu[a].c * l->dt);
+		/* The lane sum's first-moment time weights each instant by the tyre force, so a force
+		 * that rises or falls over the crossing (F ∝ 1 + a·τ) moves it by a times the load's
+		 * time variance, (Σ x_j²/n + (w² + ℓ²)/12)/v² for lamellae at x_j of width w and a
+		 * patch of length ℓ (0.2 m taken). The same trend tips the load towards the rear or
+		 * front bearings: ∫(R − F) / ∫(R + F) = a·K/(2v). Taken out, axle spacings within 2 %
+		 * on the bench went from 94.3 to 94.8 % (road B) and 99.5 to 99.6 % (road A). */
+		if (area > 0 && v > 0.5 && K > 0) {
+			double trend = g->direction * (A[1] - A[0]) / area * 2 * v / K;
+			/* Σ x_j²/n = K·L_bar/4 */
+			double l_bar = 2 * wim_joint_bearing_x_m(g, gap, WIM_END_REAR);
+			double var_m2 = K * l_bar / 4 + (g->lamella_width_m * g->lamella_width_m +
+							 TREND_PATCH_M * TREND_PATCH_M) /
+								12;
+			tc -= trend * var_m2 / (v * v);
+		}
 		ax.t_ns = t_ev0 + (int64_t)llround(tc * 1e9);
 		ax.speed_kmh = v * 3.6;
 		double peak = 0;
