@@ -313,6 +313,33 @@ static void damper_asymmetry(void **state)
 	assert_float_equal(wim_veh_damper_force_n(&lin, -0.3), -6e3, 1e-9);
 }
 
+/* The damper's equivalent linear slope E[v·F(v)]/E[v²] for a Gaussian velocity (the spectral
+ * method's linearisation): d0 for a linear damper and at σ = 0, falling with σ for a degressive
+ * one, and at small σ the expansion d0·(1 − (p_C + p_R)·σ·√(2/π) + 3(p_C² + p_R²)σ²/2). */
+static void damper_equivalent_slope(void **state)
+{
+	struct wim_veh_axle_params a = { .susp_d0_ns_m = 20e3, .susp_pc_s_m = 1.0, .susp_pr_s_m = 2.0 };
+	struct wim_veh_axle_params lin = { .susp_d0_ns_m = 20e3 };
+	assert_float_equal(wim_veh_damper_equivalent_ns_m(&lin, 0.5), 20e3, 1e-9);
+	assert_float_equal(wim_veh_damper_equivalent_ns_m(&a, 0.0), 20e3, 1e-9);
+	double s = 0.01, want = 1 - 3.0 * s * sqrt(2 / M_PI) + 1.5 * 5.0 * s * s;
+	assert_float_equal(wim_veh_damper_equivalent_ns_m(&a, s) / 20e3, want, 2e-4);
+	double prev = 20e3;
+	for (double sg = 0.05; sg < 1.0; sg += 0.1) {
+		double c = wim_veh_damper_equivalent_ns_m(&a, sg);
+		assert_true(c < prev && c > 0);
+		prev = c;
+	}
+	/* against a plain Riemann sum over ±10 σ */
+	double sg = 0.3, num = 0, h = 20 * sg / 200000;
+	for (int k = 0; k < 200000; k++) {
+		double v = -10 * sg + (k + 0.5) * h;
+		num += v * wim_veh_damper_force_n(&a, v) * exp(-0.5 * v * v / (sg * sg));
+	}
+	num *= h / (sg * sqrt(2 * M_PI));
+	assert_float_equal(wim_veh_damper_equivalent_ns_m(&a, sg), num / (sg * sg), 1e-4 * 20e3);
+}
+
 static void print_modes(const char *name, const struct wim_mode *m, int n)
 {
 	printf("%s modes:\n", name);
@@ -728,6 +755,7 @@ int main(void)
 		cmocka_unit_test(rest_stays_at_rest),
 		cmocka_unit_test(semi5_step_bump),
 		cmocka_unit_test(damper_asymmetry),
+		cmocka_unit_test(damper_equivalent_slope),
 		cmocka_unit_test(truck3_frequencies),
 		cmocka_unit_test(truck17_modes),
 		cmocka_unit_test(state_space_matches_time_domain),
