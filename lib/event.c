@@ -407,6 +407,9 @@ static double level_speed(const struct pl_lane *l, double *const *sig, const dou
 			  int c, double pitch, double *work)
 {
 	const struct wim_lane_cfg *lc = l->cfg;
+	/* without identified modes nothing says what to smooth out: the moments' speed stays */
+	if (lc->n_modes < 1)
+		return 0;
 	int reach = 2;
 	for (int m = 0; m < LEVEL_MODES && m < lc->n_modes; m++)
 		if (lc->modes[m].f_hz > 0)
