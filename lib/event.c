@@ -844,7 +844,10 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 			double var_m2 = K * l_bar / 4 + (g->lamella_width_m * g->lamella_width_m +
 							 TREND_PATCH_M * TREND_PATCH_M) /
 								12;
-			tc -= trend * var_m2 / (v * v);
+			/* a hopping tyre's impulses can tip far: never more than 30 % of the
+			 * crossing's duration */
+			double shift = trend * var_m2 / (v * v), lim = 0.3 * loaded_width_m(g, gap) / v;
+			tc -= fmin(fmax(shift, -lim), lim);
 		}
 		ax.t_ns = t_ev0 + (int64_t)llround(tc * 1e9);
 		ax.speed_kmh = v * 3.6;
