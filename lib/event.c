@@ -783,22 +783,23 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 		ax.event_id = event_id;
 		ax.flags = flags | overlap[a];
 		double area = A[0] + A[1];
+		/* the lane sum's first-moment time (s from the event's start): the axle's centre */
+		double tc = area != 0 ? (M[0] + M[1]) / area : (hu[a].c * l->dt);
 		double tf = A[0] != 0 ? M[0] / A[0] : 0, tr = A[1] != 0 ? M[1] / A[1] : 0;
 		double dtfr = g->direction * (tr - tf);
 		double v = dtfr > 0 ? K / dtfr : 0;
 		if (v > 0.5 && v < 75) {
-			double tc0 = area != 0 ? (M[0] + M[1]) / area : (hu[a].c * l->dt);
 			double Tb[2][2] = { { Ts[a][0], Ts[a][1] }, { Te[a][0], Te[a][1] } };
 			double Ub[2][2] = { { Us[a][0], Us[a][1] }, { Ue[a][0], Ue[a][1] } };
 			double dn =
-				g->direction * normalised_dt(l, sig, ss, n, i0, i1, tc0, v,
+				g->direction * normalised_dt(l, sig, ss, n, i0, i1, tc, v,
 							     wim_joint_total_width_m(g, gap), box, Tb, Ub);
 			if (dn > 0)
 				v = K / dn;
 		}
 		if (v > 0.5 && v * 3.6 < pc->level_speed_max_kmh) {
-			int c = (int)lround((area != 0 ? (M[0] + M[1]) / area : hu[a].c * l->dt) / l->dt);
-			double vl = level_speed(l, sig, S, n, hu[a].lo, hu[a].hi, c, pitch, ss + n);
+			double vl = level_speed(l, sig, S, n, hu[a].lo, hu[a].hi, (int)lround(tc / l->dt),
+						pitch, ss + n);
 			/* a passage found in ringing rather than the centroid's change is far off */
 			if (vl > 0 && fabs(vl / v - 1) < 0.1) {
 				v = vl;
@@ -809,7 +810,7 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 			/* how much the tyre force varied while the whole patch (up to PATCH_MAX_M, as
 			 * in normalised_dt) was on the joint: what disturbs this axle's speed, so it
 			 * sets the axle's weight in the vehicle's speed (assembly.c) */
-			double tcs = (area != 0 ? (M[0] + M[1]) / area : hu[a].c * l->dt) / l->dt;
+			double tcs = tc / l->dt;
 			double hs = 0.5 * (wim_joint_total_width_m(g, gap) - PATCH_MAX_M) / v / l->dt;
 			double fmin_kn = INFINITY, fmax_kn = -INFINITY, fsum = 0;
 			int cnt = 0;
@@ -830,7 +831,6 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 			ax.flags |= WIM_FLAG_IMPLAUSIBLE;
 			v = fmax(v, 0);
 		}
-		double tc = area != 0 ? (M[0] + M[1]) / area : (hu[a].c * l->dt);
 		/* The lane sum's first-moment time weights each instant by the tyre force, so a force
 		 * that rises or falls over the crossing (F ∝ 1 + a·τ) moves it by a times the load's
 		 * time variance, (Σ x_j²/n + (w² + ℓ²)/12)/v² for lamellae at x_j of width w and a
