@@ -486,6 +486,22 @@ static void loads_and_matching(void **state)
 
 /* Reference axles of 30-110 kN at 10-130 km/h with a known term: recovered exactly without
  * noise, and within what 1 kN of scatter on 280 axles allows with it. */
+/* 280 reference axles: 10-132 km/h in steps of 20 (five passes 0.5 km/h apart), eight axles of
+ * 30-115 kN each, static = (f + f1·v)·measured + c1·v + c2·v² + noise_kn · N(0, 1) */
+static int heavy_obs(struct wim_heavy_obs *o, double f, double f1, double c1, double c2, double noise_kn,
+		     struct wim_rng *r)
+{
+	int n = 0;
+	for (int v = 10; v <= 130; v += 20)
+		for (int rep = 0; rep < 5; rep++)
+			for (int a = 0; a < 8; a++) {
+				double m = 30 + 10 * a + 3 * rep, sp = v + 0.5 * rep;
+				double st = (f + f1 * sp) * m + c1 * sp + c2 * sp * sp;
+				o[n++] = (struct wim_heavy_obs){ sp, m, st + noise_kn * wim_rng_normal(r) };
+			}
+	return n;
+}
+
 static void heavy_fit_recovers_term(void **state)
 {
 	const double f = 0.986, c1 = 0.0749, c2 = -0.000175;
@@ -493,15 +509,7 @@ static void heavy_fit_recovers_term(void **state)
 	for (int pass = 0; pass < 2; pass++) {
 		struct wim_rng r;
 		wim_rng_seed(&r, 42);
-		int n = 0;
-		for (int v = 10; v <= 130; v += 20)
-			for (int rep = 0; rep < 5; rep++)
-				for (int a = 0; a < 8; a++) {
-					double m = 30 + 10 * a + 3 * rep, sp = v + 0.5 * rep;
-					o[n++] = (struct wim_heavy_obs){ sp, m,
-									 f * m + c1 * sp + c2 * sp * sp +
-										 pass * wim_rng_normal(&r) };
-				}
+		int n = heavy_obs(o, f, 0, c1, c2, pass, &r);
 		assert_int_equal(n, 280);
 		struct wim_heavy_fit h;
 		assert_int_equal(wim_cal_fit_heavy(o, n, false, &h), 0);
@@ -541,15 +549,7 @@ static void heavy_fit_factor_over_speed(void **state)
 	struct wim_heavy_obs o[280];
 	struct wim_rng r;
 	wim_rng_seed(&r, 7);
-	int n = 0;
-	for (int v = 10; v <= 130; v += 20)
-		for (int rep = 0; rep < 5; rep++)
-			for (int a = 0; a < 8; a++) {
-				double m = 30 + 10 * a + 3 * rep, sp = v + 0.5 * rep;
-				o[n++] = (struct wim_heavy_obs){
-					sp, m, (f + f1 * sp) * m + c1 * sp + c2 * sp * sp + wim_rng_normal(&r)
-				};
-			}
+	int n = heavy_obs(o, f, f1, c1, c2, 1.0, &r);
 	struct wim_heavy_fit h;
 	assert_int_equal(wim_cal_fit_heavy(o, n, true, &h), 0);
 	printf("# slope: f %.5f f1 %.7f c1 %.5f c2 %.7f p %.2g\n", h.factor, h.factor_per_kmh, h.kn_per_kmh,
