@@ -645,6 +645,24 @@ double wim_heavy_offset_max_kn(const struct wim_calibration_cfg *c, double *ret_
 	return best;
 }
 
+double wim_heavy_factor_extreme(const struct wim_calibration_cfg *c, double *ret_at_kmh)
+{
+	double best = 0, at = c->min_speed_kmh, worst = -1;
+	for (int e = 0; e < 2; e++) {
+		double v = e ? c->max_speed_kmh : c->min_speed_kmh;
+		double f = c->heavy_factor + c->heavy_factor_per_kmh * v;
+		double dist = f > 0 ? fabs(log(f)) : INFINITY;
+		if (e == 0 || !(dist <= worst)) {
+			best = f;
+			at = v;
+			worst = dist;
+		}
+	}
+	if (ret_at_kmh)
+		*ret_at_kmh = at;
+	return best;
+}
+
 double wim_heavy_load_kn(const struct wim_calibration_cfg *c, double load_uncal_kn, double speed_kmh)
 {
 	if (!c->has_heavy)

@@ -475,16 +475,13 @@ static void parse_heavy_offset(struct wim_yctx *y, const struct wim_ynode *cal_n
 	if (y->err)
 		return;
 	cal->has_heavy = true;
-	for (int e = 0; e < 2; e++) {
-		double ve = e ? cal->max_speed_kmh : cal->min_speed_kmh;
-		double fe = cal->heavy_factor + cal->heavy_factor_per_kmh * ve;
-		if (!(fe >= 0.5 && fe <= 2.0)) {
-			wim_y_error(y, h,
-				    "heavy_offset's factor is %.3f at %.0f km/h (must be 0.5..2 within "
-				    "min_speed_kmh..max_speed_kmh)",
-				    fe, ve);
-			return;
-		}
+	double ve, fe = wim_heavy_factor_extreme(cal, &ve);
+	if (!(fe >= 0.5 && fe <= 2.0)) {
+		wim_y_error(y, h,
+			    "heavy_offset's factor is %.3f at %.0f km/h (must be 0.5..2 within "
+			    "min_speed_kmh..max_speed_kmh)",
+			    fe, ve);
+		return;
 	}
 	double v, off = wim_heavy_offset_max_kn(cal, &v);
 	if (off > HEAVY_OFFSET_MAX_KN)

@@ -732,15 +732,11 @@ static int fit_heavy(struct lane_cal *l, const struct wim_ref_truck *t)
 	c.heavy_factor_per_kmh = l->heavy_fit.factor_per_kmh;
 	c.heavy_kn_per_kmh = l->heavy_fit.kn_per_kmh;
 	c.heavy_kn_per_kmh2 = l->heavy_fit.kn_per_kmh2;
-	for (int end = 0; end < 2; end++) {
-		double v = end ? c.max_speed_kmh : c.min_speed_kmh;
-		double fv = c.heavy_factor + c.heavy_factor_per_kmh * v;
-		if (!(fv >= FACTOR_MIN && fv <= FACTOR_MAX)) {
-			fail("lane %d: implausible heavy-vehicle factor %.4f at %.0f km/h (outside "
-			     "%.1f..%.1f)",
-			     l->lane, fv, v, FACTOR_MIN, FACTOR_MAX);
-			goto free_work;
-		}
+	double v_f, fv = wim_heavy_factor_extreme(&c, &v_f);
+	if (!(fv >= FACTOR_MIN && fv <= FACTOR_MAX)) {
+		fail("lane %d: implausible heavy-vehicle factor %.4f at %.0f km/h (outside %.1f..%.1f)",
+		     l->lane, fv, v_f, FACTOR_MIN, FACTOR_MAX);
+		goto free_work;
 	}
 	double mean_kn = sum_kn / k;
 	if (l->heavy_fit.resid_sd_kn > HEAVY_RESID_MAX_REL * mean_kn) {

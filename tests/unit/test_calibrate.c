@@ -580,6 +580,17 @@ static void heavy_fit_factor_over_speed(void **state)
 	c.heavy_kn_per_kmh2 = c2;
 	assert_float_equal(wim_heavy_load_kn(&c, 80, 100), want, 1e-9);
 	assert_float_equal(wim_heavy_load_kn(&c, 80, 160), wim_heavy_load_kn(&c, 80, 130), 1e-12);
+	/* the factor's extreme over the range, as a ratio to 1: 0.991 at 10 km/h, 0.943 at 130 */
+	double at;
+	assert_float_equal(wim_heavy_factor_extreme(&c, &at), f + f1 * 130, 1e-12);
+	assert_float_equal(at, 130, 1e-12);
+	/* 0.7 at 10 km/h is nearer 1 as a ratio than 1.9 at 130; a factor at or below 0 is farthest */
+	c.heavy_factor = 0.6;
+	c.heavy_factor_per_kmh = 0.01;
+	assert_float_equal(wim_heavy_factor_extreme(&c, &at), 1.9, 1e-12);
+	assert_float_equal(at, 130, 1e-12);
+	c.heavy_factor_per_kmh = -0.01;
+	assert_true(wim_heavy_factor_extreme(&c, NULL) <= 0);
 }
 
 static void heavy_term_applied(void **state)

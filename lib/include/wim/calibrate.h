@@ -164,6 +164,11 @@ double wim_heavy_offset_kn(const struct wim_calibration_cfg *c, double speed_kmh
 /* The largest |offset| of the term over min_speed_kmh..max_speed_kmh (where it is not held), and
  * the speed where it is (ret_at_kmh may be NULL); 0 without a term. */
 double wim_heavy_offset_max_kn(const struct wim_calibration_cfg *c, double *ret_at_kmh);
+/* The term's factor f + f1·v at the end of min_speed_kmh..max_speed_kmh where it is farthest
+ * from 1 as a ratio (a non-positive factor is farthest), and that end's speed (ret_at_kmh may be
+ * NULL): the factor is linear in v, so a range symmetric as a ratio (0.5..2) holds over the
+ * calibrated speeds when it holds there. */
+double wim_heavy_factor_extreme(const struct wim_calibration_cfg *c, double *ret_at_kmh);
 /* A heavy axle's calibrated load from its uncalibrated one (the factor over speed without the
  * term). */
 double wim_heavy_load_kn(const struct wim_calibration_cfg *c, double load_uncal_kn, double speed_kmh);
