@@ -58,6 +58,9 @@ struct wimd_process {
 	int new_n;
 	struct wimd_source *new_sources[WIM_CFG_MAX_SOURCES];
 	struct wimd_health snap; /* under mu */
+	/* each channel's status and bad-sample count at the last health report (for the log) */
+	enum wim_channel_status ch_status_seen[WIM_CFG_MAX_CHANNELS];
+	uint64_t ch_bad_seen[WIM_CFG_MAX_CHANNELS];
 };
 
 static void on_vehicle(void *ctx, const struct wim_vehicle_record *r, const struct wim_snippet *sn, int n)
@@ -276,6 +279,11 @@ static void first_alarm(struct wimd_process *p, struct wimd_health *h)
 			snprintf(h->alarm, sizeof(h->alarm), "source %s: %s", h->sources[i].name,
 				 wimd_source_state_str(st));
 	}
+	/* before the first frame every channel reads missing: that is the sources' alarm */
+	for (int c = 0; c < h->pipeline.n_channels && !h->alarm[0] && p->frames; c++)
+		if (h->pipeline.channels[c].status != WIM_CH_OK)
+			snprintf(h->alarm, sizeof(h->alarm), "channel %s %s", h->pipeline.channels[c].name,
+				 wim_channel_status_str(h->pipeline.channels[c].status));
 	if (!h->alarm[0] && h->records_dropped)
 		snprintf(h->alarm, sizeof(h->alarm), "%" PRIu64 " records dropped", h->records_dropped);
 	if (!h->alarm[0] && h->archive_errors)
@@ -309,12 +317,39 @@ static void make_health(struct wimd_process *p, struct wimd_health *h)
 	snprintf(h->state, sizeof(h->state), "%s", st);
 }
 
+/* A channel's fault, its end and bad samples since the last report go to the log once. */
+static void log_channels(struct wimd_process *p, const struct wim_pipeline_health *ph)
+{
+	for (int c = 0; c < ph->n_channels && c < WIM_CFG_MAX_CHANNELS && p->frames; c++) {
+		const struct wim_channel_health *ch = &ph->channels[c];
+		uint64_t seen = p->ch_bad_seen[c] <= ch->bad_samples ? p->ch_bad_seen[c] : 0; /* reloaded */
+		uint64_t bad = ch->bad_samples - seen;
+		if (ch->status != WIM_CH_OK && (ch->status != p->ch_status_seen[c] || bad))
+			log_warning("proc",
+				    "channel %s (lane %d): %s, %" PRIu64 " bad samples since the last report",
+				    ch->name, ch->lane, wim_channel_status_str(ch->status), bad);
+		else if (ch->status == WIM_CH_OK && p->ch_status_seen[c] != WIM_CH_OK)
+			log_notice("proc",
+				   "channel %s (lane %d): ok again (%" PRIu64
+				   " bad samples since the last report)",
+				   ch->name, ch->lane, bad);
+		else if (bad)
+			log_warning("proc",
+				    "channel %s (lane %d): %" PRIu64
+				    " bad samples since the last report, ok now",
+				    ch->name, ch->lane, bad);
+		p->ch_status_seen[c] = ch->status;
+		p->ch_bad_seen[c] = ch->bad_samples;
+	}
+}
+
 static void report_health(struct wimd_process *p)
 {
 	struct wimd_health *h = malloc(sizeof(*h));
 	if (!h)
 		return;
 	make_health(p, h);
+	log_channels(p, &h->pipeline);
 	wimd_outputs_health(p->out, h);
 	pthread_mutex_lock(&p->mu);
 	p->snap = *h;

@@ -230,24 +230,36 @@ static void lane_sample(struct wim_pipeline *p, struct pl_lane *l, const double 
 		float fv = (float)v;
 		raw[s] = fv;
 		/* one comparison for the common case; NaN and saturation are told apart after it */
+		int fault = 0;
 		if (!(fabs(v) < c->range_kn)) {
 			if (!isfinite(v)) {
 				channel_fault(c, data_ok ? WIM_CH_NAN : WIM_CH_MISSING);
+				c->good_run = 0;
 				cond[s] = 0;
 				bad |= data_ok ? PL_BAD_SENSOR : 0;
 				continue;
 			}
 			channel_fault(c, WIM_CH_SATURATED);
 			l->ev_flags |= WIM_FLAG_SATURATED;
+			fault = 1;
 		}
 		/* real channels are never constant for seconds: noise alone moves them */
 		if (fv == c->last_value) {
-			if (++c->same_run > l->stuck_n)
+			if (++c->same_run > l->stuck_n) {
 				channel_fault(c, fv == 0 ? WIM_CH_DEAD : WIM_CH_STUCK);
+				fault = 1;
+			}
 		} else {
 			c->same_run = 0;
 			c->last_value = fv;
 		}
+		/* a fault ends after PL_FAULT_HOLD_S of clean data (a glitch must not flag the
+		 * lane's records for ever); the events it touched keep their flag */
+		if (fault)
+			c->good_run = 0;
+		else if (c->status != WIM_CH_OK && c->status != WIM_CH_NOISY &&
+			 ++c->good_run >= l->fault_hold_n)
+			c->status = WIM_CH_OK;
 		if (idle) {
 			double alpha = l->zero_alpha;
 			if (c->n_idle < l->zero_n)
@@ -344,6 +356,7 @@ static void lane_frame_params(struct wim_pipeline *p, struct pl_lane *l)
 	l->quiet_k = (int64_t)(fmax(pc->ringing_s, pc->post_s) * l->rate_hz);
 	l->max_event_k = (int64_t)(pc->max_event_s * l->rate_hz);
 	l->stuck_n = (uint64_t)(pc->stuck_s * l->rate_hz);
+	l->fault_hold_n = (uint64_t)(PL_FAULT_HOLD_S * l->rate_hz);
 	for (int s = 0; s < l->n_bearings; s++) {
 		struct pl_channel *c = &p->ch[l->ch[s]];
 		if ((c->status == WIM_CH_NOISY || c->status == WIM_CH_OK) && c->n_idle > 1000)

@@ -12,6 +12,7 @@
 #define PL_MAX_PENDING 256 /* axles waiting for straddle merging and assembly */
 #define PL_BAD_SENSOR 1 /* a channel value was unusable and replaced by 0 */
 #define PL_BAD_DATA_GAP 2 /* the sample was lost (sequence gap) */
+#define PL_FAULT_HOLD_S 1.0 /* clean data a faulty channel must give before it counts as ok again */
 
 struct pl_channel {
 	int cfg_index;
@@ -22,6 +23,7 @@ struct pl_channel {
 	uint64_t n_idle;
 	float last_value;
 	uint64_t same_run; /* consecutive identical samples */
+	uint64_t good_run; /* consecutive clean samples since the last faulty one */
 	enum wim_channel_status status;
 	uint64_t bad_samples;
 	int seen;
@@ -109,6 +111,7 @@ struct pl_lane {
 	int64_t quiet_k; /* an event closes after this many quiet samples */
 	int64_t max_event_k; /* and is cut at this length */
 	uint64_t stuck_n; /* an unchanged value for longer is a stuck channel */
+	uint64_t fault_hold_n; /* clean samples that end a channel's fault (PL_FAULT_HOLD_S) */
 	int in_event;
 	int64_t ev_start_k, ev_last_above_k, ev_quiet_until_k;
 	uint32_t ev_flags;

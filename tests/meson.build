@@ -82,6 +82,7 @@ if is_variable('wimd')
     ['wimd-broker-later', 'wimd_broker_later.py', [], 180],
     ['wimd-stall', 'wimd_stall.py', [], 180],
     ['wimd-stop', 'wimd_stop.py', [], 180],
+    ['wimd-fault', 'wimd_fault.py', [], 180],
     ['wimd-demo', 'wimd_demo.py', [], 240],
   ]
   foreach t : integration_tests

@@ -407,6 +407,60 @@ static void channel_faults(void **state)
 	free(res);
 }
 
+/* a NaN glitch of one frame: the record it touches is flagged, the channel is ok again after
+ * PL_FAULT_HOLD_S of clean data and the lane's later records carry no sensor fault */
+static void transient_fault(void **state)
+{
+	const struct wim_truth_vehicle *hit = NULL;
+	for (int t = 0; t < frames.n_truth && !hit; t++)
+		if (frames.truth[t].lanes_mask == 1 &&
+		    frames.truth[t].t_ns > frames.truth[0].t_ns + 4000000000LL)
+			hit = &frames.truth[t];
+	assert_non_null(hit);
+	struct result *res = calloc(1, sizeof(*res));
+	struct wim_pipeline *p = new_pipeline(res);
+	int64_t glitch_end_ns = 0;
+	for (int i = 0; i < frames.n; i++) {
+		struct wim_frame_view v;
+		wim_frame_decode(frames.buf[i], frames.len[i], &v, NULL);
+		int64_t span_ns = (int64_t)v.h.samples_per_channel * 1000000000LL / v.h.sample_rate_hz;
+		if (v.h.stream_id != 1 || hit->t_ns < v.h.t0_ns || hit->t_ns >= v.h.t0_ns + span_ns) {
+			push_raw(p, frames.buf[i], frames.len[i]);
+			continue;
+		}
+		float vals[7 * 250];
+		for (unsigned k = 0; k < v.h.samples_per_channel; k++)
+			for (unsigned c = 0; c < v.h.channel_count; c++)
+				vals[k * v.h.channel_count + c] =
+					c == 3 ? NAN : wim_frame_get_f32(&v, k, c); /* L1_B2_R */
+		uint8_t buf[8192];
+		size_t n;
+		assert_int_equal(wim_frame_encode_values(&v.h, vals, NULL, buf, sizeof(buf), &n), 0);
+		push_raw(p, buf, n);
+		glitch_end_ns = v.h.t0_ns + span_ns;
+	}
+	wim_pipeline_flush(p);
+	assert_true(glitch_end_ns > 0);
+	const struct wim_vehicle_record *r = find(res, hit->t_ns, 1);
+	assert_non_null(r);
+	assert_true(r->flags & WIM_FLAG_SENSOR_FAULT);
+	assert_false(r->valid);
+	int later = 0;
+	for (int i = 0; i < res->n; i++) {
+		if (res->r[i].lanes_mask != 1 || res->r[i].t_ns < glitch_end_ns + 2000000000LL)
+			continue;
+		later++;
+		assert_false(res->r[i].flags & WIM_FLAG_SENSOR_FAULT);
+	}
+	assert_true(later >= 3);
+	struct wim_pipeline_health h;
+	wim_pipeline_get_health(p, &h);
+	assert_int_equal(h.channels[3].status, WIM_CH_OK);
+	assert_int_equal(h.channels[3].bad_samples, 250);
+	wim_pipeline_free(p);
+	free(res);
+}
+
 /* frames nobody configured, frames too narrow, metadata frames: counted, harmless */
 static void foreign_frames(void **state)
 {
@@ -521,10 +575,11 @@ static void level_speed_slow_rough(void **state)
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
-		cmocka_unit_test(vehicles_measured),	 cmocka_unit_test(interleaving_does_not_matter),
-		cmocka_unit_test(sequence_faults),	 cmocka_unit_test(channel_faults),
-		cmocka_unit_test(foreign_frames),	 cmocka_unit_test(missing_channel_refused),
-		cmocka_unit_test(heavy_term_heavy_only), cmocka_unit_test(level_speed_slow_rough),
+		cmocka_unit_test(vehicles_measured),	   cmocka_unit_test(interleaving_does_not_matter),
+		cmocka_unit_test(sequence_faults),	   cmocka_unit_test(channel_faults),
+		cmocka_unit_test(transient_fault),	   cmocka_unit_test(foreign_frames),
+		cmocka_unit_test(missing_channel_refused), cmocka_unit_test(heavy_term_heavy_only),
+		cmocka_unit_test(level_speed_slow_rough),
 	};
 	return cmocka_run_group_tests(tests, setup, teardown);
 }
