@@ -97,6 +97,7 @@ int wim_pipeline_create(const struct wim_config *cfg, const struct wim_pipeline_
 			goto fail;
 		}
 		l->ch[ch->slot] = c;
+		l->chp[ch->slot] = ch;
 		ch->scale = cc->scale;
 		ch->offset = cc->offset;
 		ch->range_kn = cc->range_kn > 0 ? cc->range_kn : 1e9;
@@ -209,136 +210,295 @@ static void close_event(struct wim_pipeline *p, struct pl_lane *l, int partial)
 	pl_snippet_release(p, id, l->index); /* the analysis holds its own references */
 }
 
+static inline uint32_t le32(const uint8_t *q)
+{
+	return (uint32_t)q[0] | ((uint32_t)q[1] << 8) | ((uint32_t)q[2] << 16) | ((uint32_t)q[3] << 24);
+}
+
 static void channel_fault(struct pl_channel *c, enum wim_channel_status s)
 {
 	c->status = s;
 	c->bad_samples++;
 }
 
-/* One sample of a lane: values[slot] in engineering units (NaN when missing). */
-static void lane_sample(struct wim_pipeline *p, struct pl_lane *l, const double *values, int data_ok)
+/* Where a run of a lane's samples comes from: a frame's payload (each slot's column, scale and
+ * offset), or nothing (a hole: every value missing). */
+struct pl_src {
+	const uint8_t *payload;
+	size_t stride; /* bytes per sample of all the frame's channels */
+	int f32;
+	int data_ok; /* 0: the samples were lost */
+	int col[PL_MAX_SLOTS]; /* frame channel per slot, -1: no value (NaN) */
+	double scale[PL_MAX_SLOTS], offset[PL_MAX_SLOTS];
+};
+
+static inline double src_value(const struct pl_src *src, int slot, size_t i)
+{
+	int col = src->col[slot];
+	if (col < 0)
+		return NAN;
+	uint32_t bits = le32(src->payload + i * src->stride + 4 * (size_t)col);
+	double raw;
+	if (src->f32) {
+		float fv;
+		memcpy(&fv, &bits, sizeof(fv));
+		raw = fv;
+	} else {
+		raw = (double)(int32_t)bits;
+	}
+	return raw * src->scale[slot] + src->offset[slot];
+}
+
+/* per-sample facts of a chunk that the sequential pass needs (lane_chunk) */
+enum {
+	PL_S_SENSOR = 1, /* a bearing value was unusable (NaN while data flowed) */
+	PL_S_SATURATED = 2, /* a bearing reached its range */
+	PL_S_FAULTY = 4, /* after the sample a bearing is stuck, dead, NaN or missing */
+	PL_S_NOT_OK = 8, /* after the sample a bearing is neither ok nor noisy */
+	PL_S_GAP_BAD = 16, /* no usable gap reading */
+};
+#define PL_CHUNK 256 /* samples per chunk; the ring keeps PL_RING_S beyond the longest event */
+
+/* The gap sensor over a chunk: total opening in mm, slowly filtered. */
+static void lane_gap_column(struct wim_pipeline *p, struct pl_lane *l, const struct pl_src *src, size_t i0,
+			    int n, uint8_t *fl)
 {
 	const struct wim_processing_cfg *pc = &p->cfg->processing;
-	size_t pos = l->ring_pos;
-	float *cond = l->cond + pos * (size_t)l->n_slots, *raw = l->raw + pos * (size_t)l->n_slots;
-	double sum = 0;
-	int bad = data_ok ? 0 : PL_BAD_DATA_GAP;
-	int idle = !l->in_event && l->k >= l->ev_quiet_until_k;
-	for (int s = 0; s < l->n_bearings; s++) {
-		struct pl_channel *c = &p->ch[l->ch[s]];
-		double v = values[s];
-		float fv = (float)v;
-		raw[s] = fv;
-		/* one comparison for the common case; NaN and saturation are told apart after it */
-		int fault = 0;
-		if (!(fabs(v) < c->range_kn)) {
-			if (!isfinite(v)) {
-				channel_fault(c, data_ok ? WIM_CH_NAN : WIM_CH_MISSING);
-				c->good_run = 0;
-				cond[s] = 0;
-				bad |= data_ok ? PL_BAD_SENSOR : 0;
-				continue;
-			}
-			channel_fault(c, WIM_CH_SATURATED);
-			l->ev_flags |= WIM_FLAG_SATURATED;
-			fault = 1;
-		}
-		/* real channels are never constant for seconds: noise alone moves them */
-		if (fv == c->last_value) {
-			if (++c->same_run > l->stuck_n) {
-				channel_fault(c, fv == 0 ? WIM_CH_DEAD : WIM_CH_STUCK);
-				fault = 1;
-			}
-		} else {
-			c->same_run = 0;
-			c->last_value = fv;
-		}
-		/* a fault ends after PL_FAULT_HOLD_S of clean data (a glitch must not flag the
-		 * lane's records for ever); the events it touched keep their flag */
-		if (fault)
-			c->good_run = 0;
-		else if (c->status != WIM_CH_OK && c->status != WIM_CH_NOISY &&
-			 ++c->good_run >= l->fault_hold_n)
-			c->status = WIM_CH_OK;
-		if (idle) {
-			double alpha = l->zero_alpha;
-			if (c->n_idle < l->zero_n)
-				alpha = 1.0 / (double)(c->n_idle + 1);
-			double dev = v - c->zero_kn;
-			c->zero_kn += alpha * dev;
-			c->var_kn2 += alpha * (dev * dev - c->var_kn2);
-			c->n_idle++;
-		}
-		cond[s] = (float)(v - c->zero_kn);
-		sum += cond[s];
-	}
-	/* gap sensor: total opening in mm, slowly filtered */
 	int gs = l->n_bearings;
-	if (l->ch[gs] >= 0) {
-		struct pl_channel *c = &p->ch[l->ch[gs]];
-		double v = values[gs];
-		raw[gs] = (float)v;
-		cond[gs] = (float)v;
-		if (isfinite(v) && v >= pc->gap_min_mm && v <= pc->gap_max_mm) {
-			double alpha = l->dt / 1.0;
-			if (!l->gap_ok) {
-				l->gap_filt_mm = v;
-				l->gap_ok = 1;
+	size_t pos = l->ring_pos, ns = (size_t)l->n_slots;
+	struct pl_channel *c = l->chp[gs];
+	for (int i = 0; i < n; i++) {
+		float *raw = l->raw + pos * ns, *cond = l->cond + pos * ns;
+		if (c) {
+			double v = src_value(src, gs, i0 + (size_t)i);
+			raw[gs] = (float)v;
+			cond[gs] = (float)v;
+			if (isfinite(v) && v >= pc->gap_min_mm && v <= pc->gap_max_mm) {
+				double alpha = l->dt / 1.0;
+				if (!l->gap_ok) {
+					l->gap_filt_mm = v;
+					l->gap_ok = 1;
+				}
+				l->gap_filt_mm += alpha * (v - l->gap_filt_mm);
+				c->status = WIM_CH_OK;
+			} else {
+				channel_fault(c, isfinite(v) ? WIM_CH_STUCK : WIM_CH_NAN);
+				l->gap_ok = 0;
 			}
-			l->gap_filt_mm += alpha * (v - l->gap_filt_mm);
-			c->status = WIM_CH_OK;
 		} else {
-			channel_fault(c, isfinite(v) ? WIM_CH_STUCK : WIM_CH_NAN);
+			raw[gs] = cond[gs] = NAN;
 			l->gap_ok = 0;
 		}
-	} else {
-		raw[gs] = cond[gs] = NAN;
-		l->gap_ok = 0;
+		if (!l->gap_ok)
+			fl[i] |= PL_S_GAP_BAD;
+		if (++pos == l->ring_n)
+			pos = 0;
 	}
-	l->bad[pos] = (uint8_t)bad;
-	if (bad & PL_BAD_SENSOR)
-		l->ev_flags |= WIM_FLAG_SENSOR_FAULT;
-	if (bad & PL_BAD_DATA_GAP)
-		l->ev_flags |= WIM_FLAG_DATA_GAP;
+}
 
-	/* detection with hysteresis on the lane sum (thresholds follow the noise, per frame) */
-	double on = l->thr_on_kn, off = l->thr_off_kn;
-	if (!l->in_event) {
-		if (l->k >= l->warmup_k && sum > on) {
-			l->in_event = 1;
-			l->h.in_event = 1;
-			l->ev_start_k = l->k - (int64_t)(pc->pre_s * l->rate_hz);
-			if (l->ev_start_k < l->k_base)
-				l->ev_start_k = l->k_base;
-			l->ev_last_above_k = l->k;
-			/* faults already present on the lane */
-			l->ev_flags = 0;
-			for (int s = 0; s < l->n_bearings; s++)
-				if (p->ch[l->ch[s]].status != WIM_CH_OK &&
-				    p->ch[l->ch[s]].status != WIM_CH_NOISY)
-					l->ev_flags |= WIM_FLAG_SENSOR_FAULT;
-			if (!l->gap_ok)
-				l->ev_flags |= WIM_FLAG_GAP_FALLBACK;
+/* The bearings over a chunk, one channel at a time: raw and conditioned values into the ring,
+ * health, zero tracking on the samples that idle[] marks, the lane sum per sample. The channel's
+ * state lives in locals over the loop: the build has no strict aliasing, so each store to the
+ * ring would otherwise make the compiler load every field again. */
+static void lane_bearing_columns(struct pl_lane *l, const struct pl_src *src, size_t i0, int n,
+				 const uint8_t *idle, double *sum, uint8_t *fl)
+{
+	const size_t ns = (size_t)l->n_slots, ring_n = l->ring_n, stride = src->stride;
+	const double zero_alpha = l->zero_alpha;
+	const uint64_t zero_n = l->zero_n, stuck_n = l->stuck_n, hold_n = l->fault_hold_n;
+	const int data_ok = src->data_ok, f32 = src->f32;
+	const uint8_t fault_nan = (uint8_t)((data_ok ? PL_S_SENSOR : 0) | PL_S_FAULTY | PL_S_NOT_OK);
+	float *const raw0 = l->raw, *const cond0 = l->cond;
+	for (int i = 0; i < n; i++)
+		sum[i] = 0;
+	for (int s = 0; s < l->n_bearings; s++) {
+		struct pl_channel *c = l->chp[s];
+		const double range = c->range_kn, scale = src->scale[s], offset = src->offset[s];
+		const int col = src->col[s];
+		double val[PL_CHUNK];
+		if (col < 0) {
+			for (int i = 0; i < n; i++)
+				val[i] = NAN;
+		} else {
+			const uint8_t *q = src->payload + i0 * stride + 4 * (size_t)col;
+			if (f32)
+				for (int i = 0; i < n; i++, q += stride) {
+					uint32_t bits = le32(q);
+					float f;
+					memcpy(&f, &bits, sizeof(f));
+					val[i] = (double)f * scale + offset;
+				}
+			else
+				for (int i = 0; i < n; i++, q += stride)
+					val[i] = (double)(int32_t)le32(q) * scale + offset;
 		}
-	} else {
-		if (fabs(sum) > off)
-			l->ev_last_above_k = l->k;
-		for (int s = 0; s < l->n_bearings; s++) {
-			enum wim_channel_status st = p->ch[l->ch[s]].status;
-			if (st == WIM_CH_STUCK || st == WIM_CH_DEAD || st == WIM_CH_NAN ||
-			    st == WIM_CH_MISSING)
+		double zero = c->zero_kn, var = c->var_kn2;
+		uint64_t n_idle = c->n_idle, same_run = c->same_run, good_run = c->good_run, n_bad = 0;
+		float last = c->last_value;
+		enum wim_channel_status st = c->status;
+		size_t pos = l->ring_pos;
+		for (int i = 0; i < n; i++) {
+			size_t at = pos * ns + (size_t)s;
+			if (++pos == ring_n)
+				pos = 0;
+			double v = val[i];
+			float fv = (float)v;
+			raw0[at] = fv;
+			/* one comparison for the common case; NaN and saturation are told apart after it */
+			int fault = 0;
+			if (!(fabs(v) < range)) {
+				if (!isfinite(v)) {
+					st = data_ok ? WIM_CH_NAN : WIM_CH_MISSING;
+					n_bad++;
+					good_run = 0;
+					cond0[at] = 0;
+					fl[i] |= fault_nan;
+					continue;
+				}
+				st = WIM_CH_SATURATED;
+				n_bad++;
+				fl[i] |= PL_S_SATURATED;
+				fault = 1;
+			}
+			/* real channels are never constant for seconds: noise alone moves them */
+			if (fv == last) {
+				if (++same_run > stuck_n) {
+					st = fv == 0 ? WIM_CH_DEAD : WIM_CH_STUCK;
+					n_bad++;
+					fault = 1;
+				}
+			} else {
+				same_run = 0;
+				last = fv;
+			}
+			/* a fault ends after PL_FAULT_HOLD_S of clean data (a glitch must not flag the
+			 * lane's records for ever); the events it touched keep their flag */
+			if (fault)
+				good_run = 0;
+			else if (st != WIM_CH_OK && st != WIM_CH_NOISY && ++good_run >= hold_n)
+				st = WIM_CH_OK;
+			if (st != WIM_CH_OK && st != WIM_CH_NOISY)
+				fl[i] |= PL_S_NOT_OK |
+					 (st == WIM_CH_STUCK || st == WIM_CH_DEAD ? PL_S_FAULTY : 0);
+			if (idle[i]) {
+				double alpha = zero_alpha;
+				if (n_idle < zero_n)
+					alpha = 1.0 / (double)(n_idle + 1);
+				double dev = v - zero;
+				zero += alpha * dev;
+				var += alpha * (dev * dev - var);
+				n_idle++;
+			}
+			float fc = (float)(v - zero);
+			cond0[at] = fc;
+			sum[i] += fc;
+		}
+		c->zero_kn = zero;
+		c->var_kn2 = var;
+		c->n_idle = n_idle;
+		c->same_run = same_run;
+		c->good_run = good_run;
+		c->last_value = last;
+		c->status = st;
+		c->bad_samples += n_bad;
+	}
+}
+
+/* Which samples of a chunk, from i on, track the zero if the lane's event state stays. */
+static void idle_mask(const struct pl_lane *l, int i, int n, uint8_t *idle)
+{
+	for (int64_t k = l->k; i < n; i++, k++)
+		idle[i] = !l->in_event && k >= l->ev_quiet_until_k;
+}
+
+/* n <= PL_CHUNK samples of a lane, src's samples i0... The channels are processed a column at a
+ * time, on the assumption that the lane's event state holds over the chunk; the detection then
+ * runs sample by sample, and where an event opens or closes the columns are made again from the
+ * chunk's start with the new state (the samples before it come out the same). The result is
+ * that of processing each sample in turn. */
+static void lane_chunk(struct wim_pipeline *p, struct pl_lane *l, const struct pl_src *src, size_t i0, int n)
+{
+	const struct wim_processing_cfg *pc = &p->cfg->processing;
+	double sum[PL_CHUNK];
+	uint8_t fl[PL_CHUNK], idle[PL_CHUNK] = { 0 };
+	struct pl_channel saved[2 * WIM_MAX_BARS];
+	const int nb = l->n_bearings;
+	for (int s = 0; s < nb; s++)
+		saved[s] = *l->chp[s];
+	const size_t pos0 = l->ring_pos;
+	memset(fl, 0, (size_t)n);
+	lane_gap_column(p, l, src, i0, n, fl);
+	int gap_ok_end = l->gap_ok;
+	idle_mask(l, 0, n, idle);
+	lane_bearing_columns(l, src, i0, n, idle, sum, fl);
+	for (int i = 0; i < n; i++) {
+		int was_in_event = l->in_event;
+		int bad = (fl[i] & PL_S_SENSOR ? PL_BAD_SENSOR : 0) | (src->data_ok ? 0 : PL_BAD_DATA_GAP);
+		l->gap_ok = !(fl[i] & PL_S_GAP_BAD);
+		l->bad[l->ring_pos] = (uint8_t)bad;
+		if (fl[i] & PL_S_SATURATED)
+			l->ev_flags |= WIM_FLAG_SATURATED;
+		if (bad & PL_BAD_SENSOR)
+			l->ev_flags |= WIM_FLAG_SENSOR_FAULT;
+		if (bad & PL_BAD_DATA_GAP)
+			l->ev_flags |= WIM_FLAG_DATA_GAP;
+		/* detection with hysteresis on the lane sum (thresholds follow the noise, per frame) */
+		if (!l->in_event) {
+			if (l->k >= l->warmup_k && sum[i] > l->thr_on_kn) {
+				l->in_event = 1;
+				l->h.in_event = 1;
+				l->ev_start_k = l->k - (int64_t)(pc->pre_s * l->rate_hz);
+				if (l->ev_start_k < l->k_base)
+					l->ev_start_k = l->k_base;
+				l->ev_last_above_k = l->k;
+				/* faults already present on the lane */
+				l->ev_flags = 0;
+				if (fl[i] & PL_S_NOT_OK)
+					l->ev_flags |= WIM_FLAG_SENSOR_FAULT;
+				if (!l->gap_ok)
+					l->ev_flags |= WIM_FLAG_GAP_FALLBACK;
+			}
+		} else {
+			if (fabs(sum[i]) > l->thr_off_kn)
+				l->ev_last_above_k = l->k;
+			if (fl[i] & PL_S_FAULTY)
 				l->ev_flags |= WIM_FLAG_SENSOR_FAULT;
 		}
+		l->k++;
+		if (++l->ring_pos == l->ring_n)
+			l->ring_pos = 0;
+		if (l->in_event) {
+			if (l->k - l->ev_last_above_k > l->quiet_k)
+				close_event(p, l, 0);
+			else if (l->k - l->ev_start_k > l->max_event_k)
+				close_event(p, l, 1);
+		}
+		if (l->in_event != was_in_event && i + 1 < n) {
+			/* the zero tracking changes from the next sample on: the columns again */
+			idle_mask(l, i + 1, n, idle);
+			size_t pos = l->ring_pos;
+			l->ring_pos = pos0;
+			for (int s = 0; s < nb; s++)
+				*l->chp[s] = saved[s];
+			for (int j = 0; j < n; j++)
+				fl[j] &= PL_S_GAP_BAD;
+			lane_bearing_columns(l, src, i0, n, idle, sum, fl);
+			l->ring_pos = pos;
+		}
 	}
-	l->k++;
-	if (++l->ring_pos == l->ring_n)
-		l->ring_pos = 0;
-	if (l->in_event) {
-		if (l->k - l->ev_last_above_k > l->quiet_k)
-			close_event(p, l, 0);
-		else if (l->k - l->ev_start_k > l->max_event_k)
-			close_event(p, l, 1);
-	}
+	l->gap_ok = gap_ok_end;
+}
+
+/* n samples of a lane from src, in chunks. */
+static void lane_samples(struct wim_pipeline *p, struct pl_lane *l, const struct pl_src *src, size_t n)
+{
+	size_t chunk = (size_t)(0.5 * PL_RING_S * l->rate_hz);
+	if (chunk > PL_CHUNK)
+		chunk = PL_CHUNK;
+	if (chunk < 1)
+		chunk = 1;
+	for (size_t i0 = 0; i0 < n; i0 += chunk)
+		lane_chunk(p, l, src, i0, (int)(n - i0 < chunk ? n - i0 : chunk));
 }
 
 /* Once per frame: detection thresholds from the idle noise, zero-tracking constants. */
@@ -368,13 +528,12 @@ static void lane_frame_params(struct wim_pipeline *p, struct pl_lane *l)
 /* Data lost: the timeline goes on with missing samples if the hole is short, else restarts. */
 static void lane_hole(struct wim_pipeline *p, struct pl_lane *l, int64_t n_missing)
 {
-	double values[PL_MAX_SLOTS];
-	for (int s = 0; s < PL_MAX_SLOTS; s++)
-		values[s] = NAN;
 	lane_frame_params(p, l);
 	if (n_missing <= (int64_t)(l->ring_n / 4)) {
-		for (int64_t i = 0; i < n_missing; i++)
-			lane_sample(p, l, values, 0);
+		struct pl_src src = { .data_ok = 0 };
+		for (int s = 0; s < PL_MAX_SLOTS; s++)
+			src.col[s] = -1;
+		lane_samples(p, l, &src, (size_t)n_missing);
 		return;
 	}
 	if (l->in_event) {
@@ -480,41 +639,22 @@ int wim_pipeline_push(struct wim_pipeline *p, const struct wim_frame_view *f)
 		if (st->map[c] >= 0)
 			p->ch[st->map[c]].seen = 1;
 	lane_frame_params(p, l);
-	/* the frame's channels that feed the lane, with their slot and scaling */
-	int n_used = 0, used_c[PL_MAX_SLOTS], used_slot[PL_MAX_SLOTS];
-	double used_scale[PL_MAX_SLOTS], used_offset[PL_MAX_SLOTS];
-	for (int c = 0; c < st->n_map && n_used < PL_MAX_SLOTS; c++) {
+	/* the frame's channels that feed the lane: each slot's column and scaling */
+	struct pl_src src = { .payload = f->payload,
+			      .stride = 4u * h->channel_count,
+			      .f32 = h->encoding == WIM_ENC_F32_KN,
+			      .data_ok = 1 };
+	for (int s = 0; s < PL_MAX_SLOTS; s++)
+		src.col[s] = -1;
+	for (int c = 0; c < st->n_map; c++) {
 		int pc = st->map[c];
 		if (pc < 0)
 			continue;
-		used_c[n_used] = c;
-		used_slot[n_used] = p->ch[pc].slot;
-		used_scale[n_used] = p->ch[pc].scale;
-		used_offset[n_used] = p->ch[pc].offset;
-		n_used++;
+		src.col[p->ch[pc].slot] = c;
+		src.scale[p->ch[pc].slot] = p->ch[pc].scale;
+		src.offset[p->ch[pc].slot] = p->ch[pc].offset;
 	}
-	double values[PL_MAX_SLOTS];
-	for (int s = 0; s < PL_MAX_SLOTS; s++)
-		values[s] = NAN;
-	const uint8_t *pl = f->payload;
-	size_t stride = 4u * h->channel_count;
-	for (unsigned k = 0; k < h->samples_per_channel; k++, pl += stride) {
-		for (int u = 0; u < n_used; u++) {
-			const uint8_t *q = pl + 4 * used_c[u];
-			uint32_t bits = (uint32_t)q[0] | ((uint32_t)q[1] << 8) | ((uint32_t)q[2] << 16) |
-					((uint32_t)q[3] << 24);
-			double raw;
-			if (h->encoding == WIM_ENC_F32_KN) {
-				float fv;
-				memcpy(&fv, &bits, sizeof(fv));
-				raw = fv;
-			} else {
-				raw = (double)(int32_t)bits;
-			}
-			values[used_slot[u]] = raw * used_scale[u] + used_offset[u];
-		}
-		lane_sample(p, l, values, 1);
-	}
+	lane_samples(p, l, &src, h->samples_per_channel);
 	l->last_t_ns = pl_lane_t_ns(l, l->k);
 	/* the gap per opening, from the filtered total */
 	const struct wim_joint_geometry *g = &l->cfg->geom;
