@@ -272,7 +272,10 @@ void wim_config_defaults(struct wim_config *c)
 	p->detect_on_kn = 0.8; /* a motorcycle axle carries 1.3-2.3 kN; 16 x the idle noise of 6 load cells */
 	p->detect_off_kn = 0.4;
 	p->detect_sigma = 6.0;
-	p->zero_tau_s = 10.0; /* slow against axles (ms), fast against thermal drift (hours) */
+	/* slow against axles (ms); fast against the load cells' drift: the zero lags a random
+	 * walk by its increments over the time constant, and a zero off by a few N tips a light
+	 * axle's moment times (docs/correction.md) */
+	p->zero_tau_s = 1.0;
 	p->pre_s = 0.2;
 	p->post_s = 0.3; /* covers ringing_s */
 	p->max_event_s = 8.0; /* a 16.5 m truck at 8 km/h */

@@ -73,7 +73,7 @@ processing:
   detect_on_kn: 0.8            # event starts above this on the lane sum, 0.01..1000 kN
   detect_off_kn: 0.4           # and ends below this, 0.005..1000 kN, not above detect_on_kn
   detect_sigma: 6              # ... or this many idle-noise standard deviations if higher, 0..100
-  zero_tau_s: 10               # zero tracking time constant while idle, 0.1..86400 s
+  zero_tau_s: 1                # zero tracking time constant while idle, 0.1..86400 s
   pre_s: 0.2                   # context kept before an event, 0..5 s
   post_s: 0.3                  # and after it, 0..5 s, at least ringing_s
   max_event_s: 8               # longer events are cut (PARTIAL), 0.5..120 s
