@@ -574,7 +574,10 @@ int wim_pipeline_push(struct wim_pipeline *p, const struct wim_frame_view *f)
 		return 0;
 	}
 	struct pl_lane *l = &p->lanes[st->lane_index];
-	if (h->channel_count < st->n_map || (st->rate_hz && h->sample_rate_hz != st->rate_hz)) {
+	/* a timestamp more than 146 years from the epoch is no clock: counted with the frames of
+	 * the wrong layout, and the time arithmetic below cannot overflow */
+	if (h->channel_count < st->n_map || (st->rate_hz && h->sample_rate_hz != st->rate_hz) ||
+	    h->t0_ns > PL_T_MAX_NS || h->t0_ns < -PL_T_MAX_NS) {
 		st->h.wrong_layout++;
 		return 0;
 	}
@@ -592,16 +595,22 @@ int wim_pipeline_push(struct wim_pipeline *p, const struct wim_frame_view *f)
 			st->h.seq_gaps++;
 			st->h.frames_lost += (uint64_t)d;
 		}
-		int64_t expect = st->next_t_ns + (int64_t)d * h->samples_per_channel * period_ns;
-		int64_t jump = h->t0_ns - expect;
-		if (llabs(jump) > period_ns / 2 + 1) {
+		/* where this frame should start; a sequence jump of billions of frames is a jump of
+		 * the clock as well (the product can leave int64) */
+		int64_t span, expect, jump;
+		if (__builtin_mul_overflow((int64_t)d * h->samples_per_channel, period_ns, &span) ||
+		    __builtin_add_overflow(st->next_t_ns, span, &expect) ||
+		    __builtin_sub_overflow(h->t0_ns, expect, &jump))
+			jump = INT64_MAX;
+		bool clock_jump = jump > period_ns / 2 + 1 || jump < -(period_ns / 2 + 1);
+		if (clock_jump) {
 			st->h.clock_jumps++;
 			if (l->in_event)
 				l->ev_flags |= WIM_FLAG_CLOCK;
 		}
 		if (d > 0)
 			lane_hole(p, l, (int64_t)d * h->samples_per_channel);
-		if (llabs(jump) > period_ns / 2 + 1 || !l->timeline_ok) {
+		if (clock_jump || !l->timeline_ok) {
 			/* re-anchor the timeline at this frame */
 			if (l->in_event && jump < 0) {
 				l->ev_flags |= WIM_FLAG_CLOCK;

@@ -12,6 +12,7 @@
 #define PL_MAX_PENDING 256 /* axles waiting for straddle merging and assembly */
 #define PL_BAD_SENSOR 1 /* a channel value was unusable and replaced by 0 */
 #define PL_BAD_DATA_GAP 2 /* the sample was lost (sequence gap) */
+#define PL_T_MAX_NS ((int64_t)1 << 62) /* frame times beyond ±2^62 ns (146 years) are refused */
 #define PL_FAULT_HOLD_S 1.0 /* clean data a faulty channel must give before it counts as ok again */
 
 struct pl_channel {

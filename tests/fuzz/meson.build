@@ -6,6 +6,7 @@ fuzz_targets = {
   'yaml' : 'fuzz_yaml.c',
   'meta' : 'fuzz_meta.c',
   'config' : 'fuzz_config.c',
+  'pipeline' : 'fuzz_pipeline.c',
 }
 foreach name, src : fuzz_targets
   drv = executable('fuzz_' + name + '_replay', [src, 'fuzz_driver.c'],
