@@ -791,13 +791,18 @@ static int64_t used_bytes(sqlite3 *db)
 	return (pages - free_pages) * query_int(db, "PRAGMA page_size", 4096);
 }
 
-/* one statement in its own transaction; number of rows changed or -1 */
-static int64_t delete_in_txn(struct wimd_archive *a, const char *sql, int64_t arg, int limit)
+/* one statement in its own transaction, ?1 = arg (or text, if given), ?2 = limit; number of
+ * rows changed or -1 */
+static int64_t delete_in_txn_as(struct wimd_archive *a, const char *sql, int64_t arg, const char *text,
+				int limit)
 {
 	sqlite3_stmt *s = NULL;
 	int rc = sqlite3_prepare_v2(a->db, sql, -1, &s, NULL);
 	if (rc == SQLITE_OK) {
-		sqlite3_bind_int64(s, 1, arg);
+		if (text)
+			sqlite3_bind_text(s, 1, text, -1, SQLITE_TRANSIENT);
+		else
+			sqlite3_bind_int64(s, 1, arg);
 		sqlite3_bind_int(s, 2, limit);
 		rc = exec(a->db, "BEGIN IMMEDIATE");
 	}
@@ -818,14 +823,24 @@ static int64_t delete_in_txn(struct wimd_archive *a, const char *sql, int64_t ar
 	return n;
 }
 
+static int64_t delete_in_txn(struct wimd_archive *a, const char *sql, int64_t arg, int limit)
+{
+	return delete_in_txn_as(a, sql, arg, NULL, limit);
+}
+
+/* Vehicles go by when they were archived and in the order they were, never by their own time:
+ * that is the DAQ's, and a DAQ whose clock is unsynchronised (1970) or years off would have
+ * its records deleted at once, or never. Ids grow with insertion, so only the oldest ?2 rows
+ * are looked at (no scan of the table). */
 static const char del_vehicles_before[] =
-	"DELETE FROM vehicles WHERE id IN (SELECT id FROM vehicles WHERE t_ns < ?1 ORDER BY t_ns LIMIT ?2)";
+	"DELETE FROM vehicles WHERE id IN (SELECT id FROM vehicles WHERE id < (SELECT min(id) FROM vehicles)"
+	" + ?2 AND archived_at < ?1)";
 static const char del_health_before[] =
 	"DELETE FROM health WHERE id IN (SELECT id FROM health WHERE t_ns < ?1 ORDER BY t_ns LIMIT ?2)";
 static const char del_events_before[] = "DELETE FROM source_events WHERE id IN (SELECT id FROM source_events "
 					"WHERE t_ns < ?1 ORDER BY t_ns LIMIT ?2)";
 static const char del_oldest_vehicles[] =
-	"DELETE FROM vehicles WHERE id IN (SELECT id FROM vehicles WHERE ?1 = ?1 ORDER BY t_ns LIMIT ?2)";
+	"DELETE FROM vehicles WHERE id IN (SELECT id FROM vehicles WHERE ?1 = ?1 ORDER BY id LIMIT ?2)";
 static const char del_oldest_health[] =
 	"DELETE FROM health WHERE id IN (SELECT id FROM health WHERE ?1 = ?1 ORDER BY t_ns LIMIT ?2)";
 
@@ -843,7 +858,9 @@ static bool retention(struct wimd_archive *a)
 	bool more = false;
 	if (a->cfg.retention_days > 0) {
 		int64_t cutoff = real_ns() - (int64_t)(a->cfg.retention_days * 86400.0 * 1e9);
-		int64_t n = delete_in_txn(a, del_vehicles_before, cutoff, RETENTION_CHUNK);
+		char cutoff_utc[40];
+		wim_time_format_utc(cutoff, cutoff_utc, sizeof(cutoff_utc));
+		int64_t n = delete_in_txn_as(a, del_vehicles_before, 0, cutoff_utc, RETENTION_CHUNK);
 		if (n > 0) {
 			deleted += n;
 			count_deleted(a, n);
@@ -873,9 +890,13 @@ static bool retention(struct wimd_archive *a)
 				if (n > 0) {
 					deleted += n;
 					count_deleted(a, n);
-					/* nothing older than the oldest vehicle is worth its space */
-					int64_t oldest =
-						query_int(a->db, "SELECT min(t_ns) FROM vehicles", INT64_MAX);
+					/* nothing older than the oldest vehicle is worth its space (by
+					 * when it was archived: health and events carry the wall time) */
+					int64_t oldest = query_int(a->db,
+								   "SELECT CAST((julianday(archived_at) - "
+								   "2440587.5) * 86400e9 AS INTEGER)"
+								   " FROM vehicles ORDER BY id LIMIT 1",
+								   INT64_MAX);
 					delete_in_txn(a, del_health_before, oldest, 4 * RETENTION_CHUNK);
 					delete_in_txn(a, del_events_before, oldest, 4 * RETENTION_CHUNK);
 				}
@@ -1856,10 +1877,11 @@ static char *health_json(const struct wimd_health *h)
 	json_t *lanes = json_array();
 	for (int i = 0; i < h->pipeline.n_lanes && i < WIM_MAX_LANES; i++) {
 		const struct wim_lane_health *l = &h->pipeline.lanes[i];
-		json_array_append_new(
-			lanes, json_pack("{s:i,s:I,s:I,s:I,s:f,s:i}", "lane", l->lane, "vehicles",
-					 (json_int_t)l->vehicles, "axles", (json_int_t)l->axles, "flagged",
-					 (json_int_t)l->flagged, "gap_mm", l->gap_mm, "gap_ok", l->gap_ok));
+		json_array_append_new(lanes, json_pack("{s:i,s:I,s:I,s:I,s:f,s:i,s:I}", "lane", l->lane,
+						       "vehicles", (json_int_t)l->vehicles, "axles",
+						       (json_int_t)l->axles, "flagged",
+						       (json_int_t)l->flagged, "gap_mm", l->gap_mm, "gap_ok",
+						       l->gap_ok, "zero_resets", (json_int_t)l->zero_resets));
 	}
 	json_t *ch = json_array();
 	for (int i = 0; i < h->pipeline.n_channels && i < WIM_CFG_MAX_CHANNELS; i++) {

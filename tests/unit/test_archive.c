@@ -723,26 +723,42 @@ static void retention_by_age(void **state)
 	wimd_archive_opts_default(&o);
 	o.maintenance_s = 0.05;
 	o.outbox_sinks = "mqtt";
+	/* ten records archived ten days ago (made so in the file), ten today; ten more today from a
+	 * DAQ whose clock says 1970: retention goes by when a record was archived, not by the
+	 * DAQ's time, so only the first ten go */
 	struct wimd_archive *a = open_ok(&c, &o, NULL);
 	int64_t now = now_ns(), day = 86400 * WIM_NS_PER_S;
 	assert_int_equal(submit_n(a, 0, 10, now - 10 * day, 60 * WIM_NS_PER_S, 200, false), 10);
+	assert_int_equal(wimd_archive_sync(a, 10), 0);
+	wimd_archive_close(a);
+	sqlite3 *db = db_open();
+	char old_utc[40], sql[160];
+	wim_time_format_utc(now - 10 * day, old_utc, sizeof(old_utc));
+	snprintf(sql, sizeof(sql), "UPDATE vehicles SET archived_at = '%s'", old_utc);
+	assert_int_equal(sqlite3_exec(db, sql, NULL, NULL, NULL), SQLITE_OK);
+	sqlite3_close(db);
+	a = open_ok(&c, &o, NULL);
 	assert_int_equal(submit_n(a, 10, 10, now - 4 * day, 60 * WIM_NS_PER_S, 200, false), 10);
+	assert_int_equal(submit_n(a, 20, 10, 1000 * WIM_NS_PER_S, 60 * WIM_NS_PER_S, 200, false), 10);
 	WAIT_FOR(a, S->deleted >= 10, 5000);
 	sleep_ms(150);
 	assert_int_equal(stats_of(a).deleted, 10);
 	wimd_archive_close(a);
-	sqlite3 *db = db_open();
-	assert_int_equal(q_int(db, "SELECT count(*) FROM vehicles"), 10);
+	db = db_open();
+	assert_int_equal(q_int(db, "SELECT count(*) FROM vehicles"), 20);
 	assert_int_equal(
-		q_int(db, "SELECT count(*) FROM vehicles WHERE t_ns < %lld", (long long)(now - 5 * day)), 0);
+		q_int(db, "SELECT count(*) FROM vehicles WHERE t_ns < %lld", (long long)(now - 5 * day)), 10);
+	assert_int_equal(
+		q_int(db, "SELECT count(*) FROM vehicles WHERE t_ns < %lld", (long long)(now - 9 * day)),
+		10); /* the 1970 ones */
 	/* children went with their vehicles */
-	assert_int_equal(q_int(db, "SELECT count(*) FROM snippets"), 10);
-	assert_int_equal(q_int(db, "SELECT count(*) FROM outbox"), 10);
+	assert_int_equal(q_int(db, "SELECT count(*) FROM snippets"), 20);
+	assert_int_equal(q_int(db, "SELECT count(*) FROM outbox"), 20);
 	assert_int_equal(
 		q_int(db,
 		      "SELECT count(*) FROM axles WHERE record_id NOT IN (SELECT record_id FROM vehicles)"),
 		0);
-	assert_true(q_int(db, "SELECT count(*) FROM axles") >= 20);
+	assert_true(q_int(db, "SELECT count(*) FROM axles") >= 40);
 	sqlite3_close(db);
 }
 
