@@ -61,6 +61,9 @@ struct wimd_process {
 	/* each channel's status and bad-sample count at the last health report (for the log) */
 	enum wim_channel_status ch_status_seen[WIM_CFG_MAX_CHANNELS];
 	uint64_t ch_bad_seen[WIM_CFG_MAX_CHANNELS];
+	/* counters at the last report: alarms are raised on what they added since */
+	uint64_t refused_seen[WIM_MAX_STREAMS], zero_resets_seen[WIM_MAX_LANES];
+	uint64_t records_dropped_seen, archive_errors_seen;
 };
 
 static void on_vehicle(void *ctx, const struct wim_vehicle_record *r, const struct wim_snippet *sn, int n)
@@ -262,32 +265,68 @@ static void check_idle(struct wimd_process *p)
 	}
 }
 
+/* a counter's increase since the last report, which becomes the new mark (a pipeline or
+ * archive made anew starts from 0 again) */
+static uint64_t since(uint64_t now, uint64_t *seen)
+{
+	uint64_t d = now >= *seen ? now - *seen : now;
+	*seen = now;
+	return d;
+}
+
+/* The first active alarm: states that hold now, and counters that grew since the last report
+ * (a transient error raises the alarm for one report, not for the rest of the run). */
 static void first_alarm(struct wimd_process *p, struct wimd_health *h)
 {
-	for (int i = 0; i < p->n_sources && !h->alarm[0]; i++) {
+	char a[sizeof(h->alarm)] = "";
+	for (int i = 0; i < p->n_sources; i++) {
 		struct wimd_source *s = p->sources[i];
-		uint64_t d = atomic_load(&s->stats.dropped_full);
-		if (d > p->dropped_seen[i])
-			snprintf(h->alarm, sizeof(h->alarm),
-				 "source %s: %" PRIu64 " frames dropped (queue full)", s->cfg.name,
-				 d - p->dropped_seen[i]);
-		p->dropped_seen[i] = d;
+		uint64_t d = since(atomic_load(&s->stats.dropped_full), &p->dropped_seen[i]);
+		if (d && !a[0])
+			snprintf(a, sizeof(a), "source %s: %" PRIu64 " frames dropped (queue full)",
+				 s->cfg.name, d);
 	}
-	for (int i = 0; i < p->n_sources && !h->alarm[0]; i++) {
+	for (int i = 0; i < p->n_sources && !a[0]; i++) {
 		int st = h->sources[i].state;
 		if (st == WIMD_SRC_STALLED || st == WIMD_SRC_RECONNECTING)
-			snprintf(h->alarm, sizeof(h->alarm), "source %s: %s", h->sources[i].name,
+			snprintf(a, sizeof(a), "source %s: %s", h->sources[i].name,
 				 wimd_source_state_str(st));
 	}
 	/* before the first frame every channel reads missing: that is the sources' alarm */
-	for (int c = 0; c < h->pipeline.n_channels && !h->alarm[0] && p->frames; c++)
+	for (int c = 0; c < h->pipeline.n_channels && !a[0] && p->frames; c++)
 		if (h->pipeline.channels[c].status != WIM_CH_OK)
-			snprintf(h->alarm, sizeof(h->alarm), "channel %s %s", h->pipeline.channels[c].name,
+			snprintf(a, sizeof(a), "channel %s %s", h->pipeline.channels[c].name,
 				 wim_channel_status_str(h->pipeline.channels[c].status));
-	if (!h->alarm[0] && h->records_dropped)
-		snprintf(h->alarm, sizeof(h->alarm), "%" PRIu64 " records dropped", h->records_dropped);
-	if (!h->alarm[0] && h->archive_errors)
-		snprintf(h->alarm, sizeof(h->alarm), "archive: %" PRIu64 " errors", h->archive_errors);
+	for (int i = 0; i < h->pipeline.n_streams && i < WIM_MAX_STREAMS; i++) {
+		const struct wim_stream_health *st = &h->pipeline.streams[i];
+		uint64_t d = since(st->wrong_layout + st->reordered + st->duplicates, &p->refused_seen[i]);
+		if (d && !a[0])
+			snprintf(a, sizeof(a),
+				 "stream %" PRIu32 ": %" PRIu64
+				 " frames refused (wrong layout, late or twice)",
+				 st->stream_id, d);
+	}
+	for (int i = 0; i < h->pipeline.n_lanes && i < WIM_MAX_LANES; i++) {
+		const struct wim_lane_health *l = &h->pipeline.lanes[i];
+		uint64_t d = since(l->zero_resets, &p->zero_resets_seen[i]);
+		if (d) {
+			log_warning("proc",
+				    "lane %d: the load cells' zero taken again %" PRIu64
+				    " times: loaded after an event cut at max_event_s (the zero stepped, or "
+				    "a vehicle stands on the joint)",
+				    l->lane, d);
+			if (!a[0])
+				snprintf(a, sizeof(a), "lane %d: zero taken again after a cut event",
+					 l->lane);
+		}
+	}
+	uint64_t dropped = since(h->records_dropped, &p->records_dropped_seen);
+	uint64_t errors = since(h->archive_errors, &p->archive_errors_seen);
+	if (!a[0] && dropped)
+		snprintf(a, sizeof(a), "%" PRIu64 " records dropped", dropped);
+	if (!a[0] && errors)
+		snprintf(a, sizeof(a), "archive: %" PRIu64 " errors", errors);
+	memcpy(h->alarm, a, sizeof(a));
 }
 
 static void make_health(struct wimd_process *p, struct wimd_health *h)

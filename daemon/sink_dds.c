@@ -188,6 +188,7 @@ static void fill_health(struct dds_sink *d, const struct wimd_health *h)
 			.flagged = l->flagged,
 			.steer_drift_factor = l->steer_drift_factor,
 			.channels_faulty = faulty,
+			.zero_resets = l->zero_resets,
 		};
 	}
 	o->lanes._length = n;

@@ -162,13 +162,8 @@ static int lane_start(struct wim_pipeline *p, struct pl_lane *l, uint32_t rate_h
 		/* an event's window starts pre_s before its first sample above the threshold and
 		 * is cut max_event_s after that start, so its pre- and post-samples are within
 		 * max_event_s; the margin covers the last frame's samples */
-		l->ring_n = (size_t)((pc->max_event_s + PL_RING_S) * rate_hz);
-		l->cond = calloc(l->ring_n * (size_t)l->n_slots, sizeof(float));
-		l->raw = calloc(l->ring_n * (size_t)l->n_slots, sizeof(float));
-		l->bad = calloc(l->ring_n, 1);
-		if (!l->cond || !l->raw || !l->bad)
-			return -ENOMEM;
-		size_t need = l->ring_n * (size_t)(l->n_slots + 8);
+		size_t ring_n = (size_t)((pc->max_event_s + PL_RING_S) * rate_hz);
+		size_t need = ring_n * (size_t)(l->n_slots + 8);
 		if (need > p->work_n) {
 			double *w = realloc(p->work, need * sizeof(double));
 			if (!w)
@@ -176,6 +171,20 @@ static int lane_start(struct wim_pipeline *p, struct pl_lane *l, uint32_t rate_h
 			p->work = w;
 			p->work_n = need;
 		}
+		/* all or nothing: the next frame tries again on a failure */
+		float *cond = calloc(ring_n * (size_t)l->n_slots, sizeof(float));
+		float *raw = calloc(ring_n * (size_t)l->n_slots, sizeof(float));
+		uint8_t *bad = calloc(ring_n, 1);
+		if (!cond || !raw || !bad) {
+			free(cond);
+			free(raw);
+			free(bad);
+			return -ENOMEM;
+		}
+		l->ring_n = ring_n;
+		l->cond = cond;
+		l->raw = raw;
+		l->bad = bad;
 	}
 	l->t_base_ns = t0_ns;
 	l->k_base = l->k;
@@ -380,11 +389,16 @@ static void lane_bearing_columns(struct pl_lane *l, const struct pl_src *src, si
 			if (st != WIM_CH_OK && st != WIM_CH_NOISY)
 				fl[i] |= PL_S_NOT_OK |
 					 (st == WIM_CH_STUCK || st == WIM_CH_DEAD ? PL_S_FAULTY : 0);
-			if (idle[i]) {
+			if (idle[i] && !fault) {
 				double alpha = zero_alpha;
-				if (n_idle < zero_n)
-					alpha = 1.0 / (double)(n_idle + 1);
 				double dev = v - zero;
+				if (n_idle < zero_n) {
+					alpha = 1.0 / (double)(n_idle + 1);
+				} else if (dev * dev > PL_ZERO_CLIP2 * (var + PL_ZERO_SD_MIN2)) {
+					/* a spike moves the zero and the noise by a bounded step only: one
+					 * wild sample must not blind the detection for minutes */
+					dev = copysign(sqrt(PL_ZERO_CLIP2 * (var + PL_ZERO_SD_MIN2)), dev);
+				}
 				zero += alpha * dev;
 				var += alpha * (dev * dev - var);
 				n_idle++;
@@ -402,6 +416,32 @@ static void lane_bearing_columns(struct pl_lane *l, const struct pl_src *src, si
 		c->status = st;
 		c->bad_samples += n_bad;
 	}
+}
+
+/* After an event cut at its longest that left the lane loaded: each load cell's zero moves by
+ * its mean over the last PL_REZERO_S, so that the lane can be idle again (a load cell whose
+ * zero stepped would otherwise keep the lane in one cut event after the other, for ever). A
+ * vehicle standing on the joint is taken into the zero and leaves it again by the idle
+ * tracking once it has gone. Counted in the lane's health (zero_resets). */
+static void lane_rezero(struct pl_lane *l)
+{
+	size_t n = (size_t)(PL_REZERO_S * l->rate_hz);
+	if (n < 1)
+		n = 1;
+	if (n > l->ring_n / 2)
+		n = l->ring_n / 2;
+	for (int s = 0; s < l->n_bearings; s++) {
+		double sum = 0;
+		size_t pos = (l->ring_pos + l->ring_n - n) % l->ring_n;
+		for (size_t i = 0; i < n; i++) {
+			sum += l->cond[pos * (size_t)l->n_slots + (size_t)s];
+			if (++pos == l->ring_n)
+				pos = 0;
+		}
+		l->chp[s]->zero_kn += sum / (double)n;
+	}
+	l->rezero = 0;
+	l->h.zero_resets++;
 }
 
 /* Which samples of a chunk, from i on, track the zero if the lane's event state stays. */
@@ -423,6 +463,8 @@ static void lane_chunk(struct wim_pipeline *p, struct pl_lane *l, const struct p
 	uint8_t fl[PL_CHUNK], idle[PL_CHUNK] = { 0 };
 	struct pl_channel saved[2 * WIM_MAX_BARS];
 	const int nb = l->n_bearings;
+	if (l->rezero)
+		lane_rezero(l);
 	for (int s = 0; s < nb; s++)
 		saved[s] = *l->chp[s];
 	const size_t pos0 = l->ring_pos;
@@ -444,7 +486,7 @@ static void lane_chunk(struct wim_pipeline *p, struct pl_lane *l, const struct p
 			l->ev_flags |= WIM_FLAG_DATA_GAP;
 		/* detection with hysteresis on the lane sum (thresholds follow the noise, per frame) */
 		if (!l->in_event) {
-			if (l->k >= l->warmup_k && sum[i] > l->thr_on_kn) {
+			if (l->k >= l->warmup_k && !l->rezero && sum[i] > l->thr_on_kn) {
 				l->in_event = 1;
 				l->h.in_event = 1;
 				l->ev_start_k = l->k - (int64_t)(pc->pre_s * l->rate_hz);
@@ -468,10 +510,15 @@ static void lane_chunk(struct wim_pipeline *p, struct pl_lane *l, const struct p
 		if (++l->ring_pos == l->ring_n)
 			l->ring_pos = 0;
 		if (l->in_event) {
-			if (l->k - l->ev_last_above_k > l->quiet_k)
+			if (l->k - l->ev_last_above_k > l->quiet_k) {
 				close_event(p, l, 0);
-			else if (l->k - l->ev_start_k > l->max_event_k)
+			} else if (l->k - l->ev_start_k > l->max_event_k) {
 				close_event(p, l, 1);
+				/* still loaded after the longest event: the load cells' zero has moved
+				 * (or a vehicle stands on the joint); the zero is taken again at the
+				 * next chunk, and no event opens until then */
+				l->rezero = 1;
+			}
 		}
 		if (l->in_event != was_in_event && i + 1 < n) {
 			/* the zero tracking changes from the next sample on: the columns again */
@@ -585,12 +632,21 @@ int wim_pipeline_push(struct wim_pipeline *p, const struct wim_frame_view *f)
 	if (st->started) {
 		int32_t d = (int32_t)(h->seq - st->next_seq);
 		if (d < 0) {
-			if (d == -1)
-				st->h.duplicates++;
-			else
-				st->h.reordered++;
-			return 0;
+			/* far behind and on time, or behind for long: the DAQ restarted and counts
+			 * from its start again; that is a new start of the stream, not old frames */
+			bool restart = d < -PL_REORDER_FRAMES && (h->t0_ns >= st->next_t_ns - WIM_NS_PER_S ||
+								  ++st->behind_run > PL_REORDER_FRAMES);
+			if (!restart) {
+				if (d == -1)
+					st->h.duplicates++;
+				else
+					st->h.reordered++;
+				return 0;
+			}
+			st->h.seq_gaps++;
+			d = 0;
 		}
+		st->behind_run = 0;
 		if (d > 0) {
 			st->h.seq_gaps++;
 			st->h.frames_lost += (uint64_t)d;
@@ -610,6 +666,13 @@ int wim_pipeline_push(struct wim_pipeline *p, const struct wim_frame_view *f)
 		}
 		if (d > 0)
 			lane_hole(p, l, (int64_t)d * h->samples_per_channel);
+		if (!clock_jump && l->timeline_ok) {
+			/* the frames' times lead: a DAQ whose sample clock runs some ppm off its
+			 * synchronised time would otherwise carry the records' times away from it,
+			 * by seconds a day at 20-50 ppm, and the lanes apart */
+			l->t_base_ns = h->t0_ns -
+				       (int64_t)((double)(l->k - l->k_base) * 1e9 / h->sample_rate_hz + 0.5);
+		}
 		if (clock_jump || !l->timeline_ok) {
 			/* re-anchor the timeline at this frame */
 			if (l->in_event && jump < 0) {
@@ -703,6 +766,20 @@ void wim_pipeline_get_health(const struct wim_pipeline *p, struct wim_pipeline_h
 		ch_h->zero_kn = ch->zero_kn;
 		ch_h->noise_kn = sqrt(ch->var_kn2);
 		ch_h->bad_samples = ch->bad_samples;
+	}
+	/* a stream that stopped while the others go on: its channels are missing, however they
+	 * were when its last frame came */
+	int64_t newest = INT64_MIN;
+	for (int i = 0; i < p->n_streams; i++)
+		if (p->streams[i].started && p->streams[i].h.last_t_ns > newest)
+			newest = p->streams[i].h.last_t_ns;
+	for (int i = 0; i < p->n_streams; i++) {
+		const struct pl_stream *st = &p->streams[i];
+		if (!st->started || st->h.last_t_ns >= newest - PL_SILENT_NS)
+			continue;
+		for (int c = 0; c < st->n_map; c++)
+			if (st->map[c] >= 0)
+				h->channels[st->map[c]].status = WIM_CH_MISSING;
 	}
 	h->n_lanes = p->n_lanes;
 	for (int l = 0; l < p->n_lanes; l++)

@@ -13,6 +13,11 @@
 #define PL_BAD_SENSOR 1 /* a channel value was unusable and replaced by 0 */
 #define PL_BAD_DATA_GAP 2 /* the sample was lost (sequence gap) */
 #define PL_T_MAX_NS ((int64_t)1 << 62) /* frame times beyond ±2^62 ns (146 years) are refused */
+#define PL_SILENT_NS INT64_C(5000000000) /* a stream this far behind the newest is silent */
+#define PL_REORDER_FRAMES 64 /* frames further behind than this are a DAQ restart, not reordering */
+#define PL_REZERO_S 0.25 /* the stretch a stepped zero is taken again from */
+#define PL_ZERO_CLIP2 64.0 /* idle deviations beyond 8 sigma are clipped in the zero tracking */
+#define PL_ZERO_SD_MIN2 (0.005 * 0.005) /* kN^2: the noise floor of that sigma */
 #define PL_FAULT_HOLD_S 1.0 /* clean data a faulty channel must give before it counts as ok again */
 
 struct pl_channel {
@@ -39,6 +44,7 @@ struct pl_stream {
 	uint32_t next_seq;
 	int64_t next_t_ns;
 	uint32_t rate_hz;
+	int behind_run; /* consecutive frames far behind the sequence (a restart after PL_REORDER_FRAMES) */
 	struct wim_stream_health h;
 };
 
@@ -115,6 +121,7 @@ struct pl_lane {
 	uint64_t stuck_n; /* an unchanged value for longer is a stuck channel */
 	uint64_t fault_hold_n; /* clean samples that end a channel's fault (PL_FAULT_HOLD_S) */
 	int in_event;
+	int rezero; /* an event was cut at max_event_s while loaded: take the zero again */
 	int64_t ev_start_k, ev_last_above_k, ev_quiet_until_k;
 	uint32_t ev_flags;
 	uint32_t next_event_id;

@@ -14,16 +14,16 @@ lanes:
       date: "2026-06-01"
       factor: 1
       speed_points:
-        - {speed_kmh: 4.99318, factor: 1.00137}
-        - {speed_kmh: 10.0954, factor: 0.99058}
+        - {speed_kmh: 4.99319, factor: 1.00136}
+        - {speed_kmh: 10.0954, factor: 0.990578}
         - {speed_kmh: 29.8993, factor: 1.00339}
-        - {speed_kmh: 49.212, factor: 1.01603}
-        - {speed_kmh: 68.6999, factor: 1.01896}
-        - {speed_kmh: 88.1506, factor: 1.02102}
-        - {speed_kmh: 107.979, factor: 1.01877}
-        - {speed_kmh: 128.291, factor: 1.01339}
-      speed_factor: 1.01044
-      min_speed_kmh: 4.9994
+        - {speed_kmh: 49.2124, factor: 1.01602}
+        - {speed_kmh: 68.7003, factor: 1.01895}
+        - {speed_kmh: 88.1514, factor: 1.02101}
+        - {speed_kmh: 107.981, factor: 1.01875}
+        - {speed_kmh: 128.294, factor: 1.01337}
+      speed_factor: 1.01043
+      min_speed_kmh: 4.99939
       max_speed_kmh: 131.474
       max_load_kn: 104.522
       residual_rel: 0.07185
@@ -41,24 +41,24 @@ lanes:
       date: "2026-06-01"
       factor: 1
       speed_points:
-        - {speed_kmh: 4.99778, factor: 1.00045}
-        - {speed_kmh: 10.0917, factor: 0.990935}
-        - {speed_kmh: 29.9765, factor: 1.00082}
-        - {speed_kmh: 49.2895, factor: 1.01444}
-        - {speed_kmh: 68.8233, factor: 1.01712}
-        - {speed_kmh: 88.3828, factor: 1.01832}
-        - {speed_kmh: 107.751, factor: 1.0209}
-        - {speed_kmh: 128.218, factor: 1.01395}
-      speed_factor: 1.00962
+        - {speed_kmh: 4.99779, factor: 1.00044}
+        - {speed_kmh: 10.0918, factor: 0.990933}
+        - {speed_kmh: 29.9766, factor: 1.00082}
+        - {speed_kmh: 49.2897, factor: 1.01443}
+        - {speed_kmh: 68.8237, factor: 1.01711}
+        - {speed_kmh: 88.3837, factor: 1.01831}
+        - {speed_kmh: 107.752, factor: 1.02089}
+        - {speed_kmh: 128.221, factor: 1.01392}
+      speed_factor: 1.00961
       min_speed_kmh: 4.99893
-      max_speed_kmh: 131.167
+      max_speed_kmh: 131.165
       max_load_kn: 104.522
       residual_rel: 0.05846
       steer_target_kn: 0
 history:
-  - date: "2026-12-13T09:46:16Z"
+  - date: "2026-12-13T10:16:41Z"
     tool: "wim-calibrate joint"
     summary: "hits.wcap: lane 1 5 modes from 43 decays, strongest 109.06 Hz zeta 0.0166; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
-  - date: "2026-12-13T09:46:19Z"
+  - date: "2026-12-13T10:16:45Z"
     tool: "wim-calibrate reference"
     summary: "method area, reference.wcap: lane 1 piecewise 1.0366, speed 1.0104, residual 7.19 %, 160 passes, heavy term; lane 2 piecewise 1.0420, speed 1.0096, residual 5.85 %, 160 passes, heavy term;"

@@ -18,6 +18,8 @@
 #include "wim/sim/rig.h"
 #include "wim_build_config.h"
 
+#define PL_REORDER_FRAMES_TEST 64 /* lib/pipeline_internal.h PL_REORDER_FRAMES */
+
 #define LANE_CHANNELS(l)                                                                                     \
 	"    channels:\n"                                                                                    \
 	"      - {name: L" #l "_B1_F, stream: " #l ", index: 0, bar: 1, end: front}\n"                       \
@@ -461,6 +463,225 @@ static void transient_fault(void **state)
 	free(res);
 }
 
+/* A frame of the rig, changed by edit() (samples, header) before it is pushed. */
+typedef void (*frame_edit)(struct wim_frame_header *h, float *vals, void *ctx);
+
+static void push_edited(struct wim_pipeline *p, int i, frame_edit edit, void *ctx)
+{
+	struct wim_frame_view v;
+	wim_frame_decode(frames.buf[i], frames.len[i], &v, NULL);
+	static float vals[7 * 250];
+	for (unsigned k = 0; k < v.h.samples_per_channel; k++)
+		for (unsigned c = 0; c < v.h.channel_count; c++)
+			vals[k * v.h.channel_count + c] = wim_frame_get_f32(&v, k, c);
+	struct wim_frame_header h = v.h;
+	edit(&h, vals, ctx);
+	uint8_t buf[8192];
+	size_t n;
+	assert_int_equal(wim_frame_encode_values(&h, vals, NULL, buf, sizeof(buf), &n), 0);
+	push_raw(p, buf, n);
+}
+
+static int64_t first_t0_ns(void)
+{
+	struct wim_frame_view v;
+	wim_frame_decode(frames.buf[0], frames.len[0], &v, NULL);
+	return v.h.t0_ns;
+}
+
+/* lane 1's load cell L1_B1_F steps by +3 kN at 10 s (an amplifier re-zeroed, a bearing
+ * settled) */
+static void edit_step(struct wim_frame_header *h, float *vals, void *ctx)
+{
+	int64_t t_step = *(int64_t *)ctx;
+	if (h->stream_id != 1)
+		return;
+	for (unsigned k = 0; k < h->samples_per_channel; k++)
+		if (h->t0_ns + (int64_t)k * 200000 >= t_step)
+			vals[k * h->channel_count + 0] += 3.0f;
+}
+
+/* The lane is loaded for good after the step: the event is cut at max_event_s, the zero is
+ * taken again and the lane's later vehicles are measured and valid (before: one cut event
+ * after the other, every later record of the lane invalid). */
+static void zero_step(void **state)
+{
+	struct result *res = calloc(1, sizeof(*res));
+	struct wim_pipeline *p = new_pipeline(res);
+	int64_t t_step = first_t0_ns() + 10000000000LL;
+	for (int i = 0; i < frames.n; i++)
+		push_edited(p, i, edit_step, &t_step);
+	wim_pipeline_flush(p);
+	int64_t after = t_step + (int64_t)(cfg.processing.max_event_s * 1e9) + 3000000000LL;
+	int later = 0, truth_later = 0;
+	for (int t = 0; t < frames.n_truth; t++)
+		truth_later += frames.truth[t].lanes_mask == 1 && frames.truth[t].t_ns > after;
+	for (int i = 0; i < res->n; i++)
+		if (res->r[i].lanes_mask == 1 && res->r[i].t_ns > after) {
+			later++;
+			assert_true(res->r[i].valid);
+		}
+	assert_true(truth_later >= 2);
+	assert_int_equal(later, truth_later);
+	struct wim_pipeline_health h;
+	wim_pipeline_get_health(p, &h);
+	assert_true(h.lanes[0].zero_resets >= 1);
+	assert_int_equal(h.lanes[1].zero_resets, 0);
+	wim_pipeline_free(p);
+	free(res);
+}
+
+/* stream 1's DAQ restarts half-way and counts its frames from 0 again */
+static void edit_restart(struct wim_frame_header *h, float *vals, void *ctx)
+{
+	(void)vals;
+	const uint32_t *half = ctx;
+	if (h->stream_id == 1 && h->seq >= *half)
+		h->seq -= *half;
+	else if (h->stream_id == 1)
+		h->seq += 1000000; /* it had been running for a while */
+}
+
+/* Frames after a DAQ restart are a new start of the stream, not reordered old frames: the
+ * lane's vehicles after it are all there (before: every frame refused until the counter
+ * caught up). */
+static void seq_restart(void **state)
+{
+	struct result *base = calloc(1, sizeof(*base)), *res = calloc(1, sizeof(*res));
+	struct wim_pipeline *p = new_pipeline(base);
+	for (int i = 0; i < frames.n; i++)
+		push_raw(p, frames.buf[i], frames.len[i]);
+	wim_pipeline_flush(p);
+	wim_pipeline_free(p);
+	uint32_t half = 400; /* stream 1's frame 400: 20 s */
+	p = new_pipeline(res);
+	for (int i = 0; i < frames.n; i++)
+		push_edited(p, i, edit_restart, &half);
+	wim_pipeline_flush(p);
+	int n_base = 0, n_res = 0;
+	for (int i = 0; i < base->n; i++)
+		n_base += base->r[i].lanes_mask == 1;
+	for (int i = 0; i < res->n; i++)
+		n_res += res->r[i].lanes_mask == 1;
+	assert_true(n_res >= n_base - 1);
+	struct wim_pipeline_health h;
+	wim_pipeline_get_health(p, &h);
+	assert_true(h.streams[0].seq_gaps >= 1);
+	assert_true(h.streams[0].reordered <= PL_REORDER_FRAMES_TEST);
+	wim_pipeline_free(p);
+	free(base);
+	free(res);
+}
+
+/* stream 1's sample clock runs 1000 ppm slow against its synchronised frame times */
+static void edit_drift(struct wim_frame_header *h, float *vals, void *ctx)
+{
+	(void)vals;
+	int64_t t0 = *(int64_t *)ctx;
+	if (h->stream_id == 1)
+		h->t0_ns = t0 + (int64_t)((double)(h->t0_ns - t0) * 1.001);
+}
+
+/* The records follow the frames' times, not the count of samples since the last clock jump:
+ * each frame is 50 us late against the last one (under half a sample, no clock jump), 40 ms
+ * over the run (before: the records 30-40 ms off by the end). */
+static void clock_drift(void **state)
+{
+	struct result *res = calloc(1, sizeof(*res));
+	struct wim_pipeline *p = new_pipeline(res);
+	int64_t t0 = first_t0_ns();
+	for (int i = 0; i < frames.n; i++)
+		push_edited(p, i, edit_drift, &t0);
+	wim_pipeline_flush(p);
+	int checked = 0;
+	for (int t = 0; t < frames.n_truth; t++) {
+		const struct wim_truth_vehicle *tv = &frames.truth[t];
+		if (tv->lanes_mask != 1 || tv->t_ns - t0 < 20000000000LL)
+			continue;
+		int64_t want = t0 + (int64_t)((double)(tv->t_ns - t0) * 1.001);
+		const struct wim_vehicle_record *r = find(res, want, 1);
+		assert_non_null(r);
+		assert_true(llabs(r->t_ns - want) < 2000000);
+		checked++;
+	}
+	assert_true(checked >= 2);
+	struct wim_pipeline_health h;
+	wim_pipeline_get_health(p, &h);
+	assert_int_equal(h.streams[0].clock_jumps, 0);
+	wim_pipeline_free(p);
+	free(res);
+}
+
+/* one wild sample on L1_B1_F while the lane is idle: 400 kN, inside the load cell's range
+ * (500 kN), so it is not flagged saturated */
+static void edit_spike(struct wim_frame_header *h, float *vals, void *ctx)
+{
+	int64_t t = *(int64_t *)ctx;
+	if (h->stream_id == 1 && t >= h->t0_ns && t < h->t0_ns + (int64_t)h->samples_per_channel * 200000)
+		vals[(size_t)((t - h->t0_ns) / 200000) * h->channel_count] = 400.0f;
+}
+
+/* The spike moves the zero and the noise estimate by a bounded step: the lane's later
+ * vehicles are all found (before: the zero moved by 0.08 kN and the noise estimate to 5.7 kN,
+ * which took the detection threshold with it, and the lane went blind for seconds). */
+static void idle_spike(void **state)
+{
+	struct result *res = calloc(1, sizeof(*res));
+	struct wim_pipeline *p = new_pipeline(res);
+	int64_t t_spike = first_t0_ns() + 3000000000LL;
+	for (int t = 0; t < frames.n_truth; t++) /* in a quiet second of lane 1 */
+		if (frames.truth[t].lanes_mask & 1 && llabs(frames.truth[t].t_ns - t_spike) < 1500000000LL)
+			t_spike = frames.truth[t].t_ns + 1500000000LL;
+	double noise_after = -1;
+	for (int i = 0; i < frames.n; i++) {
+		push_edited(p, i, edit_spike, &t_spike);
+		struct wim_frame_view v;
+		wim_frame_decode(frames.buf[i], frames.len[i], &v, NULL);
+		if (noise_after < 0 && v.h.stream_id == 1 && v.h.t0_ns > t_spike + 200000000LL) {
+			struct wim_pipeline_health hh;
+			wim_pipeline_get_health(p, &hh);
+			noise_after = hh.channels[0].noise_kn;
+		}
+	}
+	wim_pipeline_flush(p);
+	assert_true(noise_after >= 0 && noise_after < 0.05);
+	int later = 0, truth_later = 0;
+	for (int t = 0; t < frames.n_truth; t++)
+		truth_later +=
+			frames.truth[t].lanes_mask == 1 && frames.truth[t].t_ns > t_spike + 500000000LL;
+	for (int i = 0; i < res->n; i++)
+		later += res->r[i].lanes_mask == 1 && res->r[i].t_ns > t_spike + 500000000LL;
+	assert_true(truth_later >= 3);
+	assert_int_equal(later, truth_later);
+	struct wim_pipeline_health h;
+	wim_pipeline_get_health(p, &h);
+	assert_true(h.channels[0].noise_kn < 0.05);
+	wim_pipeline_free(p);
+	free(res);
+}
+
+/* Stream 2 stops at 20 s while stream 1 goes on: lane 2's channels read missing in the health
+ * (before: they kept the status of the last frame, ok). */
+static void silent_stream(void **state)
+{
+	struct result *res = calloc(1, sizeof(*res));
+	struct wim_pipeline *p = new_pipeline(res);
+	int64_t t_stop = first_t0_ns() + 20000000000LL;
+	for (int i = 0; i < frames.n; i++) {
+		struct wim_frame_view v;
+		wim_frame_decode(frames.buf[i], frames.len[i], &v, NULL);
+		if (v.h.stream_id == 2 && v.h.t0_ns > t_stop)
+			continue;
+		push_raw(p, frames.buf[i], frames.len[i]);
+	}
+	struct wim_pipeline_health h;
+	wim_pipeline_get_health(p, &h);
+	for (int c = 0; c < h.n_channels; c++)
+		assert_int_equal(h.channels[c].status, h.channels[c].lane == 2 ? WIM_CH_MISSING : WIM_CH_OK);
+	wim_pipeline_free(p);
+	free(res);
+}
+
 /* frames nobody configured, frames too narrow, metadata frames: counted, harmless */
 static void foreign_frames(void **state)
 {
@@ -575,10 +796,19 @@ static void level_speed_slow_rough(void **state)
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
-		cmocka_unit_test(vehicles_measured),	   cmocka_unit_test(interleaving_does_not_matter),
-		cmocka_unit_test(sequence_faults),	   cmocka_unit_test(channel_faults),
-		cmocka_unit_test(transient_fault),	   cmocka_unit_test(foreign_frames),
-		cmocka_unit_test(missing_channel_refused), cmocka_unit_test(heavy_term_heavy_only),
+		cmocka_unit_test(vehicles_measured),
+		cmocka_unit_test(interleaving_does_not_matter),
+		cmocka_unit_test(sequence_faults),
+		cmocka_unit_test(channel_faults),
+		cmocka_unit_test(transient_fault),
+		cmocka_unit_test(zero_step),
+		cmocka_unit_test(seq_restart),
+		cmocka_unit_test(clock_drift),
+		cmocka_unit_test(idle_spike),
+		cmocka_unit_test(silent_stream),
+		cmocka_unit_test(foreign_frames),
+		cmocka_unit_test(missing_channel_refused),
+		cmocka_unit_test(heavy_term_heavy_only),
 		cmocka_unit_test(level_speed_slow_rough),
 	};
 	return cmocka_run_group_tests(tests, setup, teardown);

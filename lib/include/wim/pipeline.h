@@ -62,6 +62,7 @@ struct wim_lane_health {
 	uint64_t events, axles, vehicles, flagged;
 	double steer_drift_factor; /* steer-axle drift tracking (reported, never applied) */
 	uint64_t steer_samples;
+	uint64_t zero_resets; /* zeros taken again after an event cut at max_event_s while loaded */
 };
 
 struct wim_pipeline_health {
