@@ -185,6 +185,7 @@ static int lane_start(struct wim_pipeline *p, struct pl_lane *l, uint32_t rate_h
 		l->cond = cond;
 		l->raw = raw;
 		l->bad = bad;
+		l->ring_pos = (size_t)(l->k % (int64_t)ring_n); /* k % ring_n, as pl_ring_pos */
 	}
 	l->t_base_ns = t0_ns;
 	l->k_base = l->k;
@@ -217,6 +218,23 @@ static void close_event(struct wim_pipeline *p, struct pl_lane *l, int partial)
 			if (p->snips[i].event_id == id && p->snips[i].lane_index == l->index)
 				p->sink.event(p->sink.ctx, l->lane, (int)(p->axles - axles0), &p->snips[i].s);
 	pl_snippet_release(p, id, l->index); /* the analysis holds its own references */
+}
+
+/* The lane's stream changed its sample rate: the open event is cut and the rings go, so that
+ * lane_start makes them again for the new rate. The zeros and the noise stay: the same load
+ * cells. */
+static void lane_restart(struct wim_pipeline *p, struct pl_lane *l)
+{
+	if (l->in_event) {
+		l->ev_flags |= WIM_FLAG_DATA_GAP;
+		close_event(p, l, 1);
+	}
+	free(l->cond);
+	free(l->raw);
+	free(l->bad);
+	l->cond = l->raw = NULL;
+	l->bad = NULL;
+	l->timeline_ok = 0;
 }
 
 static inline uint32_t le32(const uint8_t *q)
@@ -623,11 +641,24 @@ int wim_pipeline_push(struct wim_pipeline *p, const struct wim_frame_view *f)
 	struct pl_lane *l = &p->lanes[st->lane_index];
 	/* a timestamp more than 146 years from the epoch is no clock: counted with the frames of
 	 * the wrong layout, and the time arithmetic below cannot overflow */
-	if (h->channel_count < st->n_map || (st->rate_hz && h->sample_rate_hz != st->rate_hz) ||
-	    h->t0_ns > PL_T_MAX_NS || h->t0_ns < -PL_T_MAX_NS) {
+	if (h->channel_count < st->n_map || h->t0_ns > PL_T_MAX_NS || h->t0_ns < -PL_T_MAX_NS) {
 		st->h.wrong_layout++;
 		return 0;
 	}
+	if (st->rate_hz && h->sample_rate_hz != st->rate_hz) {
+		/* a DAQ set to another rate: after PL_RATE_FRAMES frames in a row at the new one the
+		 * lane starts again at it (one odd frame is refused, not followed) */
+		st->new_rate_run = h->sample_rate_hz == st->new_rate_hz ? st->new_rate_run + 1 : 1;
+		st->new_rate_hz = h->sample_rate_hz;
+		if (st->new_rate_run < PL_RATE_FRAMES) {
+			st->h.wrong_layout++;
+			return 0;
+		}
+		lane_restart(p, l);
+		st->started = 0;
+		st->rate_hz = 0;
+	}
+	st->new_rate_run = 0;
 	int64_t period_ns = (int64_t)(1e9 / h->sample_rate_hz);
 	if (st->started) {
 		int32_t d = (int32_t)(h->seq - st->next_seq);

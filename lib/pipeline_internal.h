@@ -14,6 +14,7 @@
 #define PL_BAD_DATA_GAP 2 /* the sample was lost (sequence gap) */
 #define PL_T_MAX_NS ((int64_t)1 << 62) /* frame times beyond ±2^62 ns (146 years) are refused */
 #define PL_SILENT_NS INT64_C(5000000000) /* a stream this far behind the newest is silent */
+#define PL_RATE_FRAMES 8 /* frames in a row at another rate before a lane follows it */
 #define PL_REORDER_FRAMES 64 /* frames further behind than this are a DAQ restart, not reordering */
 #define PL_REZERO_S 0.25 /* the stretch a stepped zero is taken again from */
 #define PL_ZERO_CLIP2 64.0 /* idle deviations beyond 8 sigma are clipped in the zero tracking */
@@ -45,6 +46,8 @@ struct pl_stream {
 	int64_t next_t_ns;
 	uint32_t rate_hz;
 	int behind_run; /* consecutive frames far behind the sequence (a restart after PL_REORDER_FRAMES) */
+	uint32_t new_rate_hz; /* another rate than rate_hz, seen new_rate_run frames in a row */
+	int new_rate_run;
 	struct wim_stream_health h;
 };
 

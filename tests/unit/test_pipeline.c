@@ -19,6 +19,7 @@
 #include "wim_build_config.h"
 
 #define PL_REORDER_FRAMES_TEST 64 /* lib/pipeline_internal.h PL_REORDER_FRAMES */
+#define PL_RATE_FRAMES_TEST 8 /* lib/pipeline_internal.h PL_RATE_FRAMES */
 
 #define LANE_CHANNELS(l)                                                                                     \
 	"    channels:\n"                                                                                    \
@@ -682,6 +683,56 @@ static void silent_stream(void **state)
 	free(res);
 }
 
+/* Stream 1's DAQ is set to 10 kHz at 20 s (its frames from then on: every sample twice, 500
+ * a frame): after a few refused frames the lane follows the new rate and its later vehicles
+ * are measured (before: every frame refused as the wrong layout for the rest of the run). */
+static void rate_change(void **state)
+{
+	struct result *res = calloc(1, sizeof(*res));
+	struct wim_pipeline *p = new_pipeline(res);
+	int64_t t_switch = first_t0_ns() + 20000000000LL;
+	static float vals[7 * 500];
+	for (int i = 0; i < frames.n; i++) {
+		struct wim_frame_view v;
+		wim_frame_decode(frames.buf[i], frames.len[i], &v, NULL);
+		if (v.h.stream_id != 1 || v.h.t0_ns < t_switch) {
+			push_raw(p, frames.buf[i], frames.len[i]);
+			continue;
+		}
+		struct wim_frame_header h = v.h;
+		h.sample_rate_hz = 2 * v.h.sample_rate_hz;
+		h.samples_per_channel = (uint16_t)(2 * v.h.samples_per_channel);
+		for (unsigned k = 0; k < h.samples_per_channel; k++)
+			for (unsigned c = 0; c < h.channel_count; c++)
+				vals[k * h.channel_count + c] = wim_frame_get_f32(&v, k / 2, c);
+		uint8_t buf[16384];
+		size_t n;
+		assert_int_equal(wim_frame_encode_values(&h, vals, NULL, buf, sizeof(buf), &n), 0);
+		push_raw(p, buf, n);
+	}
+	wim_pipeline_flush(p);
+	int64_t after = t_switch + 2000000000LL;
+	int later = 0, truth_later = 0;
+	for (int t = 0; t < frames.n_truth; t++) {
+		const struct wim_truth_vehicle *tv = &frames.truth[t];
+		if (tv->lanes_mask != 1 || tv->t_ns < after)
+			continue;
+		truth_later++;
+		const struct wim_vehicle_record *r = find(res, tv->t_ns, 1);
+		if (!r)
+			continue;
+		later++;
+		assert_true(fabs(r->speed_kmh / tv->speed_kmh - 1) < 0.05);
+	}
+	assert_true(truth_later >= 2);
+	assert_int_equal(later, truth_later);
+	struct wim_pipeline_health h;
+	wim_pipeline_get_health(p, &h);
+	assert_int_equal(h.streams[0].wrong_layout, PL_RATE_FRAMES_TEST - 1);
+	wim_pipeline_free(p);
+	free(res);
+}
+
 /* frames nobody configured, frames too narrow, metadata frames: counted, harmless */
 static void foreign_frames(void **state)
 {
@@ -806,6 +857,7 @@ int main(void)
 		cmocka_unit_test(clock_drift),
 		cmocka_unit_test(idle_spike),
 		cmocka_unit_test(silent_stream),
+		cmocka_unit_test(rate_change),
 		cmocka_unit_test(foreign_frames),
 		cmocka_unit_test(missing_channel_refused),
 		cmocka_unit_test(heavy_term_heavy_only),
