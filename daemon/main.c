@@ -243,14 +243,17 @@ static void supervise(struct daemon *d, int64_t now)
 		if (now - last < (int64_t)(s->cfg.stall_s * 1e9))
 			continue;
 		char detail[96];
-		snprintf(detail, sizeof(detail), "no frame for %.1f s", (double)(now - last) * 1e-9);
-		/* an input that never comes back is restarted every stall_s: say so once */
-		if (d->stall_count[i]++ == 0)
+		int n = ++d->stall_count[i];
+		snprintf(detail, sizeof(detail), "no frame for %.1f s (restart %d)",
+			 (double)(now - last) * 1e-9, n);
+		/* an input that never comes back is restarted every stall_s: logged once, archived
+		 * at restarts 1, 2, 4, 8 ... (a dozen rows a day, not one every stall_s) */
+		if (n == 1)
 			log_warning("acq", "source %s: stalled (%s): restarting it", s->cfg.name, detail);
 		else
-			log_debug("acq", "source %s: still stalled: restart %d", s->cfg.name,
-				  d->stall_count[i]);
-		wimd_outputs_source_event(d->out, s->cfg.name, "stalled", detail);
+			log_debug("acq", "source %s: still stalled: restart %d", s->cfg.name, n);
+		if ((n & (n - 1)) == 0)
+			wimd_outputs_source_event(d->out, s->cfg.name, "stalled", detail);
 		s->ops->stop(s);
 		atomic_store(&s->stats.state, WIMD_SRC_STALLED);
 		atomic_fetch_add(&s->stats.restarts, 1);
