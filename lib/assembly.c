@@ -393,11 +393,14 @@ static void emit_vehicle(struct wim_pipeline *p, struct pl_vehicle_open *ov, int
 int pl_assembly_add(struct wim_pipeline *p, const struct pl_axle *a)
 {
 	if (p->n_pending == PL_MAX_PENDING) {
-		/* a stalled watermark must not grow memory: assign the oldest now */
-		p->dropped_axles++;
-		pl_assembly_advance(p, p->pending[0].t_ns + 1, 0);
-		if (p->n_pending == PL_MAX_PENDING)
+		/* a stalled watermark must not grow memory: assign the oldest now (the advance keeps
+		 * the straddle window behind the watermark it is given, hence + win) */
+		int64_t win = (int64_t)(p->cfg->processing.straddle_window_s * 1e9);
+		pl_assembly_advance(p, p->pending[0].t_ns + 1 + win, 0);
+		if (p->n_pending == PL_MAX_PENDING) {
+			p->dropped_axles++;
 			return -ENOSPC;
+		}
 	}
 	int i = p->n_pending++;
 	while (i > 0 && p->pending[i - 1].t_ns > a->t_ns) {
