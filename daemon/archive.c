@@ -1457,6 +1457,15 @@ static int enqueue(struct wimd_archive *a, struct item *it)
 			a->stats.submitted++;
 	} else if (it->kind != IT_SQL && a->q.n_other >= 4 * a->opts.queue_max) {
 		ret = -ENOSPC;
+		/* counted, and logged at the 1st, 2nd, 4th ... loss: a lost acknowledgement only
+		 * means the record is published again after a restart */
+		uint64_t n = ++a->stats.other_dropped;
+		if ((n & (n - 1)) == 0)
+			log_warning(TAG,
+				    "%" PRIu64
+				    " health rows, source events or publish acknowledgements lost: the "
+				    "queue is full (%s)",
+				    n, a->stats.failing ? a->stats.last_error : "the writer is behind");
 	}
 	if (!ret) {
 		bool wake;

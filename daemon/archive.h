@@ -45,6 +45,8 @@ struct wimd_archive_stats {
 	uint64_t transactions; /* committed transactions */
 	uint64_t backlog; /* items queued or in the uncommitted batch */
 	uint64_t deleted; /* vehicles removed by retention */
+	uint64_t other_dropped; /* health rows, source events and publish acknowledgements lost
+				   (queue full, during a long database failure) */
 	bool failing; /* the last transaction failed and is being retried */
 	char last_error[128]; /* SQLite's message of the last failed transaction */
 	const char *drop_reason; /* of the last drop (static text), NULL if none */
