@@ -120,10 +120,12 @@ static void print_health(const struct wim_pipeline_health *h)
 	for (int i = 0; i < h->n_lanes; i++) {
 		const struct wim_lane_health *l = &h->lanes[i];
 		fprintf(stderr,
-			"  lane %d: %llu events, %llu axles, %llu vehicles (%llu flagged), gap %.1f mm%s\n",
+			"  lane %d: %llu events, %llu axles, %llu vehicles (%llu flagged), gap %.1f mm%s, "
+			"%llu "
+			"zero resets\n",
 			l->lane, (unsigned long long)l->events, (unsigned long long)l->axles,
 			(unsigned long long)l->vehicles, (unsigned long long)l->flagged, l->gap_mm,
-			l->gap_ok ? "" : " (sensor missing: nominal)");
+			l->gap_ok ? "" : " (sensor missing: nominal)", (unsigned long long)l->zero_resets);
 	}
 	if (h->unknown_stream_frames)
 		fprintf(stderr, "  %llu frames of streams not in the configuration\n",
