@@ -19,7 +19,7 @@ station:
 lanes:
   - lane: 1                    # required, 1..8, unique; the slow lane
     joint:                     # geometry of the lane segment; absent keys: the rig's default joint
-      n_lamellae: 3            # 1..4, default 3
+      n_lamellae: 3            # 2..4, default 3
       lamella_width_m: 0.16    # top width of a lamella in x, (0.01, 1) m, default 0.16
       gap_nominal_m: 0.040     # each gap at the nominal opening, [0, 0.2) m, default 0.040
       segment_length_m: 3.75   # lamella length across the lane, (0.5, 10) m, default 3.75
@@ -88,10 +88,10 @@ processing:
   post_s: 0.3                  # and after it, 0..5 s, at least ringing_s
   max_event_s: 8               # longer events are cut (PARTIAL), 0.5..120 s
   ringing_s: 0.25              # joint ringing after an axle has left, 0..5 s
-  max_axle_spacing_m: 10       # longest spacing within one vehicle, 2..30 m
-  max_axle_gap_s: 10           # longest wait for a slow vehicle's next axle, 0.05..10 s
-  speed_tolerance_rel: 0.05    # axle speeds of one vehicle may differ this much, 0..1
-  offset_tolerance_m: 0.4      # lateral offsets of one vehicle's axles, 0..5 m
+  max_axle_spacing_m: 10       # longest spacing within one vehicle, 5..30 m
+  max_axle_gap_s: 10           # longest wait for a slow vehicle's next axle, 0.5..10 s
+  speed_tolerance_rel: 0.05    # axle speeds of one vehicle may differ this much, 0.01..1
+  offset_tolerance_m: 0.4      # lateral offsets of one vehicle's axles, 0.05..5 m
   straddle_window_s: 0.1       # axles on two lanes this close in time may be one vehicle, 0..2 s
   group_spacing_m: 2.0         # axles closer than this form a group, 0.5..5 m, below max_axle_spacing_m
   stuck_s: 5                   # no change while the lane is loaded: stuck channel, 0.1..3600 s

@@ -344,6 +344,14 @@ static void emit_vehicle(struct wim_pipeline *p, struct pl_vehicle_open *ov, int
 		wim_classify(&cfg->classification, &r);
 	}
 	wim_check_limits(&cfg->limits, &r);
+	/* a value that is not a number would be published as 0 (record.c): the record says so */
+	bool finite = isfinite(r.speed_kmh) && isfinite(r.lateral_offset_m) && isfinite(r.gvw_kn) &&
+		      isfinite(r.length_m);
+	for (int i = 0; i < r.n_axles; i++)
+		finite &= isfinite(r.axles[i].load_kn) && isfinite(r.axles[i].spacing_m) &&
+			  isfinite(r.axles[i].speed_kmh) && isfinite(r.axles[i].uncertainty_kn);
+	if (!finite)
+		r.flags |= WIM_FLAG_IMPLAUSIBLE;
 	const uint32_t invalid = WIM_FLAG_PARTIAL | WIM_FLAG_SENSOR_FAULT | WIM_FLAG_DATA_GAP |
 				 WIM_FLAG_CLOCK | WIM_FLAG_SATURATED | WIM_FLAG_IMPLAUSIBLE |
 				 WIM_FLAG_GHOST_SUSPECT;
@@ -358,7 +366,7 @@ static void emit_vehicle(struct wim_pipeline *p, struct pl_vehicle_open *ov, int
 	p->vehicles++;
 
 	/* the raw snippets of the events the axles came from (each once) */
-	struct wim_snippet sn[WIM_RECORD_MAX_AXLES];
+	struct wim_snippet sn[2 * WIM_RECORD_MAX_AXLES]; /* a straddler has an event on each side */
 	int n_sn = 0;
 	for (int i = 0; i < ov->n; i++) {
 		for (int lane = 0; lane < p->n_lanes; lane++) {
@@ -373,7 +381,7 @@ static void emit_vehicle(struct wim_pipeline *p, struct pl_vehicle_open *ov, int
 			bool dup = false;
 			for (int k = 0; k < n_sn; k++)
 				dup |= sn[k].samples == s->s.samples;
-			if (!dup && n_sn < WIM_RECORD_MAX_AXLES)
+			if (!dup && n_sn < (int)WIM_ARRAY_SIZE(sn))
 				sn[n_sn++] = s->s;
 		}
 	}
@@ -454,6 +462,8 @@ static void merge_straddlers(struct wim_pipeline *p, int64_t final_before)
 			if (fabs(a->speed_kmh - b->speed_kmh) > 2 * pc->speed_tolerance_rel * v)
 				continue;
 			double w = a->load_kn + b->load_kn;
+			if (!(w > 0)) /* both halves without a load (no speed): nothing to weight by */
+				continue;
 			a->y_road_m = (a->y_road_m * a->load_kn + b->y_road_m * b->load_kn) / w;
 			a->t_ns = a->t_ns + (int64_t)((double)(b->t_ns - a->t_ns) * b->load_kn / w);
 			a->speed_kmh = (a->speed_kmh * a->load_kn + b->speed_kmh * b->load_kn) / w;

@@ -370,7 +370,7 @@ struct cfg_pos {
 	struct pos cal_speed[WIM_MAX_LANES], cal_point[WIM_MAX_LANES][WIM_CFG_MAX_CAL_POINTS];
 	struct pos ch[WIM_CFG_MAX_CHANNELS], ch_name[WIM_CFG_MAX_CHANNELS], ch_index[WIM_CFG_MAX_CHANNELS];
 	struct pos ch_bar[WIM_CFG_MAX_CHANNELS];
-	struct pos processing, detect_off, gap_range, post, group_spacing;
+	struct pos processing, detect_off, gap_range, post, max_event, group_spacing;
 	struct pos tls_rule[WIM_CFG_MAX_RULES], fhwa_rule[WIM_CFG_MAX_RULES], tls5, tls_fallback,
 		fhwa_fallback;
 	struct pos limit_group[12], limits;
@@ -685,6 +685,7 @@ static void parse_processing(struct parse *ps, const struct wim_ynode *n, struct
 	pp->detect_off = key_at(n, "detect_off_kn");
 	pp->gap_range = key_at(n, "gap_max_mm");
 	pp->post = key_at(n, "post_s");
+	pp->max_event = key_at(n, "max_event_s");
 	pp->group_spacing = key_at(n, "group_spacing_m");
 	p->method = (enum wim_method)wim_y_enum(y, n, "method", false, p->method, methods);
 	p->detect_on_kn = wim_y_num(y, n, "detect_on_kn", false, p->detect_on_kn, 0.01, 1000);
@@ -695,10 +696,13 @@ static void parse_processing(struct parse *ps, const struct wim_ynode *n, struct
 	p->post_s = wim_y_num(y, n, "post_s", false, p->post_s, 0, 5);
 	p->max_event_s = wim_y_num(y, n, "max_event_s", false, p->max_event_s, 0.5, 120);
 	p->ringing_s = wim_y_num(y, n, "ringing_s", false, p->ringing_s, 0, 5);
-	p->max_axle_spacing_m = wim_y_num(y, n, "max_axle_spacing_m", false, p->max_axle_spacing_m, 2, 30);
-	p->max_axle_gap_s = wim_y_num(y, n, "max_axle_gap_s", false, p->max_axle_gap_s, 0.05, 10);
-	p->speed_tolerance_rel = wim_y_num(y, n, "speed_tolerance_rel", false, p->speed_tolerance_rel, 0, 1);
-	p->offset_tolerance_m = wim_y_num(y, n, "offset_tolerance_m", false, p->offset_tolerance_m, 0, 5);
+	/* the lower ends: below them no vehicle keeps two axles (a car's wheelbase is 2.3-3 m, its
+	 * second axle 0.1 s behind the first at 100 km/h, and no two axles agree exactly) */
+	p->max_axle_spacing_m = wim_y_num(y, n, "max_axle_spacing_m", false, p->max_axle_spacing_m, 5, 30);
+	p->max_axle_gap_s = wim_y_num(y, n, "max_axle_gap_s", false, p->max_axle_gap_s, 0.5, 10);
+	p->speed_tolerance_rel =
+		wim_y_num(y, n, "speed_tolerance_rel", false, p->speed_tolerance_rel, 0.01, 1);
+	p->offset_tolerance_m = wim_y_num(y, n, "offset_tolerance_m", false, p->offset_tolerance_m, 0.05, 5);
 	p->straddle_window_s = wim_y_num(y, n, "straddle_window_s", false, p->straddle_window_s, 0, 2);
 	p->group_spacing_m = wim_y_num(y, n, "group_spacing_m", false, p->group_spacing_m, 0.5, 5);
 	p->stuck_s = wim_y_num(y, n, "stuck_s", false, p->stuck_s, 0.1, 3600);
@@ -1341,6 +1345,12 @@ static int validate_processing(const struct wim_config *c, const struct cfg_pos 
 	if (!(p->post_s >= p->ringing_s))
 		return fail(d, c, pp, P(post), "processing: post_s %g must cover ringing_s %g", p->post_s,
 			    p->ringing_s);
+	/* an event opens pre_s before its first loaded sample and is cut max_event_s after that */
+	if (!(p->max_event_s >= p->pre_s + 1.0))
+		return fail(d, c, pp, P(max_event),
+			    "processing: max_event_s %g must be at least pre_s %g + 1 s (else every axle's "
+			    "event is cut)",
+			    p->max_event_s, p->pre_s);
 	if (!(p->group_spacing_m < p->max_axle_spacing_m))
 		return fail(d, c, pp, P(group_spacing),
 			    "processing: group_spacing_m %g must be below max_axle_spacing_m %g",

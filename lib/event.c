@@ -34,6 +34,8 @@
 
 #define MAX_SIG (2 + WIM_MAX_BARS) /* front sum, rear sum, bars */
 #define MAX_FIT_MODES 8
+#define HUMPS_RAW_MAX (8 * PL_MAX_EVENT_AXLES) /* humps found before the axle filter */
+#define SEED001_GROWTH_MAX 3.0 /* seed001: the back-projected fit may grow e^3 at most */
 
 struct fit {
 	int ok;
@@ -517,14 +519,23 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 	for (int i = 0; i < n; i++)
 		smax = fmax(smax, ss[i]);
 	double thr = fmax(fmax(0.75 * pc->detect_on_kn, 3 * l->noise_sum_kn), 0.04 * smax);
-	struct hump hu_all[PL_MAX_EVENT_AXLES], hu[PL_MAX_EVENT_AXLES];
-	int n_all = find_humps(ss, n, thr, hu_all, PL_MAX_EVENT_AXLES), na = 0;
+	/* the raw humps include the ringing's small ones after each axle: room for several per
+	 * axle, so that they do not take the place of later axles */
+	struct hump hu_all[HUMPS_RAW_MAX], hu[PL_MAX_EVENT_AXLES];
+	int n_all = find_humps(ss, n, thr, hu_all, HUMPS_RAW_MAX), na = 0;
+	if (n_all == HUMPS_RAW_MAX) /* humps beyond the last found are not measured */
+		flags |= WIM_FLAG_PARTIAL;
 	int min_width = (int)(0.006 * l->rate_hz);
 	for (int i = 0; i < n_all; i++) {
 		int width = 0;
 		for (int k = hu_all[i].lo; k < hu_all[i].hi; k++)
 			width += ss[k] > 0.5 * hu_all[i].peak;
-		if (width >= min_width && hu_all[i].peak > fmax(pc->detect_on_kn, 0.05 * smax))
+		bool axle = width >= min_width && hu_all[i].peak > fmax(pc->detect_on_kn, 0.05 * smax);
+		if (axle && na == PL_MAX_EVENT_AXLES) {
+			flags |= WIM_FLAG_PARTIAL; /* more axles in one event than are measured */
+			break;
+		}
+		if (axle)
 			hu[na++] = hu_all[i];
 		else if (na > 0)
 			hu[na - 1].hi = hu_all[i].hi; /* its samples stay with the axle before */
@@ -888,9 +899,11 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 				struct fit f;
 				fit_ringing(&one, &s0, 1, q0, q1, &f);
 				double best = 0;
-				if (f.ok) {
-					double s1 = f.sigma[0], w1 = f.omega[0];
-					double tq = (q0 - onset) * l->dt;
+				double s1 = f.sigma[0], tq = (q0 - onset) * l->dt;
+				/* the fit projected back to the contact grows as exp(s1 tq): beyond e^3 its
+				 * error swamps the load (crawling traffic), and the peak is reported */
+				if (f.ok && s1 * tq <= SEED001_GROWTH_MAX) {
+					double w1 = f.omega[0];
 					/* coefficients referred to the onset */
 					double e = exp(s1 * tq);
 					double cq = f.c[0][0] * e, dq = f.d[0][0] * e;
@@ -914,7 +927,12 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 							best = fmax(best, run / win);
 					}
 				}
-				w_method = best > 0 ? best : peak;
+				if (best > 0 && best <= 2 * peak) {
+					w_method = best;
+				} else {
+					w_method = peak;
+					ax.flags |= WIM_FLAG_OVERLAP;
+				}
 			} else {
 				w_method = peak;
 				ax.flags |= WIM_FLAG_OVERLAP;

@@ -56,8 +56,9 @@ void wim_joint_geometry_default(struct wim_joint_geometry *g)
 
 int wim_joint_geometry_check(const struct wim_joint_geometry *g, struct wim_diag *d)
 {
-	if (g->n_lamellae < 1 || g->n_lamellae > WIM_MAX_LAMELLAE)
-		return wim_diag_set(d, -EINVAL, NULL, 0, 0, "joint: n_lamellae must be 1..%d",
+	/* one lamella has no lever between its bearings' shares: no speed from the moments */
+	if (g->n_lamellae < 2 || g->n_lamellae > WIM_MAX_LAMELLAE)
+		return wim_diag_set(d, -EINVAL, NULL, 0, 0, "joint: n_lamellae must be 2..%d",
 				    WIM_MAX_LAMELLAE);
 	if (!(g->lamella_width_m > 0.01 && g->lamella_width_m < 1.0))
 		return wim_diag_set(d, -EINVAL, NULL, 0, 0, "joint: lamella_width_m must be in (0.01, 1) m");
@@ -92,7 +93,7 @@ int wim_joint_geometry_parse(struct wim_yctx *c, const struct wim_ynode *node, s
 	/* the ranges of wim_joint_geometry_check, so that errors point at the key (its open
 	 * bounds themselves are caught by the check below) */
 	struct wim_joint_geometry t = *g;
-	t.n_lamellae = (int)wim_y_int(c, node, "n_lamellae", false, t.n_lamellae, 1, WIM_MAX_LAMELLAE);
+	t.n_lamellae = (int)wim_y_int(c, node, "n_lamellae", false, t.n_lamellae, 2, WIM_MAX_LAMELLAE);
 	t.lamella_width_m = wim_y_num(c, node, "lamella_width_m", false, t.lamella_width_m, 0.01, 1.0);
 	t.gap_nominal_m = wim_y_num(c, node, "gap_nominal_m", false, t.gap_nominal_m, 0.0, 0.2);
 	t.segment_length_m = wim_y_num(c, node, "segment_length_m", false, t.segment_length_m, 0.5, 10.0);

@@ -187,6 +187,21 @@ static void errors_with_positions(void **state)
 		     "'detect_on_kn' must be a number, got 'high'");
 	/* out of range */
 	expect_error(BASE "outputs:\n  mqtt:\n    qos: 3\n", 15, 10, "'qos' = 3 out of range [0, 2]");
+	/* limits below which no vehicle keeps two axles, or every axle's event is cut */
+	expect_error(BASE "processing:\n  max_axle_gap_s: 0.1\n", 14, 19,
+		     "'max_axle_gap_s' = 0.1 out of range [0.5, 10]");
+	expect_error(BASE "processing:\n  speed_tolerance_rel: 0\n", 14, 24,
+		     "'speed_tolerance_rel' = 0 out of range [0.01, 1]");
+	expect_error(BASE "processing:\n  max_event_s: 0.8\n", 14, 16,
+		     "max_event_s 0.8 must be at least pre_s 0.2 + 1 s");
+	const char *one_lamella = "station:\n"
+				  "  id: T-1\n"
+				  "lanes:\n"
+				  "  - lane: 1\n"
+				  "    joint: {n_lamellae: 1}\n"
+				  "    channels:\n"
+				  "      - {name: B1F, stream: 1, index: 0, bar: 1, end: front}\n";
+	expect_error(one_lamella, 5, 25, "'n_lamellae' = 1 out of range [2, 4]");
 	/* an unknown key, also in a nested mapping and at the top */
 	expect_error(BASE "archive:\n  pathh: x.sqlite\n", 14, 3, "unknown key 'pathh'");
 	expect_error(BASE "processing:\n  method: area\nlimit:\n  single_axle_kn: 90\n", 15, 1,
