@@ -150,6 +150,10 @@ static uint32_t check_group(const struct wim_limits_cfg *l, const struct wim_veh
 			ov |= WIM_OVERLOAD_GROUP;
 		if (heaviest > g->limit_kn / n * f)
 			ov |= WIM_OVERLOAD_AXLE;
+	} else if (heaviest > l->single_axle_kn * f) {
+		/* no limit for this group (no rule for its axles and spacing, or the axles beyond
+		 * the record's last group): no axle may carry more than a single one */
+		ov |= WIM_OVERLOAD_AXLE;
 	}
 	return ov;
 }

@@ -425,6 +425,22 @@ static void limits_single_axle(void **state)
 	wim_group_axles(2.0, &t);
 	wim_check_limits(&lim, &t);
 	assert_true(t.overload & WIM_OVERLOAD_AXLE);
+	/* a heavy transport of 12 axles 3 m apart: the axles beyond the record's 8 groups share
+	 * the last, whose configuration has no limit; each is still held to a single axle's */
+	struct wim_vehicle_record h = { 0 };
+	h.n_axles = 12;
+	for (int i = 0; i < 12; i++) {
+		h.axles[i].spacing_m = i ? 3.0 : 0;
+		h.axles[i].load_kn = (i == 10 ? 10.4 : 9) * T_KN;
+		h.gvw_kn += h.axles[i].load_kn;
+	}
+	wim_group_axles(2.0, &h);
+	assert_int_equal(h.n_groups, WIM_RECORD_MAX_GROUPS);
+	wim_check_limits(&lim, &h);
+	assert_true(h.overload & WIM_OVERLOAD_AXLE);
+	h.axles[10].load_kn = 9 * T_KN;
+	wim_check_limits(&lim, &h);
+	assert_false(h.overload & WIM_OVERLOAD_AXLE);
 	/* the other overload bits are the caller's */
 	t.overload = 1u << 7;
 	t.axles[3].load_kn = 9 * T_KN;
