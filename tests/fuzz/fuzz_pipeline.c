@@ -17,20 +17,15 @@
 #include "wim/record.h"
 #include "wim/stream.h"
 
+#include "../unit/rig_channels.h"
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
 #define LANE(l, y0)                                                                                          \
 	"  - lane: " #l "\n"                                                                                 \
 	"    joint: {segment_y0_m: " #y0 "}\n"                                                               \
-	"    modes: [{f_hz: 109.0, zeta: 0.0165}, {f_hz: 130, zeta: 0.0205}, {f_hz: 139, zeta: 0.0227}]\n"   \
-	"    channels:\n"                                                                                    \
-	"      - {name: L" #l "_B1_F, stream: " #l ", index: 0, bar: 1, end: front}\n"                       \
-	"      - {name: L" #l "_B1_R, stream: " #l ", index: 1, bar: 1, end: rear}\n"                        \
-	"      - {name: L" #l "_B2_F, stream: " #l ", index: 2, bar: 2, end: front}\n"                       \
-	"      - {name: L" #l "_B2_R, stream: " #l ", index: 3, bar: 2, end: rear}\n"                        \
-	"      - {name: L" #l "_B3_F, stream: " #l ", index: 4, bar: 3, end: front}\n"                       \
-	"      - {name: L" #l "_B3_R, stream: " #l ", index: 5, bar: 3, end: rear, scale: 0.001}\n"          \
-	"      - {name: L" #l "_GAP, stream: " #l ", index: 6, end: gap}\n"
+	"    modes: [{f_hz: 109.0, zeta: 0.0165}, {f_hz: 130, zeta: 0.0205}, {f_hz: 139, zeta: "             \
+	"0.0227}]\n" LANE_CHANNELS(l)
 
 static const char config_text[] = "station: {id: FUZZ}\n"
 				  "processing: {max_event_s: 2}\n"
@@ -126,7 +121,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 			}
 		off += n_bytes < 64 ? n_bytes : 64;
 		size_t n;
-		static const double scale[8] = { 1, 1, 1, 1, 1, 0.001, 1, 1 }; /* counts: as configured */
+		static const double scale[8] = { 1, 1, 1, 1, 1, 1, 1, 1 }; /* counts: as configured */
 		if (wim_frame_encode_values(&h, vals, scale, buf, sizeof(buf), &n) != 0)
 			continue;
 		struct wim_frame_view v;

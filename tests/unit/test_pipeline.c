@@ -16,20 +16,12 @@
 #include "wim/capture.h"
 #include "wim/pipeline.h"
 #include "wim/sim/rig.h"
+#include "rig_channels.h"
 #include "wim_build_config.h"
 
 #define PL_REORDER_FRAMES_TEST 64 /* lib/pipeline_internal.h PL_REORDER_FRAMES */
 #define PL_RATE_FRAMES_TEST 8 /* lib/pipeline_internal.h PL_RATE_FRAMES */
 
-#define LANE_CHANNELS(l)                                                                                     \
-	"    channels:\n"                                                                                    \
-	"      - {name: L" #l "_B1_F, stream: " #l ", index: 0, bar: 1, end: front}\n"                       \
-	"      - {name: L" #l "_B1_R, stream: " #l ", index: 1, bar: 1, end: rear}\n"                        \
-	"      - {name: L" #l "_B2_F, stream: " #l ", index: 2, bar: 2, end: front}\n"                       \
-	"      - {name: L" #l "_B2_R, stream: " #l ", index: 3, bar: 2, end: rear}\n"                        \
-	"      - {name: L" #l "_B3_F, stream: " #l ", index: 4, bar: 3, end: front}\n"                       \
-	"      - {name: L" #l "_B3_R, stream: " #l ", index: 5, bar: 3, end: rear}\n"                        \
-	"      - {name: L" #l "_GAP, stream: " #l ", index: 6, end: gap}\n"
 #define MODES                                                                                                \
 	"    modes: [{f_hz: 109.0, zeta: 0.0165}, {f_hz: 120.3, zeta: 0.0207}, {f_hz: 130, zeta: 0.0205},"   \
 	" {f_hz: 139, zeta: 0.0227}, {f_hz: 147, zeta: 0.029}, {f_hz: 159, zeta: 0.033}]\n"
