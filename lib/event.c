@@ -796,6 +796,10 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 		double area = A[0] + A[1];
 		/* the lane sum's first-moment time (s from the event's start): the axle's centre */
 		double tc = area != 0 ? (M[0] + M[1]) / area : (hu[a].c * l->dt);
+		/* a near-zero area can put the first moment anywhere: never outside the axle's
+		 * window (it becomes sample indices below) */
+		if (!(tc >= ws[a] * l->dt && tc <= we[a] * l->dt))
+			tc = hu[a].c * l->dt;
 		double tf = A[0] != 0 ? M[0] / A[0] : 0, tr = A[1] != 0 ? M[1] / A[1] : 0;
 		double dtfr = g->direction * (tr - tf);
 		double v = dtfr > 0 ? K / dtfr : 0;
