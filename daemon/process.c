@@ -361,8 +361,7 @@ static void log_channels(struct wimd_process *p, const struct wim_pipeline_healt
 {
 	for (int c = 0; c < ph->n_channels && c < WIM_CFG_MAX_CHANNELS && p->frames; c++) {
 		const struct wim_channel_health *ch = &ph->channels[c];
-		uint64_t seen = p->ch_bad_seen[c] <= ch->bad_samples ? p->ch_bad_seen[c] : 0; /* reloaded */
-		uint64_t bad = ch->bad_samples - seen;
+		uint64_t bad = since(ch->bad_samples, &p->ch_bad_seen[c]);
 		if (ch->status != WIM_CH_OK && (ch->status != p->ch_status_seen[c] || bad))
 			log_warning("proc",
 				    "channel %s (lane %d): %s, %" PRIu64 " bad samples since the last report",
@@ -378,7 +377,6 @@ static void log_channels(struct wimd_process *p, const struct wim_pipeline_healt
 				    " bad samples since the last report, ok now",
 				    ch->name, ch->lane, bad);
 		p->ch_status_seen[c] = ch->status;
-		p->ch_bad_seen[c] = ch->bad_samples;
 	}
 }
 

@@ -58,8 +58,6 @@ int wim_pipeline_create(const struct wim_config *cfg, const struct wim_pipeline_
 		l->n_bars = l->cfg->geom.n_bars;
 		l->n_bearings = 2 * l->n_bars;
 		l->n_slots = l->n_bearings + 1;
-		for (int s = 0; s < PL_MAX_SLOTS; s++)
-			l->ch[s] = -1;
 		l->gap_m = l->cfg->geom.gap_nominal_m;
 		l->gap_filt_mm = 1e3 * l->gap_m * (l->cfg->geom.n_lamellae + 1);
 		l->h.lane = l->lane;
@@ -90,13 +88,12 @@ int wim_pipeline_create(const struct wim_config *cfg, const struct wim_pipeline_
 				     cc->bar, l->n_bars);
 			goto fail;
 		}
-		if (l->ch[ch->slot] >= 0) {
+		if (l->chp[ch->slot]) {
 			wim_diag_set(diag, e, cfg->path, 0, 0,
 				     "channel %s: lane %d bar %d %s is configured twice", cc->name, cc->lane,
 				     cc->bar, wim_channel_end_str(cc->end));
 			goto fail;
 		}
-		l->ch[ch->slot] = c;
 		l->chp[ch->slot] = ch;
 		ch->scale = cc->scale;
 		ch->offset = cc->offset;
@@ -139,7 +136,7 @@ int wim_pipeline_create(const struct wim_config *cfg, const struct wim_pipeline_
 	for (int i = 0; i < p->n_lanes; i++) {
 		struct pl_lane *l = &p->lanes[i];
 		for (int s = 0; s < l->n_bearings; s++)
-			if (l->ch[s] < 0) {
+			if (!l->chp[s]) {
 				wim_diag_set(diag, e, cfg->path, 0, 0, "lane %d: no channel for bar %d %s",
 					     l->lane, s / 2 + 1, s % 2 ? "rear" : "front");
 				goto fail;
@@ -259,21 +256,27 @@ struct pl_src {
 	double scale[PL_MAX_SLOTS], offset[PL_MAX_SLOTS];
 };
 
-static inline double src_value(const struct pl_src *src, int slot, size_t i)
+/* One slot's values of src's samples i0 .. i0 + n - 1, in engineering units (NaN without one). */
+static void src_column(const struct pl_src *src, int slot, size_t i0, int n, double *val)
 {
 	int col = src->col[slot];
-	if (col < 0)
-		return NAN;
-	uint32_t bits = le32(src->payload + i * src->stride + 4 * (size_t)col);
-	double raw;
-	if (src->f32) {
-		float fv;
-		memcpy(&fv, &bits, sizeof(fv));
-		raw = fv;
-	} else {
-		raw = (double)(int32_t)bits;
+	if (col < 0) {
+		for (int i = 0; i < n; i++)
+			val[i] = NAN;
+		return;
 	}
-	return raw * src->scale[slot] + src->offset[slot];
+	const double scale = src->scale[slot], offset = src->offset[slot];
+	const uint8_t *q = src->payload + i0 * src->stride + 4 * (size_t)col;
+	if (src->f32)
+		for (int i = 0; i < n; i++, q += src->stride) {
+			uint32_t bits = le32(q);
+			float f;
+			memcpy(&f, &bits, sizeof(f));
+			val[i] = (double)f * scale + offset;
+		}
+	else
+		for (int i = 0; i < n; i++, q += src->stride)
+			val[i] = (double)(int32_t)le32(q) * scale + offset;
 }
 
 /* per-sample facts of a chunk that the sequential pass needs (lane_chunk) */
@@ -294,10 +297,13 @@ static void lane_gap_column(struct wim_pipeline *p, struct pl_lane *l, const str
 	int gs = l->n_bearings;
 	size_t pos = l->ring_pos, ns = (size_t)l->n_slots;
 	struct pl_channel *c = l->chp[gs];
+	double val[PL_CHUNK];
+	if (c)
+		src_column(src, gs, i0, n, val);
 	for (int i = 0; i < n; i++) {
 		float *raw = l->raw + pos * ns, *cond = l->cond + pos * ns;
 		if (c) {
-			double v = src_value(src, gs, i0 + (size_t)i);
+			double v = val[i];
 			raw[gs] = (float)v;
 			cond[gs] = (float)v;
 			if (isfinite(v) && v >= pc->gap_min_mm && v <= pc->gap_max_mm) {
@@ -330,35 +336,19 @@ static void lane_gap_column(struct wim_pipeline *p, struct pl_lane *l, const str
 static void lane_bearing_columns(struct pl_lane *l, const struct pl_src *src, size_t i0, int n,
 				 const uint8_t *idle, double *sum, uint8_t *fl)
 {
-	const size_t ns = (size_t)l->n_slots, ring_n = l->ring_n, stride = src->stride;
+	const size_t ns = (size_t)l->n_slots, ring_n = l->ring_n;
 	const double zero_alpha = l->zero_alpha;
 	const uint64_t zero_n = l->zero_n, stuck_n = l->stuck_n, hold_n = l->fault_hold_n;
-	const int data_ok = src->data_ok, f32 = src->f32;
+	const int data_ok = src->data_ok;
 	const uint8_t fault_nan = (uint8_t)((data_ok ? PL_S_SENSOR : 0) | PL_S_FAULTY | PL_S_NOT_OK);
 	float *const raw0 = l->raw, *const cond0 = l->cond;
 	for (int i = 0; i < n; i++)
 		sum[i] = 0;
 	for (int s = 0; s < l->n_bearings; s++) {
 		struct pl_channel *c = l->chp[s];
-		const double range = c->range_kn, scale = src->scale[s], offset = src->offset[s];
-		const int col = src->col[s];
+		const double range = c->range_kn;
 		double val[PL_CHUNK];
-		if (col < 0) {
-			for (int i = 0; i < n; i++)
-				val[i] = NAN;
-		} else {
-			const uint8_t *q = src->payload + i0 * stride + 4 * (size_t)col;
-			if (f32)
-				for (int i = 0; i < n; i++, q += stride) {
-					uint32_t bits = le32(q);
-					float f;
-					memcpy(&f, &bits, sizeof(f));
-					val[i] = (double)f * scale + offset;
-				}
-			else
-				for (int i = 0; i < n; i++, q += stride)
-					val[i] = (double)(int32_t)le32(q) * scale + offset;
-		}
+		src_column(src, s, i0, n, val);
 		double zero = c->zero_kn, var = c->var_kn2;
 		uint64_t n_idle = c->n_idle, same_run = c->same_run, good_run = c->good_run, n_bad = 0;
 		float last = c->last_value;
@@ -572,7 +562,7 @@ static void lane_frame_params(struct wim_pipeline *p, struct pl_lane *l)
 	const struct wim_processing_cfg *pc = &p->cfg->processing;
 	double noise = 0;
 	for (int s = 0; s < l->n_bearings; s++)
-		noise += p->ch[l->ch[s]].var_kn2;
+		noise += l->chp[s]->var_kn2;
 	l->noise_sum_kn = sqrt(noise);
 	l->thr_on_kn = fmax(pc->detect_on_kn, pc->detect_sigma * l->noise_sum_kn);
 	l->thr_off_kn = fmax(pc->detect_off_kn, 0.5 * pc->detect_sigma * l->noise_sum_kn);
@@ -583,7 +573,7 @@ static void lane_frame_params(struct wim_pipeline *p, struct pl_lane *l)
 	l->stuck_n = (uint64_t)(pc->stuck_s * l->rate_hz);
 	l->fault_hold_n = (uint64_t)(PL_FAULT_HOLD_S * l->rate_hz);
 	for (int s = 0; s < l->n_bearings; s++) {
-		struct pl_channel *c = &p->ch[l->ch[s]];
+		struct pl_channel *c = l->chp[s];
 		if ((c->status == WIM_CH_NOISY || c->status == WIM_CH_OK) && c->n_idle > 1000)
 			c->status =
 				c->var_kn2 > pc->noise_max_kn * pc->noise_max_kn ? WIM_CH_NOISY : WIM_CH_OK;

@@ -97,8 +97,7 @@ struct pl_lane {
 	int lane;
 	int index;
 	int n_bars, n_bearings, n_slots;
-	int ch[PL_MAX_SLOTS]; /* pipeline channel per slot, -1 if not configured */
-	struct pl_channel *chp[PL_MAX_SLOTS]; /* the same as pointers (NULL if not configured) */
+	struct pl_channel *chp[PL_MAX_SLOTS]; /* the channel of each slot, NULL if not configured */
 	uint32_t stream_id;
 	uint32_t rate_hz;
 	double dt;
