@@ -364,98 +364,6 @@ static void sequence_faults(void **state)
 	free(res);
 }
 
-/* a NaN channel and a dead one: records kept and flagged, health says which */
-static void channel_faults(void **state)
-{
-	struct result *res = calloc(1, sizeof(*res));
-	struct wim_pipeline *p = new_pipeline(res);
-	for (int i = 0; i < frames.n; i++) {
-		struct wim_frame_view v;
-		wim_frame_decode(frames.buf[i], frames.len[i], &v, NULL);
-		float vals[7 * 250];
-		for (unsigned k = 0; k < v.h.samples_per_channel; k++)
-			for (unsigned c = 0; c < v.h.channel_count; c++)
-				vals[k * v.h.channel_count + c] = wim_frame_get_f32(&v, k, c);
-		if (v.h.stream_id == 1)
-			for (unsigned k = 0; k < v.h.samples_per_channel; k++)
-				vals[k * 7 + 3] = NAN; /* L1_B2_R */
-		if (v.h.stream_id == 2)
-			for (unsigned k = 0; k < v.h.samples_per_channel; k++)
-				vals[k * 7 + 0] = 0; /* L2_B1_F dead */
-		uint8_t buf[8192];
-		size_t n;
-		assert_int_equal(wim_frame_encode_values(&v.h, vals, NULL, buf, sizeof(buf), &n), 0);
-		push_raw(p, buf, n);
-	}
-	wim_pipeline_flush(p);
-	assert_true(res->n > 0);
-	for (int i = 0; i < res->n; i++) {
-		assert_true(res->r[i].flags & WIM_FLAG_SENSOR_FAULT);
-		assert_false(res->r[i].valid);
-	}
-	struct wim_pipeline_health h;
-	wim_pipeline_get_health(p, &h);
-	assert_int_equal(h.channels[3].status, WIM_CH_NAN);
-	assert_true(h.channels[3].bad_samples > 0);
-	assert_int_equal(h.channels[7].status, WIM_CH_DEAD);
-	wim_pipeline_free(p);
-	free(res);
-}
-
-/* a NaN glitch of one frame: the record it touches is flagged, the channel is ok again after
- * PL_FAULT_HOLD_S of clean data and the lane's later records carry no sensor fault */
-static void transient_fault(void **state)
-{
-	const struct wim_truth_vehicle *hit = NULL;
-	for (int t = 0; t < frames.n_truth && !hit; t++)
-		if (frames.truth[t].lanes_mask == 1 &&
-		    frames.truth[t].t_ns > frames.truth[0].t_ns + 4000000000LL)
-			hit = &frames.truth[t];
-	assert_non_null(hit);
-	struct result *res = calloc(1, sizeof(*res));
-	struct wim_pipeline *p = new_pipeline(res);
-	int64_t glitch_end_ns = 0;
-	for (int i = 0; i < frames.n; i++) {
-		struct wim_frame_view v;
-		wim_frame_decode(frames.buf[i], frames.len[i], &v, NULL);
-		int64_t span_ns = (int64_t)v.h.samples_per_channel * 1000000000LL / v.h.sample_rate_hz;
-		if (v.h.stream_id != 1 || hit->t_ns < v.h.t0_ns || hit->t_ns >= v.h.t0_ns + span_ns) {
-			push_raw(p, frames.buf[i], frames.len[i]);
-			continue;
-		}
-		float vals[7 * 250];
-		for (unsigned k = 0; k < v.h.samples_per_channel; k++)
-			for (unsigned c = 0; c < v.h.channel_count; c++)
-				vals[k * v.h.channel_count + c] =
-					c == 3 ? NAN : wim_frame_get_f32(&v, k, c); /* L1_B2_R */
-		uint8_t buf[8192];
-		size_t n;
-		assert_int_equal(wim_frame_encode_values(&v.h, vals, NULL, buf, sizeof(buf), &n), 0);
-		push_raw(p, buf, n);
-		glitch_end_ns = v.h.t0_ns + span_ns;
-	}
-	wim_pipeline_flush(p);
-	assert_true(glitch_end_ns > 0);
-	const struct wim_vehicle_record *r = find(res, hit->t_ns, 1);
-	assert_non_null(r);
-	assert_true(r->flags & WIM_FLAG_SENSOR_FAULT);
-	assert_false(r->valid);
-	int later = 0;
-	for (int i = 0; i < res->n; i++) {
-		if (res->r[i].lanes_mask != 1 || res->r[i].t_ns < glitch_end_ns + 2000000000LL)
-			continue;
-		later++;
-		assert_false(res->r[i].flags & WIM_FLAG_SENSOR_FAULT);
-	}
-	assert_true(later >= 3);
-	struct wim_pipeline_health h;
-	wim_pipeline_get_health(p, &h);
-	assert_int_equal(h.channels[3].status, WIM_CH_OK);
-	assert_int_equal(h.channels[3].bad_samples, 250);
-	wim_pipeline_free(p);
-	free(res);
-}
-
 /* A frame of the rig, changed by edit() (samples, header) before it is pushed. */
 typedef void (*frame_edit)(struct wim_frame_header *h, float *vals, void *ctx);
 
@@ -480,6 +388,94 @@ static int64_t first_t0_ns(void)
 	struct wim_frame_view v;
 	wim_frame_decode(frames.buf[0], frames.len[0], &v, NULL);
 	return v.h.t0_ns;
+}
+
+/* L1_B2_R reads NaN, L2_B1_F 0 (dead), all along */
+static void edit_faults(struct wim_frame_header *h, float *vals, void *ctx)
+{
+	(void)ctx;
+	for (unsigned k = 0; k < h->samples_per_channel; k++) {
+		if (h->stream_id == 1)
+			vals[k * h->channel_count + 3] = NAN; /* L1_B2_R */
+		if (h->stream_id == 2)
+			vals[k * h->channel_count + 0] = 0; /* L2_B1_F dead */
+	}
+}
+
+/* a NaN channel and a dead one: records kept and flagged, health says which */
+static void channel_faults(void **state)
+{
+	struct result *res = calloc(1, sizeof(*res));
+	struct wim_pipeline *p = new_pipeline(res);
+	for (int i = 0; i < frames.n; i++)
+		push_edited(p, i, edit_faults, NULL);
+	wim_pipeline_flush(p);
+	assert_true(res->n > 0);
+	for (int i = 0; i < res->n; i++) {
+		assert_true(res->r[i].flags & WIM_FLAG_SENSOR_FAULT);
+		assert_false(res->r[i].valid);
+	}
+	struct wim_pipeline_health h;
+	wim_pipeline_get_health(p, &h);
+	assert_int_equal(h.channels[3].status, WIM_CH_NAN);
+	assert_true(h.channels[3].bad_samples > 0);
+	assert_int_equal(h.channels[7].status, WIM_CH_DEAD);
+	wim_pipeline_free(p);
+	free(res);
+}
+
+/* L1_B2_R reads NaN for the one frame of stream 1 that holds t_ns; end_ns: that frame's end */
+struct glitch {
+	int64_t t_ns, end_ns;
+};
+
+static void edit_glitch(struct wim_frame_header *h, float *vals, void *ctx)
+{
+	struct glitch *g = ctx;
+	int64_t span_ns = (int64_t)h->samples_per_channel * 1000000000LL / h->sample_rate_hz;
+	if (h->stream_id != 1 || g->t_ns < h->t0_ns || g->t_ns >= h->t0_ns + span_ns)
+		return;
+	for (unsigned k = 0; k < h->samples_per_channel; k++)
+		vals[k * h->channel_count + 3] = NAN; /* L1_B2_R */
+	g->end_ns = h->t0_ns + span_ns;
+}
+
+/* a NaN glitch of one frame: the record it touches is flagged, the channel is ok again after
+ * PL_FAULT_HOLD_S of clean data and the lane's later records carry no sensor fault */
+static void transient_fault(void **state)
+{
+	const struct wim_truth_vehicle *hit = NULL;
+	for (int t = 0; t < frames.n_truth && !hit; t++)
+		if (frames.truth[t].lanes_mask == 1 &&
+		    frames.truth[t].t_ns > frames.truth[0].t_ns + 4000000000LL)
+			hit = &frames.truth[t];
+	assert_non_null(hit);
+	struct result *res = calloc(1, sizeof(*res));
+	struct wim_pipeline *p = new_pipeline(res);
+	struct glitch g = { .t_ns = hit->t_ns };
+	for (int i = 0; i < frames.n; i++)
+		push_edited(p, i, edit_glitch, &g);
+	int64_t glitch_end_ns = g.end_ns;
+	wim_pipeline_flush(p);
+	assert_true(glitch_end_ns > 0);
+	const struct wim_vehicle_record *r = find(res, hit->t_ns, 1);
+	assert_non_null(r);
+	assert_true(r->flags & WIM_FLAG_SENSOR_FAULT);
+	assert_false(r->valid);
+	int later = 0;
+	for (int i = 0; i < res->n; i++) {
+		if (res->r[i].lanes_mask != 1 || res->r[i].t_ns < glitch_end_ns + 2000000000LL)
+			continue;
+		later++;
+		assert_false(res->r[i].flags & WIM_FLAG_SENSOR_FAULT);
+	}
+	assert_true(later >= 3);
+	struct wim_pipeline_health h;
+	wim_pipeline_get_health(p, &h);
+	assert_int_equal(h.channels[3].status, WIM_CH_OK);
+	assert_int_equal(h.channels[3].bad_samples, 250);
+	wim_pipeline_free(p);
+	free(res);
 }
 
 /* lane 1's load cell L1_B1_F steps by +3 kN at 10 s (an amplifier re-zeroed, a bearing
