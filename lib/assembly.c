@@ -398,17 +398,16 @@ static void emit_vehicle(struct wim_pipeline *p, struct pl_vehicle_open *ov, int
 
 /* ---- pending axles ---- */
 
-int pl_assembly_add(struct wim_pipeline *p, const struct pl_axle *a)
+void pl_assembly_add(struct wim_pipeline *p, const struct pl_axle *a)
 {
 	if (p->n_pending == PL_MAX_PENDING) {
-		/* a stalled watermark must not grow memory: assign the oldest now (the advance keeps
-		 * the straddle window behind the watermark it is given, hence + win) */
+		/* a stalled watermark (a lane held in an event for up to max_event_s while the others
+		 * go on) must not grow memory: assign the oldest now. The advance keeps the straddle
+		 * window behind the watermark it is given, hence + win; it then assigns at least the
+		 * oldest axle (its time lies before oldest + 1, and times are within ±2^62 ns), so
+		 * there is always room after it. */
 		int64_t win = (int64_t)(p->cfg->processing.straddle_window_s * 1e9);
 		pl_assembly_advance(p, p->pending[0].t_ns + 1 + win, 0);
-		if (p->n_pending == PL_MAX_PENDING) {
-			p->dropped_axles++;
-			return -ENOSPC;
-		}
 	}
 	int i = p->n_pending++;
 	while (i > 0 && p->pending[i - 1].t_ns > a->t_ns) {
@@ -419,7 +418,6 @@ int pl_assembly_add(struct wim_pipeline *p, const struct pl_axle *a)
 	struct pl_snippet *s = find_snippet(p, a->event_id, a->lane_index);
 	if (s)
 		s->refs++;
-	return 0;
 }
 
 /* A straddler leaves one wheel on each of two neighbouring segments: the two load centroids

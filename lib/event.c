@@ -985,9 +985,7 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 			e.seq = ++p->axle_seq[l->index];
 			p->sink.axle(p->sink.ctx, &e);
 		}
-		int e = pl_assembly_add(p, &ax);
-		if (e)
-			return e;
+		pl_assembly_add(p, &ax);
 	}
 	return 0;
 }

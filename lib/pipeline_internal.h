@@ -164,7 +164,7 @@ struct wim_pipeline {
 	int n_snips, cap_snips;
 	struct pl_snippet *snips;
 	uint64_t axle_seq[WIM_MAX_LANES];
-	uint64_t unknown_stream_frames, metadata_frames, vehicles, axles, dropped_axles;
+	uint64_t unknown_stream_frames, metadata_frames, vehicles, axles;
 	/* work buffers for event analysis, sized at create */
 	size_t work_n;
 	double *work;
@@ -181,7 +181,8 @@ static inline size_t pl_ring_pos(const struct pl_lane *l, int64_t k)
 }
 
 /* assembly.c */
-int pl_assembly_add(struct wim_pipeline *p, const struct pl_axle *a);
+/* a measured axle into the pending list (sorted by time; never refused, see there) */
+void pl_assembly_add(struct wim_pipeline *p, const struct pl_axle *a);
 /* everything older than the watermark can be merged and assigned; flush: all of it */
 void pl_assembly_advance(struct wim_pipeline *p, int64_t watermark_ns, int flush);
 void pl_snippet_release(struct wim_pipeline *p, uint32_t event_id, int lane_index);

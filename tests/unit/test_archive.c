@@ -939,6 +939,63 @@ static void submit_never_blocks(void **state)
 	sqlite3_close(db);
 }
 
+/* The other items (health rows, source events, publish acknowledgements) have their own bound,
+ * 4 × queue_max: beyond it they are refused and counted in other_dropped, the vehicles' queue is
+ * not touched, and what was accepted is archived once the database is back. */
+static void other_queue_full(void **state)
+{
+	struct wim_archive_cfg c;
+	cfg_init(&c, 4, 0.01);
+	struct wimd_archive_opts o;
+	wimd_archive_opts_default(&o);
+	o.queue_max = 4;
+	o.busy_timeout_ms = 50;
+	o.retry_min_s = 0.01;
+	o.retry_max_s = 0.05;
+	struct wimd_archive *a = open_ok(&c, &o, NULL);
+	sqlite3 *other = db_open();
+	exec_ok(other, "BEGIN IMMEDIATE");
+	int accepted = 0, refused = 0;
+	for (int i = 0; i < 60; i++) {
+		char detail[32];
+		snprintf(detail, sizeof(detail), "event %d", i);
+		int ret = i % 3 == 0   ? wimd_archive_log_health(a, "{\"state\":\"degraded\"}")
+			  : i % 3 == 1 ? wimd_archive_log_event(a, "udp0", "gap", detail)
+				       : wimd_archive_mark_published(a, "no-such-record", "mqtt");
+		if (ret == 0)
+			accepted++;
+		else if (ret == -ENOSPC)
+			refused++;
+		else
+			fail_msg("submit: %d", ret);
+	}
+	struct wimd_archive_stats s = stats_of(a);
+	print_message("other items: accepted %d, refused %d\n", accepted, refused);
+	assert_int_equal(accepted + refused, 60);
+	assert_true(refused >= 60 - 4 * o.queue_max - c.batch_max - 16);
+	assert_int_equal(s.other_dropped, (uint64_t)refused);
+	assert_int_equal(s.dropped, 0);
+	/* the vehicles' own bound is not used up by them */
+	assert_int_equal(submit_n(a, 0, 2, INT64_C(1780300800) * WIM_NS_PER_S, WIM_NS_PER_S, 10, false), 2);
+	exec_ok(other, "COMMIT");
+	sqlite3_close(other);
+	assert_int_equal(wimd_archive_sync(a, 5), 0);
+	s = stats_of(a);
+	assert_int_equal(s.committed, 2);
+	assert_int_equal(s.other_dropped, (uint64_t)refused);
+	wimd_archive_close(a);
+	sqlite3 *db = db_open();
+	int rows = q_int(db, "SELECT count(*) FROM health WHERE json LIKE '%%degraded%%'") +
+		   q_int(db, "SELECT count(*) FROM source_events WHERE source = 'udp0'");
+	/* acknowledgements of an unknown record leave no row: they are counted among the accepted */
+	int acks = 0;
+	for (int i = 0; i < 60; i++)
+		acks += i % 3 == 2;
+	assert_true(rows <= accepted && rows >= accepted - acks);
+	assert_int_equal(q_int(db, "SELECT count(*) FROM vehicles"), 2);
+	sqlite3_close(db);
+}
+
 /* SIGTERM with a database that does not come back: close gives up after close_timeout_s and
  * says how many records it could not archive */
 static void close_with_failing_database(void **state)
@@ -1398,6 +1455,7 @@ int main(int argc, char **argv)
 		cmocka_unit_test_setup_teardown(retention_by_size, setup_dir, teardown_dir),
 		cmocka_unit_test_setup_teardown(disk_full_and_recovery, setup_dir, teardown_dir),
 		cmocka_unit_test_setup_teardown(submit_never_blocks, setup_dir, teardown_dir),
+		cmocka_unit_test_setup_teardown(other_queue_full, setup_dir, teardown_dir),
 		cmocka_unit_test_setup_teardown(close_with_failing_database, setup_dir, teardown_dir),
 		cmocka_unit_test_setup_teardown(memory_bound_drops_snippets_first, setup_dir, teardown_dir),
 		cmocka_unit_test_setup_teardown(rejected_record_alone, setup_dir, teardown_dir),

@@ -80,8 +80,10 @@ static int on_truth(void *ctx, const struct wim_truth_vehicle *t)
 
 static struct frames frames;
 
-/* the first duration_s of a scenario of config/scenarios, as frames and truth into fr */
-static void rig_frames(const char *scenario, double duration_s, struct frames *fr)
+/* the first duration_s of a scenario of config/scenarios, as frames and truth into fr, with
+ * the scenario changed by tweak (may be NULL) */
+static void rig_frames_tweaked(const char *scenario, double duration_s, void (*tweak)(struct wim_scenario *),
+			       struct frames *fr)
 {
 	struct wim_scenario *s = calloc(1, sizeof(*s));
 	char path[512];
@@ -89,6 +91,8 @@ static void rig_frames(const char *scenario, double duration_s, struct frames *f
 	struct wim_diag d = { 0 };
 	assert_int_equal(wim_scenario_load(path, s, &d), 0);
 	s->duration_s = duration_s;
+	if (tweak)
+		tweak(s);
 	struct wim_plan p;
 	assert_int_equal(wim_scenario_plan(s, &p), 0);
 	struct wim_rig *rig;
@@ -100,21 +104,28 @@ static void rig_frames(const char *scenario, double duration_s, struct frames *f
 	free(s);
 }
 
+static void rig_frames(const char *scenario, double duration_s, struct frames *fr)
+{
+	rig_frames_tweaked(scenario, duration_s, NULL, fr);
+}
+
 static void make_frames(void)
 {
 	rig_frames("traffic.yaml", 40, &frames);
 }
 
+#define RESULT_MAX 192
+
 struct result {
 	int n;
-	struct wim_vehicle_record r[128];
+	struct wim_vehicle_record r[RESULT_MAX];
 	int snippets;
 };
 
 static void on_vehicle(void *ctx, const struct wim_vehicle_record *r, const struct wim_snippet *sn, int n_sn)
 {
 	struct result *res = ctx;
-	if (res->n < 128)
+	if (res->n < RESULT_MAX)
 		res->r[res->n++] = *r;
 	res->snippets += n_sn;
 	for (int i = 0; i < n_sn; i++) {
@@ -367,10 +378,11 @@ static void sequence_faults(void **state)
 /* A frame of the rig, changed by edit() (samples, header) before it is pushed. */
 typedef void (*frame_edit)(struct wim_frame_header *h, float *vals, void *ctx);
 
-static void push_edited(struct wim_pipeline *p, int i, frame_edit edit, void *ctx)
+static void push_edited_from(struct wim_pipeline *p, const struct frames *fr, int i, frame_edit edit,
+			     void *ctx)
 {
 	struct wim_frame_view v;
-	wim_frame_decode(frames.buf[i], frames.len[i], &v, NULL);
+	wim_frame_decode(fr->buf[i], fr->len[i], &v, NULL);
 	static float vals[7 * 250];
 	for (unsigned k = 0; k < v.h.samples_per_channel; k++)
 		for (unsigned c = 0; c < v.h.channel_count; c++)
@@ -381,6 +393,11 @@ static void push_edited(struct wim_pipeline *p, int i, frame_edit edit, void *ct
 	size_t n;
 	assert_int_equal(wim_frame_encode_values(&h, vals, NULL, buf, sizeof(buf), &n), 0);
 	push_raw(p, buf, n);
+}
+
+static void push_edited(struct wim_pipeline *p, int i, frame_edit edit, void *ctx)
+{
+	push_edited_from(p, &frames, i, edit, ctx);
 }
 
 static int64_t first_t0_ns(void)
@@ -778,6 +795,106 @@ static int teardown(void **state)
 	return 0;
 }
 
+/* lane 1 as busy as a lane gets (one vehicle a second, heavy vehicles and vans: no cars and
+ * motorcycles, the first two of its mix), lane 2 almost empty; no straddlers, so that lane 1's
+ * records cannot depend on lane 2 */
+static void dense_lane1(struct wim_scenario *s)
+{
+	s->lanes[0].flow_veh_h = 3600;
+	s->lanes[0].mix[0].share = 0;
+	s->lanes[0].mix[1].share = 0;
+	s->lanes[0].straddle_fraction = 0;
+	s->lanes[1].flow_veh_h = 30;
+	s->lanes[1].straddle_fraction = 0;
+}
+
+/* lane 2's six bearings carry 15 kN more from t_hold on: a vehicle standing on the joint */
+static void edit_hold(struct wim_frame_header *h, float *vals, void *ctx)
+{
+	int64_t t_hold = *(int64_t *)ctx;
+	if (h->stream_id != 2)
+		return;
+	for (unsigned k = 0; k < h->samples_per_channel; k++)
+		if (h->t0_ns + (int64_t)k * 200000 >= t_hold)
+			for (unsigned c = 0; c < 6; c++)
+				vals[k * h->channel_count + c] += 15.0f;
+}
+
+/* A lane held in one event (up to max_event_s, here 120 s) holds the watermark, and with it the
+ * assembly of every lane. The other lane's axles then fill the pending list (256 axles); the
+ * oldest is then assigned at once: lane 1's vehicles come out while lane 2 is still held, and
+ * they are the same as without the hold (before: the axles beyond 256 were dropped). */
+static void pending_full(void **state)
+{
+	(void)state;
+	struct frames *fr = calloc(1, sizeof(*fr));
+	rig_frames_tweaked("traffic.yaml", 121, dense_lane1, fr);
+	struct wim_frame_view v0;
+	wim_frame_decode(fr->buf[0], fr->len[0], &v0, NULL);
+	int64_t t_hold = v0.h.t0_ns + 2000000000LL;
+	struct result *base = calloc(1, sizeof(*base)), *res = calloc(1, sizeof(*res));
+	char text[sizeof(config_text) + 64];
+	snprintf(text, sizeof(text), "%sprocessing: {max_event_s: 120}\n", config_text);
+	struct wim_pipeline *p = new_pipeline_with(base, text);
+	for (int i = 0; i < fr->n; i++)
+		push_raw(p, fr->buf[i], fr->len[i]);
+	wim_pipeline_flush(p);
+	wim_pipeline_free(p);
+
+	p = new_pipeline_with(res, text);
+	int while_held = 0, lane1_truth_axles = 0;
+	struct wim_pipeline_health *h = calloc(1, sizeof(*h));
+	for (int i = 0; i < fr->n; i++) {
+		push_edited_from(p, fr, i, edit_hold, &t_hold);
+		if (i % 200 == 0) {
+			wim_pipeline_get_health(p, h);
+			if (h->lanes[1].in_event)
+				while_held = res->n;
+		}
+	}
+	wim_pipeline_get_health(p, h);
+	assert_true(h->lanes[1].in_event); /* held to the end of the capture */
+	wim_pipeline_flush(p);
+	for (int t = 0; t < fr->n_truth; t++)
+		if (fr->truth[t].lanes_mask == 1)
+			lane1_truth_axles += fr->truth[t].n_axles;
+	int n1 = 0, axles1 = 0;
+	for (int i = 0; i < base->n; i++)
+		if (base->r[i].lanes_mask == 1) {
+			n1++;
+			axles1 += base->r[i].n_axles;
+		}
+	printf("# lane 1: %d vehicles, %d axles (truth %d); %d records out while lane 2 was held\n", n1,
+	       axles1, lane1_truth_axles, while_held);
+	assert_true(axles1 > 256 + 16); /* beyond the pending list */
+	assert_true(axles1 >= lane1_truth_axles - 2);
+	assert_true(while_held >= 8);
+	int k = 0;
+	for (int i = 0; i < res->n; i++) {
+		if (res->r[i].lanes_mask != 1)
+			continue;
+		while (k < base->n && base->r[k].lanes_mask != 1)
+			k++;
+		assert_true(k < base->n);
+		const struct wim_vehicle_record *a = &base->r[k++], *b = &res->r[i];
+		assert_int_equal(a->t_ns, b->t_ns);
+		assert_int_equal(a->n_axles, b->n_axles);
+		assert_true(fabs(a->gvw_kn - b->gvw_kn) < 1e-9);
+	}
+	while (k < base->n && base->r[k].lanes_mask != 1)
+		k++;
+	assert_int_equal(k, base->n);
+	wim_pipeline_free(p);
+	free(h);
+	free(base);
+	free(res);
+	for (int i = 0; i < fr->n; i++)
+		free(fr->buf[i]);
+	free(fr->buf);
+	free(fr->len);
+	free(fr);
+}
+
 /* Slow traffic on a class B road, where the tyre force varies most over a slow crossing: the
  * load centroid's speed (event.c, level_speed) is within 0.5 % for every vehicle below 50 km/h,
  * with no calibration, and beats the moments' speed the same run gives with it switched off. */
@@ -850,6 +967,7 @@ int main(void)
 		cmocka_unit_test(missing_channel_refused),
 		cmocka_unit_test(heavy_term_heavy_only),
 		cmocka_unit_test(level_speed_slow_rough),
+		cmocka_unit_test(pending_full),
 	};
 	return cmocka_run_group_tests(tests, setup, teardown);
 }
