@@ -101,7 +101,8 @@ processing:
   track_single_m: 2.05         # nominal track of single-tyre axles, 0.5..3.5 m
   track_dual_m: 1.82           # nominal track of dual-tyre axles (pair centres), 0.5..3.5 m
   ghost_max_kn: 3.0            # a lone axle lighter than this is a ghost suspect, 0..100 kN
-  level_speed_max_kmh: 55      # slower axles: speed from the load centroid's passage, 0..300 km/h (0: off)
+  level_speed_max_kmh: 70      # slower axles: speed from the load centroid's passage, 0..300 km/h (0: off)
+  level_blend_max_kmh: 100     # up to here: the centroid's and the moments' speeds together (>= the above)
 
 # Classification rule tables. The defaults (TLS 8+1 with its TLS 5+1 groups, FHWA 13; listed
 # in docs/configuration.md) suit European motorway traffic; a table given here replaces the

@@ -112,14 +112,6 @@ static int speed_trusted(const struct pl_axle *a)
 	return a->dur_ratio >= DUR_RATIO_MIN && a->dur_ratio <= DUR_RATIO_MAX;
 }
 
-/* An axle's own speed scatters by ~0.9 % when its tyre force is steady over the crossing and
- * by ~1.5 % more for every 10 % the force varies (the rig, both road classes: hopping and
- * pitching axles, whose moments the varying force weights unevenly) */
-#define SPEED_SD0_REL 0.009
-#define SPEED_SD_PER_VAR 0.15
-/* the load centroid's speed (event.c, level_speed) scatters by 0.05-0.3 % whatever the force
- * does (bench, both roads, 5-60 km/h) */
-#define SPEED_SD_LEVEL_REL 0.003
 /* a fitted slope smaller than this many of its own standard errors is scatter, not braking */
 #define SLOPE_SIGNIFICANT 3.0
 /* a vehicle is steady when no axle is off its mean by more than this many of the axle's own
@@ -128,9 +120,7 @@ static int speed_trusted(const struct pl_axle *a)
 
 static double speed_sd_rel(const struct pl_axle *a)
 {
-	if (a->level_speed)
-		return SPEED_SD_LEVEL_REL;
-	return hypot(SPEED_SD0_REL, SPEED_SD_PER_VAR * a->force_var);
+	return a->speed_sd_rel;
 }
 
 /* an axle's weight in the vehicle's speed: its load over the variance of its own speed */

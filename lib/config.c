@@ -293,10 +293,12 @@ void wim_config_defaults(struct wim_config *c)
 	p->track_single_m = 2.05; /* truck steer axle (single tyres); cars are narrower */
 	p->track_dual_m = 1.82; /* between the centres of the dual-tyre pairs */
 	p->ghost_max_kn = 3.0; /* lighter than a car wheel pair: a lone ghost, not an axle */
-	/* the centroid's passage needs the joint's ringing smoothed out over a few mode periods,
-	 * which the crossing outlasts up to about 60-65 km/h on the rig's joint (docs/correction.md);
-	 * between the reference speeds 50 and 70 km/h, so each speed factor point is one method's */
-	p->level_speed_max_kmh = 55.0;
+	/* the centroid's passage needs the joint's ringing smoothed out over two mode periods,
+	 * which the crossing outlasts up to about 70 km/h on the rig's joint; above, the centroid
+	 * and the moments together up to 100 km/h (docs/correction.md). The speed factor is fitted
+	 * on the moments alone (wim-calibrate), so the switch may fall on a reference speed */
+	p->level_speed_max_kmh = 70.0;
+	p->level_blend_max_kmh = 100.0;
 
 	classification_defaults(&c->classification);
 	limits_defaults(&c->limits);
@@ -370,7 +372,7 @@ struct cfg_pos {
 	struct pos cal_speed[WIM_MAX_LANES], cal_point[WIM_MAX_LANES][WIM_CFG_MAX_CAL_POINTS];
 	struct pos ch[WIM_CFG_MAX_CHANNELS], ch_name[WIM_CFG_MAX_CHANNELS], ch_index[WIM_CFG_MAX_CHANNELS];
 	struct pos ch_bar[WIM_CFG_MAX_CHANNELS];
-	struct pos processing, detect_off, gap_range, post, max_event, group_spacing;
+	struct pos processing, detect_off, gap_range, post, max_event, group_spacing, level_blend;
 	struct pos tls_rule[WIM_CFG_MAX_RULES], fhwa_rule[WIM_CFG_MAX_RULES], tls5, tls_fallback,
 		fhwa_fallback;
 	struct pos limit_group[12], limits;
@@ -687,6 +689,7 @@ static void parse_processing(struct parse *ps, const struct wim_ynode *n, struct
 	pp->post = key_at(n, "post_s");
 	pp->max_event = key_at(n, "max_event_s");
 	pp->group_spacing = key_at(n, "group_spacing_m");
+	pp->level_blend = key_at(n, "level_blend_max_kmh");
 	p->method = (enum wim_method)wim_y_enum(y, n, "method", false, p->method, methods);
 	p->detect_on_kn = wim_y_num(y, n, "detect_on_kn", false, p->detect_on_kn, 0.01, 1000);
 	p->detect_off_kn = wim_y_num(y, n, "detect_off_kn", false, p->detect_off_kn, 0.005, 1000);
@@ -714,6 +717,8 @@ static void parse_processing(struct parse *ps, const struct wim_ynode *n, struct
 	p->ghost_max_kn = wim_y_num(y, n, "ghost_max_kn", false, p->ghost_max_kn, 0, 100);
 	p->level_speed_max_kmh =
 		wim_y_num(y, n, "level_speed_max_kmh", false, p->level_speed_max_kmh, 0, 300);
+	p->level_blend_max_kmh =
+		wim_y_num(y, n, "level_blend_max_kmh", false, p->level_blend_max_kmh, 0, 300);
 	wim_y_check_unused(y, n);
 }
 
@@ -1351,6 +1356,10 @@ static int validate_processing(const struct wim_config *c, const struct cfg_pos 
 			    "processing: max_event_s %g must be at least pre_s %g + 1 s (else every axle's "
 			    "event is cut)",
 			    p->max_event_s, p->pre_s);
+	if (!(p->level_blend_max_kmh >= p->level_speed_max_kmh))
+		return fail(d, c, pp, P(level_blend),
+			    "processing: level_blend_max_kmh %g must be at least level_speed_max_kmh %g",
+			    p->level_blend_max_kmh, p->level_speed_max_kmh);
 	if (!(p->group_spacing_m < p->max_axle_spacing_m))
 		return fail(d, c, pp, P(group_spacing),
 			    "processing: group_spacing_m %g must be below max_axle_spacing_m %g",

@@ -21,7 +21,8 @@
  * Below processing.level_speed_max_kmh the speed comes instead from the times at which the load
  * centroid along the bars passes the centres of the gaps between lamellae (level_speed): the
  * centroid depends on the patch's position only, so the tyre force's variation, which weights the
- * moments, drops out. The seed 001 method (dominant mode excited at contact, subtracted) and the
+ * moments, drops out; up to processing.level_blend_max_kmh the two speeds are combined by their
+ * expected variances. The seed 001 method (dominant mode excited at contact, subtracted) and the
  * raw peak are computed as well and selectable. */
 #include <math.h>
 #include <stdio.h>
@@ -355,11 +356,30 @@ static void moving_average(const double *x, double *y, int n, int bx)
 	}
 }
 
+/* An axle's speed from the moments scatters by ~0.9 % when its tyre force is steady over the
+ * crossing and by ~1.5 % more for every 10 % the force varies (the rig, both road classes:
+ * hopping and pitching axles, whose moments the varying force weights unevenly) */
+#define SPEED_SD0_REL 0.009
+#define SPEED_SD_PER_VAR 0.15
+/* the load centroid's speed (level_speed) scatters by 0.1-0.35 % whatever the force does, below
+ * level_speed_max_kmh (bench, both roads, 5-70 km/h) */
+#define SPEED_SD_LEVEL_REL 0.003
+
+/* Above level_speed_max_kmh the centroid's smoothing spans more of the patch's travel: its
+ * speed scatters by ~0.85 % per axle at 70-80 km/h and from 80 km/h on reads low by a growing
+ * amount (bench, both roads, vehicles at 80-85 and 85-90 km/h: -0.8 and -1.3 % mean), which is
+ * taken as scatter growing by 0.3 % per km/h (tried: 0.1 and 0.2 % per km/h, blending up to
+ * 90 km/h; docs/correction.md) */
+static double level_sd_fast_rel(double v_kmh)
+{
+	return 0.0085 + 0.003 * fmax(v_kmh - 80.0, 0.0);
+}
+
 /* How many of the lane's modes (the strongest first) the centroid's signals are smoothed over,
  * one moving average of one period each: the first alone leaves the second and third modes'
  * ringing in the centroid at 40-60 km/h (bench, road A, vehicles at 40-60 km/h more than 1 % off
  * their speed: 17 of 71 with one, 2 with three; docs/correction.md). */
-#define LEVEL_MODES 3
+#define LEVEL_MODES 2
 
 /* x smoothed in place by moving averages of one period of each of the lane's first LEVEL_MODES
  * modes (centred), with tmp as scratch */
@@ -812,14 +832,19 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 			if (dn > 0)
 				v = K / dn;
 		}
-		if (v > 0.5 && v * 3.6 < pc->level_speed_max_kmh) {
-			double vl = level_speed(l, sig, S, n, hu[a].lo, hu[a].hi, (int)lround(tc / l->dt),
-						pitch, ss + n);
+		double vl = 0;
+		/* level_speed_max_kmh 0 switches the centroid off, the blend zone above it too */
+		if (v > 0.5 && pc->level_speed_max_kmh > 0 && v * 3.6 < pc->level_blend_max_kmh) {
+			vl = level_speed(l, sig, S, n, hu[a].lo, hu[a].hi, (int)lround(tc / l->dt), pitch,
+					 ss + n);
 			/* a passage found in ringing rather than the centroid's change is far off */
-			if (vl > 0 && fabs(vl / v - 1) < 0.1) {
-				v = vl;
-				ax.level_speed = true;
-			}
+			if (!(vl > 0 && fabs(vl / v - 1) < 0.1))
+				vl = 0;
+		}
+		const double v_mom = v;
+		if (vl > 0 && v * 3.6 < pc->level_speed_max_kmh) {
+			v = vl;
+			ax.level_speed = true;
 		}
 		if (v > 0.5 && v < 75) {
 			/* how much the tyre force varied while the whole patch (up to PATCH_MAX_M, as
@@ -840,8 +865,21 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 		} else {
 			ax.force_var = 1.0;
 		}
-		if (!ax.level_speed)
+		if (ax.level_speed) {
+			ax.speed_sd_rel = SPEED_SD_LEVEL_REL;
+		} else {
 			v *= wim_speed_factor(&lc->cal, v * 3.6);
+			ax.speed_sd_rel = hypot(SPEED_SD0_REL, SPEED_SD_PER_VAR * ax.force_var);
+			if (vl > 0) {
+				/* the blend zone: the two estimates' errors are independent (the
+				 * centroid's from the smoothing and the ringing, the moments' from the
+				 * tyre force's variation), so each is weighted by its inverse variance */
+				double sl = level_sd_fast_rel(v_mom * 3.6);
+				double wm = 1 / (ax.speed_sd_rel * ax.speed_sd_rel), wl = 1 / (sl * sl);
+				v = (wm * v + wl * vl) / (wm + wl);
+				ax.speed_sd_rel = 1 / sqrt(wm + wl);
+			}
+		}
 		if (!(v > 0.5 && v < 75)) {
 			ax.flags |= WIM_FLAG_IMPLAUSIBLE;
 			v = fmax(v, 0);

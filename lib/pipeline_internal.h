@@ -67,6 +67,9 @@ struct pl_axle {
 	/* the speed is the load centroid's (level_speed), which the tyre force does not weight,
 	 * rather than the moments' (and so carries no speed factor) */
 	bool level_speed;
+	/* the expected scatter of speed_kmh, relative (event.c: the centroid's, the moments' by
+	 * force_var, or the two together): the axle's weight in the vehicle's speed */
+	double speed_sd_rel;
 	double load_kn; /* calibrated */
 	double load_uncal_kn;
 	double area_kns; /* corrected ∫S dt (kN·s); load = v · area / b_eff for the area method */

@@ -87,16 +87,23 @@ check("gross vs instantaneous: p95 |e| (%)", o["gross_inst"]["p95_abs"], None, 1
 # reference trucks at two loads; 1.13 % and 1.11 % with loaded ones only, with each hump ended
 # where the tyre has left the joint; 1.31 % and 1.18 % before that; 2.17 % and 1.69 % before the ringing tails were
 # averaged over a period of boundaries; 3.06 % and 3.29 % before the vehicle's speed line was
-# weighted by the axles' force variation); offset p95 0.0031 m
+# weighted by the axles' force variation); offset p95 0.0031 m. With the centroid up to 70 km/h
+# and blended with the moments up to 100 km/h (2026-12-13): speed -0.11 %, p95 1.05 %; spacing
+# p95 1.09 %: on this scenario's 49 vehicles a few at 76-89 km/h read 0.5-1.2 % lower than with
+# the moments alone (the centroid's bias for steer axles there), while on the benchmark's 1104
+# vehicles (and two more seeds of each road) the vehicles within 1 % went up: road A 93.3 ->
+# 94.6 %, road B 79.0 -> 88.9 %, spacings within 2 % on road B 94.7 -> 98.1 %; hence the spacing
+# limit 1.1 -> 1.3 % here
 check("speed: mean (%)", o["speed"]["mean"], -1.0, 1.0)
-# below 55 km/h the speed is the load centroid's passage over the gap centres (event.c,
-# level_speed): p95 0.09 % at 5-30 km/h and 0.14 % at 30-60 km/h when written, 1.28 % and 1.05 %
-# with the moments there (processing: {level_speed_max_kmh: 0})
+# below 70 km/h the speed is the load centroid's passage over the gap centres (event.c,
+# level_speed): p95 0.07 % at 5-30 km/h and 0.20 % at 30-60 km/h (0.09 and 0.14 % with the
+# centroid's third mode smoothed too, before 2026-12-13), 1.28 % and 1.05 % with the moments
+# there (processing: {level_speed_max_kmh: 0})
 for b in rec["bands"]:
     if (b["hi_kmh"] or 1e9) <= 60 and b["q"]["speed"]["n"]:
         check(f"speed {b['lo_kmh']:.0f}-{b['hi_kmh']:.0f} km/h: p95 |e| (%)", b["q"]["speed"]["p95_abs"], None, 0.5)
 check("speed: p95 |e| (%)", o["speed"]["p95_abs"], None, 1.2)
-check("spacing: p95 |e| (%)", o["spacing"]["p95_abs"], None, 1.1)
+check("spacing: p95 |e| (%)", o["spacing"]["p95_abs"], None, 1.3)
 check("offset: p95 |e| (m)", o["offset"]["p95_abs"], None, 0.01)
 check("offset: within ±5 cm", o["offset"]["within"], 0.98)
 # calibrated against static: gross -0.83 ± 4.83 % C(15) (B(10) before the rig's tyre lags were

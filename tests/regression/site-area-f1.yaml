@@ -23,10 +23,10 @@ lanes:
         - {speed_kmh: 107.981, factor: 1.01875}
         - {speed_kmh: 128.294, factor: 1.01337}
       speed_factor: 1.01043
-      min_speed_kmh: 4.99939
+      min_speed_kmh: 4.99921
       max_speed_kmh: 131.474
       max_load_kn: 104.522
-      residual_rel: 0.07185
+      residual_rel: 0.07119
       steer_target_kn: 0
   - lane: 2
     modes:
@@ -50,15 +50,15 @@ lanes:
         - {speed_kmh: 107.752, factor: 1.02089}
         - {speed_kmh: 128.221, factor: 1.01392}
       speed_factor: 1.00961
-      min_speed_kmh: 4.99893
+      min_speed_kmh: 4.99887
       max_speed_kmh: 131.165
       max_load_kn: 104.522
-      residual_rel: 0.05846
+      residual_rel: 0.0579
       steer_target_kn: 0
 history:
-  - date: "2026-12-13T10:16:41Z"
+  - date: "2026-12-13T12:10:13Z"
     tool: "wim-calibrate joint"
     summary: "hits.wcap: lane 1 5 modes from 43 decays, strongest 109.06 Hz zeta 0.0166; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
-  - date: "2026-12-13T10:16:45Z"
+  - date: "2026-12-13T12:10:16Z"
     tool: "wim-calibrate reference"
-    summary: "method area, reference.wcap: lane 1 piecewise 1.0366, speed 1.0104, residual 7.19 %, 160 passes, heavy term; lane 2 piecewise 1.0420, speed 1.0096, residual 5.85 %, 160 passes, heavy term;"
+    summary: "method area, reference.wcap: lane 1 piecewise 1.0374, speed 1.0104, residual 7.12 %, 160 passes, heavy term; lane 2 piecewise 1.0427, speed 1.0096, residual 5.79 %, 160 passes, heavy term;"

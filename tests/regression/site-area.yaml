@@ -12,14 +12,14 @@ lanes:
     calibration:
       id: "SIM-A9-L1-2026-06-01-ref"
       date: "2026-06-01"
-      factor: 1.03663
+      factor: 1.03745
       points:
-        - {speed_kmh: 5.00018, factor: 1.007}
-        - {speed_kmh: 9.99903, factor: 1.00992}
-        - {speed_kmh: 30.0126, factor: 1.00463}
-        - {speed_kmh: 49.9026, factor: 1.02529}
-        - {speed_kmh: 70.0614, factor: 1.04517}
-        - {speed_kmh: 89.904, factor: 1.07742}
+        - {speed_kmh: 5.00012, factor: 1.00701}
+        - {speed_kmh: 9.99932, factor: 1.0099}
+        - {speed_kmh: 30.0069, factor: 1.00483}
+        - {speed_kmh: 50.0208, factor: 1.02287}
+        - {speed_kmh: 69.4633, factor: 1.05046}
+        - {speed_kmh: 89.5908, factor: 1.08117}
         - {speed_kmh: 110.208, factor: 1.06628}
         - {speed_kmh: 129.887, factor: 1.06143}
       speed_points:
@@ -32,12 +32,12 @@ lanes:
         - {speed_kmh: 107.981, factor: 1.01875}
         - {speed_kmh: 128.294, factor: 1.01337}
       speed_factor: 1.01043
-      min_speed_kmh: 4.99939
+      min_speed_kmh: 4.99921
       max_speed_kmh: 131.474
       max_load_kn: 104.522
-      residual_rel: 0.07185
+      residual_rel: 0.07119
       steer_target_kn: 0
-      heavy_offset: {factor: 0.999102, factor_per_kmh: -0.00051431, kn_per_kmh: 0.0827421, kn_per_kmh2: -7.997e-05}
+      heavy_offset: {factor: 0.99847, factor_per_kmh: -0.000487048, kn_per_kmh: 0.0843086, kn_per_kmh2: -0.000100846}
   - lane: 2
     modes:
       - {f_hz: 109.046, zeta: 0.01661}
@@ -49,14 +49,14 @@ lanes:
     calibration:
       id: "SIM-A9-L2-2026-06-01-ref"
       date: "2026-06-01"
-      factor: 1.04197
+      factor: 1.04275
       points:
-        - {speed_kmh: 5.00025, factor: 1.00511}
-        - {speed_kmh: 10.0004, factor: 1.00721}
-        - {speed_kmh: 30.0191, factor: 1.00739}
-        - {speed_kmh: 49.9012, factor: 1.02453}
-        - {speed_kmh: 69.9117, factor: 1.03194}
-        - {speed_kmh: 90.0449, factor: 1.0678}
+        - {speed_kmh: 5.00011, factor: 1.00514}
+        - {speed_kmh: 10.0009, factor: 1.00717}
+        - {speed_kmh: 30.0164, factor: 1.00748}
+        - {speed_kmh: 50.0172, factor: 1.02216}
+        - {speed_kmh: 69.4004, factor: 1.03585}
+        - {speed_kmh: 89.6565, factor: 1.07242}
         - {speed_kmh: 110.02, factor: 1.09546}
         - {speed_kmh: 129.664, factor: 1.0963}
       speed_points:
@@ -69,16 +69,16 @@ lanes:
         - {speed_kmh: 107.752, factor: 1.02089}
         - {speed_kmh: 128.221, factor: 1.01392}
       speed_factor: 1.00961
-      min_speed_kmh: 4.99893
+      min_speed_kmh: 4.99887
       max_speed_kmh: 131.165
       max_load_kn: 104.522
-      residual_rel: 0.05846
+      residual_rel: 0.0579
       steer_target_kn: 0
-      heavy_offset: {factor: 0.997109, factor_per_kmh: 0, kn_per_kmh: 0.0383582, kn_per_kmh2: 0.000109853}
+      heavy_offset: {factor: 0.996809, factor_per_kmh: 0, kn_per_kmh: 0.0417167, kn_per_kmh2: 8.70751e-05}
 history:
-  - date: "2026-12-13T10:16:41Z"
+  - date: "2026-12-13T12:10:13Z"
     tool: "wim-calibrate joint"
     summary: "hits.wcap: lane 1 5 modes from 43 decays, strongest 109.06 Hz zeta 0.0166; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
-  - date: "2026-12-13T10:16:45Z"
+  - date: "2026-12-13T12:10:16Z"
     tool: "wim-calibrate reference"
-    summary: "method area, reference.wcap: lane 1 piecewise 1.0366, speed 1.0104, residual 7.19 %, 160 passes, heavy term; lane 2 piecewise 1.0420, speed 1.0096, residual 5.85 %, 160 passes, heavy term;"
+    summary: "method area, reference.wcap: lane 1 piecewise 1.0374, speed 1.0104, residual 7.12 %, 160 passes, heavy term; lane 2 piecewise 1.0427, speed 1.0096, residual 5.79 %, 160 passes, heavy term;"

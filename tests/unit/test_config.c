@@ -194,6 +194,9 @@ static void errors_with_positions(void **state)
 		     "'speed_tolerance_rel' = 0 out of range [0.01, 1]");
 	expect_error(BASE "processing:\n  max_event_s: 0.8\n", 14, 16,
 		     "max_event_s 0.8 must be at least pre_s 0.2 + 1 s");
+	/* the blend zone starts where the centroid alone ends */
+	expect_error(BASE "processing:\n  level_blend_max_kmh: 60\n", 14, 24,
+		     "level_blend_max_kmh 60 must be at least level_speed_max_kmh 70");
 	const char *one_lamella = "station:\n"
 				  "  id: T-1\n"
 				  "lanes:\n"

@@ -121,6 +121,10 @@ struct wim_processing_cfg {
 	/* axles slower than this take their speed from the load centroid's passage over the gap
 	 * centres (event.c, level_speed) instead of the moments; 0: the moments at every speed */
 	double level_speed_max_kmh;
+	/* between level_speed_max_kmh and this, an axle's speed is the centroid's and the moments'
+	 * together, each weighted by the inverse of its expected variance (event.c); above, the
+	 * moments' alone */
+	double level_blend_max_kmh;
 };
 
 /* ---- classification ---- */
