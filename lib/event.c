@@ -361,8 +361,8 @@ static void moving_average(const double *x, double *y, int n, int bx)
  * hopping and pitching axles, whose moments the varying force weights unevenly) */
 #define SPEED_SD0_REL 0.009
 #define SPEED_SD_PER_VAR 0.15
-/* the load centroid's speed (level_speed) scatters by 0.1-0.35 % whatever the force does, below
- * level_speed_max_kmh (bench, both roads, 5-70 km/h) */
+/* the load centroid's speed (level_speed) scatters by 0.05-0.3 % whatever the force does, up to
+ * 60 km/h (bench, both roads) */
 #define SPEED_SD_LEVEL_REL 0.003
 
 /* Above level_speed_max_kmh the centroid's smoothing spans more of the patch's travel: its
@@ -373,6 +373,17 @@ static void moving_average(const double *x, double *y, int n, int bx)
 static double level_sd_fast_rel(double v_kmh)
 {
 	return 0.0085 + 0.003 * fmax(v_kmh - 80.0, 0.0);
+}
+
+/* The centroid alone: from 60 km/h on its scatter and its bias by kind of axle grow (single-tyre
+ * steer axles at 65-70 km/h read ~-1 %), so its expected scatter rises linearly to the blend
+ * zone's at 70 km/h. With 0.3 % up to 70 km/h a steer axle's bias passed for the vehicle's
+ * deceleration (the line through its axles then had a "significant" slope); the rise moved the
+ * bench's vehicles within 1 % from 518 to 520 of 548 on road A and 486 to 488 on road B. */
+static double level_sd_rel(double v_kmh)
+{
+	double r = fmin(fmax((v_kmh - 60.0) / 10.0, 0.0), 1.0);
+	return SPEED_SD_LEVEL_REL + r * (level_sd_fast_rel(70.0) - SPEED_SD_LEVEL_REL);
 }
 
 /* How many of the lane's modes (the strongest first) the centroid's signals are smoothed over,
@@ -866,7 +877,7 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 			ax.force_var = 1.0;
 		}
 		if (ax.level_speed) {
-			ax.speed_sd_rel = SPEED_SD_LEVEL_REL;
+			ax.speed_sd_rel = level_sd_rel(v * 3.6);
 		} else {
 			v *= wim_speed_factor(&lc->cal, v * 3.6);
 			ax.speed_sd_rel = hypot(SPEED_SD0_REL, SPEED_SD_PER_VAR * ax.force_var);

@@ -26,7 +26,7 @@ lanes:
       min_speed_kmh: 4.99921
       max_speed_kmh: 131.474
       max_load_kn: 104.522
-      residual_rel: 0.07119
+      residual_rel: 0.07124
       steer_target_kn: 0
   - lane: 2
     modes:
@@ -53,12 +53,15 @@ lanes:
       min_speed_kmh: 4.99887
       max_speed_kmh: 131.165
       max_load_kn: 104.522
-      residual_rel: 0.0579
+      residual_rel: 0.05795
       steer_target_kn: 0
 history:
   - date: "2026-12-13T12:10:13Z"
     tool: "wim-calibrate joint"
     summary: "hits.wcap: lane 1 5 modes from 43 decays, strongest 109.06 Hz zeta 0.0166; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
-  - date: "2026-12-13T12:10:16Z"
+  - date: "2026-12-13T12:28:06Z"
+    tool: "wim-calibrate joint"
+    summary: "hits.wcap: lane 1 5 modes from 43 decays, strongest 109.06 Hz zeta 0.0166; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
+  - date: "2026-12-13T12:28:10Z"
     tool: "wim-calibrate reference"
-    summary: "method area, reference.wcap: lane 1 piecewise 1.0374, speed 1.0104, residual 7.12 %, 160 passes, heavy term; lane 2 piecewise 1.0427, speed 1.0096, residual 5.79 %, 160 passes, heavy term;"
+    summary: "method area, reference.wcap: lane 1 piecewise 1.0375, speed 1.0104, residual 7.12 %, 160 passes, heavy term; lane 2 piecewise 1.0428, speed 1.0096, residual 5.79 %, 160 passes, heavy term;"

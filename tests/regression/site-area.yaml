@@ -12,13 +12,13 @@ lanes:
     calibration:
       id: "SIM-A9-L1-2026-06-01-ref"
       date: "2026-06-01"
-      factor: 1.03745
+      factor: 1.03747
       points:
         - {speed_kmh: 5.00012, factor: 1.00701}
         - {speed_kmh: 9.99932, factor: 1.0099}
         - {speed_kmh: 30.0069, factor: 1.00483}
         - {speed_kmh: 50.0208, factor: 1.02287}
-        - {speed_kmh: 69.4633, factor: 1.05046}
+        - {speed_kmh: 69.678, factor: 1.05062}
         - {speed_kmh: 89.5908, factor: 1.08117}
         - {speed_kmh: 110.208, factor: 1.06628}
         - {speed_kmh: 129.887, factor: 1.06143}
@@ -35,9 +35,9 @@ lanes:
       min_speed_kmh: 4.99921
       max_speed_kmh: 131.474
       max_load_kn: 104.522
-      residual_rel: 0.07119
+      residual_rel: 0.07124
       steer_target_kn: 0
-      heavy_offset: {factor: 0.99847, factor_per_kmh: -0.000487048, kn_per_kmh: 0.0843086, kn_per_kmh2: -0.000100846}
+      heavy_offset: {factor: 0.998493, factor_per_kmh: -0.000486387, kn_per_kmh: 0.084124, kn_per_kmh2: -9.96753e-05}
   - lane: 2
     modes:
       - {f_hz: 109.046, zeta: 0.01661}
@@ -49,13 +49,13 @@ lanes:
     calibration:
       id: "SIM-A9-L2-2026-06-01-ref"
       date: "2026-06-01"
-      factor: 1.04275
+      factor: 1.04277
       points:
         - {speed_kmh: 5.00011, factor: 1.00514}
         - {speed_kmh: 10.0009, factor: 1.00717}
         - {speed_kmh: 30.0164, factor: 1.00748}
         - {speed_kmh: 50.0172, factor: 1.02216}
-        - {speed_kmh: 69.4004, factor: 1.03585}
+        - {speed_kmh: 69.6275, factor: 1.03603}
         - {speed_kmh: 89.6565, factor: 1.07242}
         - {speed_kmh: 110.02, factor: 1.09546}
         - {speed_kmh: 129.664, factor: 1.0963}
@@ -72,13 +72,16 @@ lanes:
       min_speed_kmh: 4.99887
       max_speed_kmh: 131.165
       max_load_kn: 104.522
-      residual_rel: 0.0579
+      residual_rel: 0.05795
       steer_target_kn: 0
-      heavy_offset: {factor: 0.996809, factor_per_kmh: 0, kn_per_kmh: 0.0417167, kn_per_kmh2: 8.70751e-05}
+      heavy_offset: {factor: 0.996813, factor_per_kmh: 0, kn_per_kmh: 0.0417197, kn_per_kmh2: 8.70316e-05}
 history:
   - date: "2026-12-13T12:10:13Z"
     tool: "wim-calibrate joint"
     summary: "hits.wcap: lane 1 5 modes from 43 decays, strongest 109.06 Hz zeta 0.0166; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
-  - date: "2026-12-13T12:10:16Z"
+  - date: "2026-12-13T12:28:06Z"
+    tool: "wim-calibrate joint"
+    summary: "hits.wcap: lane 1 5 modes from 43 decays, strongest 109.06 Hz zeta 0.0166; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
+  - date: "2026-12-13T12:28:10Z"
     tool: "wim-calibrate reference"
-    summary: "method area, reference.wcap: lane 1 piecewise 1.0374, speed 1.0104, residual 7.12 %, 160 passes, heavy term; lane 2 piecewise 1.0427, speed 1.0096, residual 5.79 %, 160 passes, heavy term;"
+    summary: "method area, reference.wcap: lane 1 piecewise 1.0375, speed 1.0104, residual 7.12 %, 160 passes, heavy term; lane 2 piecewise 1.0428, speed 1.0096, residual 5.79 %, 160 passes, heavy term;"
