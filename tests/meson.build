@@ -18,9 +18,12 @@ unit_tests = [
   'calibrate',
   'accuracy',
 ]
+# -Dslow_tests=false (the sanitizer build of tools/run-tests) skips the longer physics checks,
+# which exercise no code path the others do not
 foreach t : unit_tests
   exe = executable('test_' + t, 'unit/test_' + t + '.c',
-    dependencies : [wim_dep, cmocka_dep, zlib_dep])
+    dependencies : [wim_dep, cmocka_dep, zlib_dep],
+    c_args : ['-DWIM_SLOW_TESTS=' + (get_option('slow_tests') ? '1' : '0')])
   test(t, exe, suite : 'unit', timeout : 120)
 endforeach
 

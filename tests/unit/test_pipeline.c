@@ -795,6 +795,57 @@ static int teardown(void **state)
 	return 0;
 }
 
+/* Traffic at 70-100 km/h on a class B road through the benchmark's site (modes and speed factor,
+ * tests/regression/site-area.yaml): the centroid's and the moments' speeds together (the blend
+ * zone, event.c) against the moments alone, whose error there is the tyre force's variation over
+ * the crossing: the blend's mean |error| is well below the moments'. */
+static void level_blend_rough(void **state)
+{
+	(void)state;
+	if (!WIM_SLOW_TESTS)
+		skip();
+	struct frames *fr = calloc(1, sizeof(*fr));
+	rig_frames("bench-class-b.yaml", 360, fr);
+	double sum_err[2] = { 0, 0 };
+	int n_fast[2] = { 0, 0 }, within[2] = { 0, 0 };
+	for (int run = 0; run < 2; run++) {
+		struct result *res = calloc(1, sizeof(*res));
+		char text[sizeof(config_text) + 512];
+		/* run 1: no blend zone (it ends where the centroid alone ends) */
+		snprintf(text, sizeof(text), "%ssite_file: %s/tests/regression/site-area.yaml\n%s",
+			 config_text, WIM_SOURCE_ROOT, run ? "processing: {level_blend_max_kmh: 70}\n" : "");
+		struct wim_pipeline *p = new_pipeline_with(res, text);
+		for (int i = 0; i < fr->n; i++)
+			push_raw(p, fr->buf[i], fr->len[i]);
+		wim_pipeline_flush(p);
+		for (int t = 0; t < fr->n_truth; t++) {
+			const struct wim_truth_vehicle *tv = &fr->truth[t];
+			const struct wim_vehicle_record *r = find(res, tv->t_ns, tv->lanes_mask);
+			if (!r || tv->speed_kmh < 72 || tv->speed_kmh >= 100 || r->n_axles != tv->n_axles)
+				continue;
+			double e = r->speed_kmh / tv->speed_kmh - 1;
+			printf("# %s %.1f km/h, %s: speed %+.2f %%\n", tv->vehicle, tv->speed_kmh,
+			       run ? "moments" : "blend", 100 * e);
+			sum_err[run] += fabs(e);
+			within[run] += fabs(e) < 0.01;
+			n_fast[run]++;
+		}
+		wim_pipeline_free(p);
+		free(res);
+	}
+	printf("# 72-100 km/h, class B: mean |speed error| %.2f %% (blend) against %.2f %% (moments), "
+	       "within 1 %%: %d and %d of %d vehicles\n",
+	       100 * sum_err[0] / n_fast[0], 100 * sum_err[1] / n_fast[1], within[0], within[1], n_fast[0]);
+	assert_true(n_fast[0] >= 8 && n_fast[1] == n_fast[0]);
+	assert_true(sum_err[0] < 0.75 * sum_err[1]);
+	assert_true(within[0] >= within[1]);
+	for (int i = 0; i < fr->n; i++)
+		free(fr->buf[i]);
+	free(fr->buf);
+	free(fr->len);
+	free(fr);
+}
+
 /* lane 1 as busy as a lane gets (one vehicle a second, heavy vehicles and vans: no cars and
  * motorcycles, the first two of its mix), lane 2 almost empty; no straddlers, so that lane 1's
  * records cannot depend on lane 2 */
@@ -901,6 +952,8 @@ static void pending_full(void **state)
 static void level_speed_slow_rough(void **state)
 {
 	(void)state;
+	if (!WIM_SLOW_TESTS)
+		skip();
 	struct frames *fr = calloc(1, sizeof(*fr));
 	rig_frames("bench-class-b.yaml", 240, fr);
 	double sum_err[2] = { 0, 0 };
@@ -967,6 +1020,7 @@ int main(void)
 		cmocka_unit_test(missing_channel_refused),
 		cmocka_unit_test(heavy_term_heavy_only),
 		cmocka_unit_test(level_speed_slow_rough),
+		cmocka_unit_test(level_blend_rough),
 		cmocka_unit_test(pending_full),
 	};
 	return cmocka_run_group_tests(tests, setup, teardown);
