@@ -871,20 +871,44 @@ static void disk_full_and_recovery(void **state)
 	free(l);
 }
 
+/* An archive (batches of 4, short retries) whose writer cannot commit: another connection, returned
+ * in *other, holds the write lock, so every transaction of the writer fails (busy). queue_max and
+ * close_timeout_s 0: the defaults. */
+static struct wimd_archive *open_locked(struct wim_archive_cfg *c, struct wimd_archive_opts *o, int queue_max,
+					int busy_timeout_ms, double close_timeout_s, sqlite3 **other)
+{
+	cfg_init(c, 4, 0.01);
+	wimd_archive_opts_default(o);
+	if (queue_max > 0)
+		o->queue_max = queue_max;
+	if (close_timeout_s > 0)
+		o->close_timeout_s = close_timeout_s;
+	o->busy_timeout_ms = busy_timeout_ms;
+	o->retry_min_s = 0.01;
+	o->retry_max_s = 0.05;
+	struct wimd_archive *a = open_ok(c, o, NULL);
+	*other = db_open();
+	exec_ok(*other, "BEGIN IMMEDIATE");
+	return a;
+}
+
+/* a submission's result: accepted, refused for room (-ENOSPC), or a failure of the test */
+static void count_submit(int ret, int *accepted, int *refused)
+{
+	if (ret == 0)
+		(*accepted)++;
+	else if (ret == -ENOSPC)
+		(*refused)++;
+	else
+		fail_msg("submit: %d", ret);
+}
+
 static void submit_never_blocks(void **state)
 {
 	struct wim_archive_cfg c;
-	cfg_init(&c, 4, 0.01);
 	struct wimd_archive_opts o;
-	wimd_archive_opts_default(&o);
-	o.queue_max = 16;
-	o.busy_timeout_ms = 200;
-	o.retry_min_s = 0.01;
-	o.retry_max_s = 0.05;
-	struct wimd_archive *a = open_ok(&c, &o, NULL);
-	/* another process holds the write lock: every transaction of the writer fails (busy) */
-	sqlite3 *other = db_open();
-	exec_ok(other, "BEGIN IMMEDIATE");
+	sqlite3 *other;
+	struct wimd_archive *a = open_locked(&c, &o, 16, 200, 0, &other);
 
 	int64_t t0 = INT64_C(1780300800) * WIM_NS_PER_S;
 	int accepted = 0, refused = 0;
@@ -902,12 +926,7 @@ static void submit_never_blocks(void **state)
 		double dt = (double)(t2.tv_sec - t1.tv_sec) + 1e-9 * (double)(t2.tv_nsec - t1.tv_nsec);
 		total_s += dt;
 		worst_s = dt > worst_s ? dt : worst_s;
-		if (ret == 0)
-			accepted++;
-		else if (ret == -ENOSPC)
-			refused++;
-		else
-			fail_msg("submit: %d", ret);
+		count_submit(ret, &accepted, &refused);
 		if (i % 20 == 0)
 			sleep_ms(5); /* let the writer take a batch and fail on it */
 	}
@@ -945,16 +964,9 @@ static void submit_never_blocks(void **state)
 static void other_queue_full(void **state)
 {
 	struct wim_archive_cfg c;
-	cfg_init(&c, 4, 0.01);
 	struct wimd_archive_opts o;
-	wimd_archive_opts_default(&o);
-	o.queue_max = 4;
-	o.busy_timeout_ms = 50;
-	o.retry_min_s = 0.01;
-	o.retry_max_s = 0.05;
-	struct wimd_archive *a = open_ok(&c, &o, NULL);
-	sqlite3 *other = db_open();
-	exec_ok(other, "BEGIN IMMEDIATE");
+	sqlite3 *other;
+	struct wimd_archive *a = open_locked(&c, &o, 4, 50, 0, &other);
 	int accepted = 0, refused = 0;
 	for (int i = 0; i < 60; i++) {
 		char detail[32];
@@ -962,12 +974,7 @@ static void other_queue_full(void **state)
 		int ret = i % 3 == 0   ? wimd_archive_log_health(a, "{\"state\":\"degraded\"}")
 			  : i % 3 == 1 ? wimd_archive_log_event(a, "udp0", "gap", detail)
 				       : wimd_archive_mark_published(a, "no-such-record", "mqtt");
-		if (ret == 0)
-			accepted++;
-		else if (ret == -ENOSPC)
-			refused++;
-		else
-			fail_msg("submit: %d", ret);
+		count_submit(ret, &accepted, &refused);
 	}
 	struct wimd_archive_stats s = stats_of(a);
 	print_message("other items: accepted %d, refused %d\n", accepted, refused);
@@ -1001,16 +1008,9 @@ static void other_queue_full(void **state)
 static void close_with_failing_database(void **state)
 {
 	struct wim_archive_cfg c;
-	cfg_init(&c, 4, 0.01);
 	struct wimd_archive_opts o;
-	wimd_archive_opts_default(&o);
-	o.busy_timeout_ms = 20;
-	o.retry_min_s = 0.01;
-	o.retry_max_s = 0.05;
-	o.close_timeout_s = 0.3;
-	struct wimd_archive *a = open_ok(&c, &o, NULL);
-	sqlite3 *other = db_open();
-	exec_ok(other, "BEGIN IMMEDIATE");
+	sqlite3 *other;
+	struct wimd_archive *a = open_locked(&c, &o, 0, 20, 0.3, &other);
 	assert_int_equal(submit_n(a, 0, 10, INT64_C(1780300800) * WIM_NS_PER_S, WIM_NS_PER_S, 100, false),
 			 10);
 	assert_int_equal(wimd_archive_log_event(a, "udp0", "gap", NULL), 0);

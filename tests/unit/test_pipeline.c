@@ -400,6 +400,26 @@ static void push_edited(struct wim_pipeline *p, int i, frame_edit edit, void *ct
 	push_edited_from(p, &frames, i, edit, ctx);
 }
 
+/* every frame of fr through a new pipeline with configuration text into res, flushed; the
+ * pipeline is returned for its health */
+static struct wim_pipeline *run_frames(const struct frames *fr, const char *text, struct result *res)
+{
+	struct wim_pipeline *p = new_pipeline_with(res, text);
+	for (int i = 0; i < fr->n; i++)
+		push_raw(p, fr->buf[i], fr->len[i]);
+	wim_pipeline_flush(p);
+	return p;
+}
+
+static void frames_free(struct frames *fr)
+{
+	for (int i = 0; i < fr->n; i++)
+		free(fr->buf[i]);
+	free(fr->buf);
+	free(fr->len);
+	free(fr);
+}
+
 static int64_t first_t0_ns(void)
 {
 	struct wim_frame_view v;
@@ -814,10 +834,7 @@ static void level_blend_rough(void **state)
 		/* run 1: no blend zone (it ends where the centroid alone ends) */
 		snprintf(text, sizeof(text), "%ssite_file: %s/tests/regression/site-area.yaml\n%s",
 			 config_text, WIM_SOURCE_ROOT, run ? "processing: {level_blend_max_kmh: 70}\n" : "");
-		struct wim_pipeline *p = new_pipeline_with(res, text);
-		for (int i = 0; i < fr->n; i++)
-			push_raw(p, fr->buf[i], fr->len[i]);
-		wim_pipeline_flush(p);
+		struct wim_pipeline *p = run_frames(fr, text, res);
 		for (int t = 0; t < fr->n_truth; t++) {
 			const struct wim_truth_vehicle *tv = &fr->truth[t];
 			const struct wim_vehicle_record *r = find(res, tv->t_ns, tv->lanes_mask);
@@ -839,11 +856,7 @@ static void level_blend_rough(void **state)
 	assert_true(n_fast[0] >= 8 && n_fast[1] == n_fast[0]);
 	assert_true(sum_err[0] < 0.75 * sum_err[1]);
 	assert_true(within[0] >= within[1]);
-	for (int i = 0; i < fr->n; i++)
-		free(fr->buf[i]);
-	free(fr->buf);
-	free(fr->len);
-	free(fr);
+	frames_free(fr);
 }
 
 /* lane 1 as busy as a lane gets (one vehicle a second, heavy vehicles and vans: no cars and
@@ -886,13 +899,9 @@ static void pending_full(void **state)
 	struct result *base = calloc(1, sizeof(*base)), *res = calloc(1, sizeof(*res));
 	char text[sizeof(config_text) + 64];
 	snprintf(text, sizeof(text), "%sprocessing: {max_event_s: 120}\n", config_text);
-	struct wim_pipeline *p = new_pipeline_with(base, text);
-	for (int i = 0; i < fr->n; i++)
-		push_raw(p, fr->buf[i], fr->len[i]);
-	wim_pipeline_flush(p);
-	wim_pipeline_free(p);
+	wim_pipeline_free(run_frames(fr, text, base));
 
-	p = new_pipeline_with(res, text);
+	struct wim_pipeline *p = new_pipeline_with(res, text);
 	int while_held = 0, lane1_truth_axles = 0;
 	struct wim_pipeline_health *h = calloc(1, sizeof(*h));
 	for (int i = 0; i < fr->n; i++) {
@@ -939,11 +948,7 @@ static void pending_full(void **state)
 	free(h);
 	free(base);
 	free(res);
-	for (int i = 0; i < fr->n; i++)
-		free(fr->buf[i]);
-	free(fr->buf);
-	free(fr->len);
-	free(fr);
+	frames_free(fr);
 }
 
 /* Slow traffic on a class B road, where the tyre force varies most over a slow crossing: the
@@ -964,10 +969,7 @@ static void level_speed_slow_rough(void **state)
 		/* run 1: the moments at every speed */
 		snprintf(text, sizeof(text), "%s%s", config_text,
 			 run ? "processing: {level_speed_max_kmh: 0}\n" : "");
-		struct wim_pipeline *p = new_pipeline_with(res, text);
-		for (int i = 0; i < fr->n; i++)
-			push_raw(p, fr->buf[i], fr->len[i]);
-		wim_pipeline_flush(p);
+		struct wim_pipeline *p = run_frames(fr, text, res);
 		for (int t = 0; t < fr->n_truth; t++) {
 			const struct wim_truth_vehicle *tv = &fr->truth[t];
 			const struct wim_vehicle_record *r = find(res, tv->t_ns, tv->lanes_mask);
@@ -995,11 +997,7 @@ static void level_speed_slow_rough(void **state)
 	       100 * sum_err[0] / n_slow[0], 100 * sum_err[1] / n_slow[1], n_slow[0]);
 	assert_true(n_slow[0] >= 8 && n_slow[1] == n_slow[0]);
 	assert_true(sum_err[0] < 0.5 * sum_err[1]);
-	for (int i = 0; i < fr->n; i++)
-		free(fr->buf[i]);
-	free(fr->buf);
-	free(fr->len);
-	free(fr);
+	frames_free(fr);
 }
 
 int main(void)
