@@ -387,9 +387,11 @@ static double level_sd_rel(double v_kmh)
 }
 
 /* How many of the lane's modes (the strongest first) the centroid's signals are smoothed over,
- * one moving average of one period each: the first alone leaves the second and third modes'
- * ringing in the centroid at 40-60 km/h (bench, road A, vehicles at 40-60 km/h more than 1 % off
- * their speed: 17 of 71 with one, 2 with three; docs/correction.md). */
+ * one moving average of one period each (the first before the ratio, the others after it): the
+ * first alone leaves the second mode's ringing in the centroid at 40-60 km/h (bench, road A,
+ * vehicles at 40-60 km/h more than 1 % off their speed: 17 of 71 with one), a third makes the
+ * smoothing's span 25 ms instead of 17 ms and biases the passages from 55 km/h on (vehicles at
+ * 55-70 km/h within 1 % on both roads: 74.7 % with three, 98.7 % with two; docs/correction.md) */
 #define LEVEL_MODES 2
 
 /* x smoothed in place by moving averages of one period of each of the lane's first LEVEL_MODES
