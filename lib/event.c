@@ -361,6 +361,14 @@ static void moving_average(const double *x, double *y, int n, int bx)
  * hopping and pitching axles, whose moments the varying force weights unevenly) */
 #define SPEED_SD0_REL 0.009
 #define SPEED_SD_PER_VAR 0.15
+/* ... and the load cells' noise adds SPEED_SD_NOISE_GAIN · σ_sum / load · √(v / 110 km/h), σ_sum
+ * the lane sum's idle noise: the moment times take it over the whole window, whose samples grow
+ * as 1/v while K/v shrinks. The gain is the rig's cars at 90-130 km/h: sd 0.72 % with the
+ * sensor noise, 0.49 % without (docs/correction.md), so 0.53 % from the noise for their 6.5 kN
+ * axles at σ_sum 0.049 kN. A light axle then counts for less than its load alone says, in the
+ * vehicle's line and against the centroid in the blend zone (bench, vehicles within 1 %: road A
+ * unchanged, road B +1; the other seeds +1 to +2 on three of four captures, 0 on one). */
+#define SPEED_SD_NOISE_GAIN 0.7
 /* the load centroid's speed (level_speed) scatters by 0.05-0.3 % whatever the force does, up to
  * 60 km/h (bench, both roads) */
 #define SPEED_SD_LEVEL_REL 0.003
@@ -882,7 +890,10 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 			ax.speed_sd_rel = level_sd_rel(v * 3.6);
 		} else {
 			v *= wim_speed_factor(&lc->cal, v * 3.6);
-			ax.speed_sd_rel = hypot(SPEED_SD0_REL, SPEED_SD_PER_VAR * ax.force_var);
+			double load_kn = fmax(v * area / b_eff, 0.1); /* uncalibrated: a scale */
+			ax.speed_sd_rel = hypot(hypot(SPEED_SD0_REL, SPEED_SD_PER_VAR * ax.force_var),
+						SPEED_SD_NOISE_GAIN * l->noise_sum_kn / load_kn *
+							sqrt(v * 3.6 / 110.0));
 			if (vl > 0) {
 				/* the blend zone: the two estimates' errors are independent (the
 				 * centroid's from the smoothing and the ringing, the moments' from the

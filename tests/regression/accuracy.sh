@@ -92,7 +92,7 @@ check("gross vs instantaneous: p95 |e| (%)", o["gross_inst"]["p95_abs"], None, 1
 # p95 1.09 %: on this scenario's 49 vehicles a few at 76-89 km/h read 0.5-1.2 % lower than with
 # the moments alone (the centroid's bias for steer axles there), while on the benchmark's 1104
 # vehicles (and two more seeds of each road) the vehicles within 1 % went up: road A 93.3 ->
-# 94.9 %, road B 79.0 -> 89.3 %, spacings within 2 % on road B 94.7 -> 98.1 %; hence the spacing
+# 94.9 %, road B 79.0 -> 89.5 %, spacings within 2 % on road B 94.7 -> 98.1 %; hence the spacing
 # limit 1.1 -> 1.3 % here
 check("speed: mean (%)", o["speed"]["mean"], -1.0, 1.0)
 # below 70 km/h the speed is the load centroid's passage over the gap centres (event.c,

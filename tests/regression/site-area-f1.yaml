@@ -19,12 +19,12 @@ lanes:
         - {speed_kmh: 29.8993, factor: 1.00339}
         - {speed_kmh: 49.2124, factor: 1.01602}
         - {speed_kmh: 68.7003, factor: 1.01895}
-        - {speed_kmh: 88.1514, factor: 1.02101}
+        - {speed_kmh: 88.1513, factor: 1.02101}
         - {speed_kmh: 107.981, factor: 1.01875}
-        - {speed_kmh: 128.294, factor: 1.01337}
+        - {speed_kmh: 128.293, factor: 1.01337}
       speed_factor: 1.01043
       min_speed_kmh: 4.99921
-      max_speed_kmh: 131.474
+      max_speed_kmh: 131.473
       max_load_kn: 104.522
       residual_rel: 0.07124
       steer_target_kn: 0
@@ -46,7 +46,7 @@ lanes:
         - {speed_kmh: 29.9766, factor: 1.00082}
         - {speed_kmh: 49.2897, factor: 1.01443}
         - {speed_kmh: 68.8237, factor: 1.01711}
-        - {speed_kmh: 88.3837, factor: 1.01831}
+        - {speed_kmh: 88.3836, factor: 1.01831}
         - {speed_kmh: 107.752, factor: 1.02089}
         - {speed_kmh: 128.221, factor: 1.01392}
       speed_factor: 1.00961
@@ -62,6 +62,9 @@ history:
   - date: "2026-12-13T12:28:06Z"
     tool: "wim-calibrate joint"
     summary: "hits.wcap: lane 1 5 modes from 43 decays, strongest 109.06 Hz zeta 0.0166; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
-  - date: "2026-12-13T12:28:10Z"
+  - date: "2026-12-13T13:01:37Z"
+    tool: "wim-calibrate joint"
+    summary: "hits.wcap: lane 1 5 modes from 43 decays, strongest 109.06 Hz zeta 0.0166; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
+  - date: "2026-12-13T13:01:42Z"
     tool: "wim-calibrate reference"
     summary: "method area, reference.wcap: lane 1 piecewise 1.0375, speed 1.0104, residual 7.12 %, 160 passes, heavy term; lane 2 piecewise 1.0428, speed 1.0096, residual 5.79 %, 160 passes, heavy term;"

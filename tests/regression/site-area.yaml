@@ -19,7 +19,7 @@ lanes:
         - {speed_kmh: 30.0069, factor: 1.00483}
         - {speed_kmh: 50.0208, factor: 1.02287}
         - {speed_kmh: 69.678, factor: 1.05062}
-        - {speed_kmh: 89.5908, factor: 1.08117}
+        - {speed_kmh: 89.5906, factor: 1.08117}
         - {speed_kmh: 110.208, factor: 1.06628}
         - {speed_kmh: 129.887, factor: 1.06143}
       speed_points:
@@ -28,16 +28,16 @@ lanes:
         - {speed_kmh: 29.8993, factor: 1.00339}
         - {speed_kmh: 49.2124, factor: 1.01602}
         - {speed_kmh: 68.7003, factor: 1.01895}
-        - {speed_kmh: 88.1514, factor: 1.02101}
+        - {speed_kmh: 88.1513, factor: 1.02101}
         - {speed_kmh: 107.981, factor: 1.01875}
-        - {speed_kmh: 128.294, factor: 1.01337}
+        - {speed_kmh: 128.293, factor: 1.01337}
       speed_factor: 1.01043
       min_speed_kmh: 4.99921
-      max_speed_kmh: 131.474
+      max_speed_kmh: 131.473
       max_load_kn: 104.522
       residual_rel: 0.07124
       steer_target_kn: 0
-      heavy_offset: {factor: 0.998493, factor_per_kmh: -0.000486387, kn_per_kmh: 0.084124, kn_per_kmh2: -9.96753e-05}
+      heavy_offset: {factor: 0.998493, factor_per_kmh: -0.000486385, kn_per_kmh: 0.084126, kn_per_kmh2: -9.96894e-05}
   - lane: 2
     modes:
       - {f_hz: 109.046, zeta: 0.01661}
@@ -56,7 +56,7 @@ lanes:
         - {speed_kmh: 30.0164, factor: 1.00748}
         - {speed_kmh: 50.0172, factor: 1.02216}
         - {speed_kmh: 69.6275, factor: 1.03603}
-        - {speed_kmh: 89.6565, factor: 1.07242}
+        - {speed_kmh: 89.6563, factor: 1.07242}
         - {speed_kmh: 110.02, factor: 1.09546}
         - {speed_kmh: 129.664, factor: 1.0963}
       speed_points:
@@ -65,7 +65,7 @@ lanes:
         - {speed_kmh: 29.9766, factor: 1.00082}
         - {speed_kmh: 49.2897, factor: 1.01443}
         - {speed_kmh: 68.8237, factor: 1.01711}
-        - {speed_kmh: 88.3837, factor: 1.01831}
+        - {speed_kmh: 88.3836, factor: 1.01831}
         - {speed_kmh: 107.752, factor: 1.02089}
         - {speed_kmh: 128.221, factor: 1.01392}
       speed_factor: 1.00961
@@ -74,7 +74,7 @@ lanes:
       max_load_kn: 104.522
       residual_rel: 0.05795
       steer_target_kn: 0
-      heavy_offset: {factor: 0.996813, factor_per_kmh: 0, kn_per_kmh: 0.0417197, kn_per_kmh2: 8.70316e-05}
+      heavy_offset: {factor: 0.996812, factor_per_kmh: 0, kn_per_kmh: 0.0417224, kn_per_kmh2: 8.70127e-05}
 history:
   - date: "2026-12-13T12:10:13Z"
     tool: "wim-calibrate joint"
@@ -82,6 +82,9 @@ history:
   - date: "2026-12-13T12:28:06Z"
     tool: "wim-calibrate joint"
     summary: "hits.wcap: lane 1 5 modes from 43 decays, strongest 109.06 Hz zeta 0.0166; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
-  - date: "2026-12-13T12:28:10Z"
+  - date: "2026-12-13T13:01:37Z"
+    tool: "wim-calibrate joint"
+    summary: "hits.wcap: lane 1 5 modes from 43 decays, strongest 109.06 Hz zeta 0.0166; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
+  - date: "2026-12-13T13:01:42Z"
     tool: "wim-calibrate reference"
     summary: "method area, reference.wcap: lane 1 piecewise 1.0375, speed 1.0104, residual 7.12 %, 160 passes, heavy term; lane 2 piecewise 1.0428, speed 1.0096, residual 5.79 %, 160 passes, heavy term;"
