@@ -890,10 +890,12 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 			ax.speed_sd_rel = level_sd_rel(v * 3.6);
 		} else {
 			v *= wim_speed_factor(&lc->cal, v * 3.6);
-			double load_kn = fmax(v * area / b_eff, 0.1); /* uncalibrated: a scale */
+			/* uncalibrated, a scale; an implausible speed (flagged below) must not make the
+			 * weight NaN */
+			double vp = fmax(v, 0.0), load_kn = fmax(vp * area / b_eff, 0.1);
 			ax.speed_sd_rel = hypot(hypot(SPEED_SD0_REL, SPEED_SD_PER_VAR * ax.force_var),
 						SPEED_SD_NOISE_GAIN * l->noise_sum_kn / load_kn *
-							sqrt(v * 3.6 / 110.0));
+							sqrt(vp * 3.6 / 110.0));
 			if (vl > 0) {
 				/* the blend zone: the two estimates' errors are independent (the
 				 * centroid's from the smoothing and the ringing, the moments' from the
