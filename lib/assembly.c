@@ -118,15 +118,10 @@ static int speed_trusted(const struct pl_axle *a)
  * expected scatter (or speed_tolerance_rel) */
 #define STEADY_K 3.0
 
-static double speed_sd_rel(const struct pl_axle *a)
-{
-	return a->speed_sd_rel;
-}
-
 /* an axle's weight in the vehicle's speed: its load over the variance of its own speed */
 static double speed_weight(const struct pl_axle *a)
 {
-	double sd = speed_sd_rel(a);
+	double sd = a->speed_sd_rel;
 	return fmax(a->load_kn, 0.1) / (sd * sd);
 }
 
@@ -163,7 +158,7 @@ static void speed_line(const struct pl_vehicle_open *ov, const bool *use, double
 				continue;
 			double w = speed_weight(&ov->axles[i]);
 			double dt = (double)(ov->axles[i].t_ns - ov->axles[0].t_ns) * 1e-9 - tm;
-			double sd = vm * speed_sd_rel(&ov->axles[i]);
+			double sd = vm * ov->axles[i].speed_sd_rel;
 			num += w * w * dt * dt * sd * sd;
 			den += w * dt * dt;
 		}
@@ -262,7 +257,7 @@ static void emit_vehicle(struct wim_pipeline *p, struct pl_vehicle_open *ov, int
 	bool steady = true;
 	for (int i = 0; i < ov->n; i++)
 		steady &= fabs(ov->axles[i].speed_kmh - vmean) <=
-			  fmax(pc->speed_tolerance_rel, STEADY_K * speed_sd_rel(&ov->axles[i])) * vmean;
+			  fmax(pc->speed_tolerance_rel, STEADY_K * ov->axles[i].speed_sd_rel) * vmean;
 	for (int i = 0; i < ov->n && (steady || n_trusted > 0); i++) {
 		struct pl_axle *a = &ov->axles[i];
 		double vref = n_trusted > 0 ? vfit[i] : vmean;

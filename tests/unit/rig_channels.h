@@ -1,6 +1,7 @@
 /* rig_channels.h: the channel list of one lane of the virtual test rig's station (a stream per
  * lane: the six bearings, then the gap sensor) as YAML for the configurations of tests that
- * feed the pipeline the rig's frames (test_pipeline, fuzz_pipeline). */
+ * feed the pipeline the rig's frames (test_pipeline, fuzz_pipeline) or need a valid station
+ * (test_calibrate). */
 #ifndef WIM_TEST_RIG_CHANNELS_H
 #define WIM_TEST_RIG_CHANNELS_H
 

@@ -21,6 +21,8 @@
 #include "wim/config.h"
 #include "wim/sim/rng.h"
 
+#include "rig_channels.h"
+
 #define RATE_HZ 5000.0
 
 struct mode {
@@ -345,15 +347,6 @@ static void site_errors(void **state)
 	free(s);
 }
 
-#define CHANNELS(l, s)                                                                                       \
-	"    channels:\n"                                                                                    \
-	"      - {name: L" #l "B1F, stream: " #s ", index: 0, bar: 1, end: front}\n"                         \
-	"      - {name: L" #l "B1R, stream: " #s ", index: 1, bar: 1, end: rear}\n"                          \
-	"      - {name: L" #l "B2F, stream: " #s ", index: 2, bar: 2, end: front}\n"                         \
-	"      - {name: L" #l "B2R, stream: " #s ", index: 3, bar: 2, end: rear}\n"                          \
-	"      - {name: L" #l "B3F, stream: " #s ", index: 4, bar: 3, end: front}\n"                         \
-	"      - {name: L" #l "B3R, stream: " #s ", index: 5, bar: 3, end: rear}\n"
-
 static void write_file(const char *path, const char *text)
 {
 	FILE *f = fopen(path, "w");
@@ -374,10 +367,10 @@ static void site_overrides_config(void **state)
 			     "lanes:\n"
 			     "  - lane: 1\n"
 			     "    modes: [{f_hz: 100, zeta: 0.03}]\n"
-			     "    calibration: {factor: 1.2, steer_target_kn: 60}\n" CHANNELS(
-				     1, 1) "  - lane: 2\n"
-					   "    joint: {segment_y0_m: 3.75}\n"
-					   "    calibration: {factor: 1.1}\n" CHANNELS(2, 2));
+			     "    calibration: {factor: 1.2, steer_target_kn: 60}\n" LANE_CHANNELS(
+				     1) "  - lane: 2\n"
+					"    joint: {segment_y0_m: 3.75}\n"
+					"    calibration: {factor: 1.1}\n" LANE_CHANNELS(2));
 	struct wim_config *c = malloc(sizeof(*c));
 	struct wim_diag d = { 0 };
 	char buf[1024];
