@@ -109,7 +109,7 @@ static void steer_tracking(struct pl_lane *l, const struct wim_vehicle_record *r
 
 static int speed_trusted(const struct pl_axle *a)
 {
-	return a->dur_ratio >= DUR_RATIO_MIN && a->dur_ratio <= DUR_RATIO_MAX;
+	return !a->speed_partial && a->dur_ratio >= DUR_RATIO_MIN && a->dur_ratio <= DUR_RATIO_MAX;
 }
 
 /* a fitted slope smaller than this many of its own standard errors is scatter, not braking */
@@ -287,7 +287,8 @@ static void emit_vehicle(struct wim_pipeline *p, struct pl_vehicle_open *ov, int
 		ar->load_left_kn = a->left_kn;
 		ar->load_right_kn = a->right_kn;
 		ar->uncertainty_kn = a->uncertainty_kn;
-		ar->speed_kmh = a->speed_kmh;
+		/* the vehicle's speed for an axle without its own (its moments read far off) */
+		ar->speed_kmh = a->speed_partial ? vfit[i] : a->speed_kmh;
 		ar->lateral_offset_m = a->y_road_m - lane_centre_y(l);
 		ar->raw_peak_kn = a->peak_kn;
 		if (i > 0) {
@@ -442,14 +443,20 @@ static void merge_straddlers(struct wim_pipeline *p, int64_t final_before)
 			if (b->merged || b->lane_index == a->lane_index || !adjacent(p, a, b))
 				continue;
 			double v = 0.5 * (a->speed_kmh + b->speed_kmh);
-			if (fabs(a->speed_kmh - b->speed_kmh) > 2 * pc->speed_tolerance_rel * v)
+			if (!a->speed_partial && !b->speed_partial &&
+			    fabs(a->speed_kmh - b->speed_kmh) > 2 * pc->speed_tolerance_rel * v)
 				continue;
 			double w = a->load_kn + b->load_kn;
 			if (!(w > 0)) /* both halves without a load (no speed): nothing to weight by */
 				continue;
 			a->y_road_m = (a->y_road_m * a->load_kn + b->y_road_m * b->load_kn) / w;
 			a->t_ns = a->t_ns + (int64_t)((double)(b->t_ns - a->t_ns) * b->load_kn / w);
-			a->speed_kmh = (a->speed_kmh * a->load_kn + b->speed_kmh * b->load_kn) / w;
+			/* a half whose tyre landed or took off on the joint has no speed of its own */
+			if (a->speed_partial != b->speed_partial)
+				a->speed_kmh = a->speed_partial ? b->speed_kmh : a->speed_kmh;
+			else
+				a->speed_kmh = (a->speed_kmh * a->load_kn + b->speed_kmh * b->load_kn) / w;
+			a->speed_partial = a->speed_partial && b->speed_partial;
 			a->left_kn = a->lane_index < b->lane_index ? a->load_kn : b->load_kn;
 			a->right_kn = a->lane_index < b->lane_index ? b->load_kn : a->load_kn;
 			a->load_uncal_kn += b->load_uncal_kn;
@@ -486,6 +493,23 @@ static int lane_of_y(const struct wim_pipeline *p, double y, int fallback)
 #define SLOW_TRAFFIC_KMH 50.0 /* below it, loads separate vehicles the spacing cannot */
 #define COUPLING_SPACING_M 6.0 /* longer than any spacing but a coupling's (king pin, drawbar) */
 
+/* The next axle of a's lane already waiting in the pending list follows it closer than a group's
+ * spacing, at a's own speed (the vehicle's, v_mps, if a has none): a leads a tandem or tridem,
+ * which no car has (its axles are 2.2 m apart or more; at the truck's speed, a slower car's
+ * would not be) */
+static bool leads_group(const struct wim_pipeline *p, const struct pl_axle *a, double v_mps)
+{
+	if (a < p->pending || a >= p->pending + p->n_pending)
+		return false;
+	if (!a->speed_partial)
+		v_mps = a->speed_kmh / 3.6;
+	for (const struct pl_axle *b = a + 1; b < p->pending + p->n_pending; b++)
+		if (!b->merged && b->lane_index == a->lane_index)
+			return v_mps * (double)(b->t_ns - a->t_ns) * 1e-9 <
+			       p->cfg->processing.group_spacing_m;
+	return false;
+}
+
 static int fits(const struct wim_pipeline *p, const struct pl_vehicle_open *ov, const struct pl_axle *a)
 {
 	const struct wim_processing_cfg *pc = &p->cfg->processing;
@@ -515,15 +539,19 @@ static int fits(const struct wim_pipeline *p, const struct pl_vehicle_open *ov, 
 	double dy = fabs(a->y_road_m - last->y_road_m);
 	double vtol = (speed_trusted(a) && wsum_t > 0 && a->load_kn > 0.7 * heaviest ? 3 : 4) *
 		      pc->speed_tolerance_rel;
-	if (a->load_kn > 0.35 * heaviest && (speed_trusted(a) || dy > UNTRUSTED_OFFSET_M) &&
+	if (!a->speed_partial && a->load_kn > 0.35 * heaviest &&
+	    (speed_trusted(a) || dy > UNTRUSTED_OFFSET_M) &&
 	    fabs(a->speed_kmh - v_kmh) > vtol * fmax(v_kmh, 1))
 		return 0;
 	/* An axle twice as fast or half as fast as the vehicle, and so far behind at its own speed
 	 * that no vehicle is that long, is another vehicle (a van at 112 km/h one second behind a
 	 * bus at 15 km/h). A hopping empty trailer's axle alone reads up to 85 % fast on a class B
-	 * road, so speed alone cannot tell (nor can the trusted flag, on that road). */
+	 * road, so speed alone cannot tell (nor can the trusted flag, on that road). An axle whose
+	 * tyre landed on the joint or left it half-way (speed_partial) has no speed of its own: its
+	 * moments read up to five times off. */
 	double own_spacing = a->speed_kmh / 3.6 * (double)(a->t_ns - last->t_ns) * 1e-9;
-	if ((a->speed_kmh > 2 * v_kmh || 2 * a->speed_kmh < v_kmh) && own_spacing > pc->max_axle_spacing_m)
+	if (!a->speed_partial && (a->speed_kmh > 2 * v_kmh || 2 * a->speed_kmh < v_kmh) &&
+	    own_spacing > pc->max_axle_spacing_m)
 		return 0;
 	if (dy > pc->offset_tolerance_m)
 		return 0;
@@ -548,8 +576,10 @@ static int fits(const struct wim_pipeline *p, const struct pl_vehicle_open *ov, 
 		/* a car or van does not pull a truck's axle */
 		if (heaviest < LIGHT_AXLE_KN && a->load_kn > HEAVY_AXLE_KN && a->load_kn > 3 * heaviest)
 			return 0;
-		/* and a truck's unit is not followed, in the same vehicle, by a car's axle */
-		if (heaviest > HEAVY_AXLE_KN && a->load_kn < CAR_LIGHT_KN && spacing >= pc->group_spacing_m)
+		/* and a truck's unit is not followed, in the same vehicle, by a car's axle; an empty
+		 * trailer's axle that hops over the joint can read as light, but it leads a group */
+		if (heaviest > HEAVY_AXLE_KN && a->load_kn < CAR_LIGHT_KN && spacing >= pc->group_spacing_m &&
+		    !leads_group(p, a, v))
 			return 0;
 	}
 	return 1;

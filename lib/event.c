@@ -341,6 +341,26 @@ static double normalised_dt(const struct pl_lane *l, double *const *sig, const d
 	return M[1] / A[1] - M[0] / A[0];
 }
 
+/* How much the tyre force varied while the whole patch (up to PATCH_MAX_M, as in normalised_dt)
+ * was on the joint, (max − min) / mean of the smoothed sum ss around the axle's centre (sample
+ * tcs) at speed v_mps: what disturbs the moments' speed. 1 where nothing can be said. */
+static double force_variation(const double *ss, int n, double tcs, double v_mps, double width_m, double dt)
+{
+	if (!(v_mps > 0.5 && v_mps < 75))
+		return 1.0;
+	double hs = 0.5 * (width_m - PATCH_MAX_M) / v_mps / dt;
+	double fmin_kn = INFINITY, fmax_kn = -INFINITY, fsum = 0;
+	int cnt = 0;
+	for (int i = (int)ceil(tcs - hs); i <= (int)floor(tcs + hs); i++)
+		if (i >= 0 && i < n) {
+			fmin_kn = fmin(fmin_kn, ss[i]);
+			fmax_kn = fmax(fmax_kn, ss[i]);
+			fsum += ss[i];
+			cnt++;
+		}
+	return cnt > 0 && fsum > 0 ? (fmax_kn - fmin_kn) / (fsum / cnt) : 1.0;
+}
+
 /* y = x averaged over bx samples, centred (truncated at the ends) */
 static void moving_average(const double *x, double *y, int n, int bx)
 {
@@ -372,6 +392,8 @@ static void moving_average(const double *x, double *y, int n, int bx)
 /* the load centroid's speed (level_speed) scatters by 0.05-0.3 % whatever the force does, up to
  * 60 km/h (bench, both roads) */
 #define SPEED_SD_LEVEL_REL 0.003
+/* the speed of an axle whose tyre landed on the joint or left it half-way (speed_partial) */
+#define SPEED_SD_PARTIAL_REL 1.0
 
 /* Above level_speed_max_kmh the centroid's smoothing spans more of the patch's travel: its
  * speed scatters by ~0.85 % per axle at 70-80 km/h and from 80 km/h on reads low by a growing
@@ -401,6 +423,19 @@ static double level_sd_rel(double v_kmh)
  * smoothing's span 25 ms instead of 17 ms and biases the passages from 55 km/h on (vehicles at
  * 55-70 km/h within 1 % on both roads: 74.7 % with three, 98.7 % with two; docs/correction.md) */
 #define LEVEL_MODES 2
+
+/* The centroid's passages are searched where the lane sum is above this share of its peak: a
+ * hopping wheel lands on the joint lightly, its first passage at 20-30 % of its peak */
+#define LEVEL_S_MIN_REL 0.15
+
+/* The centroid's speed is kept within LEVEL_TOL_REL of the moments' in the blend zone (further
+ * off, its smoothing or a passage found in ringing has thrown it), and below level_speed_max_kmh
+ * within a factor LEVEL_RATIO_MAX: there the moments are what is off when the two disagree, a
+ * hopping wheel's by up to 2.3 times (the bench and two more seeds per road, axles below 70 km/h
+ * whose two speeds were more than 10 % apart: every one of 81 centroids within -4.4..+2.3 % of
+ * the truth, the moments 6.6-58 % off; docs/correction.md) */
+#define LEVEL_TOL_REL 0.1
+#define LEVEL_RATIO_MAX 3.0
 
 /* x smoothed in place by moving averages of one period of each of the lane's first LEVEL_MODES
  * modes (centred), with tmp as scratch */
@@ -444,11 +479,14 @@ static double level_time(const double *y_m, const double *s, int lo, int hi, int
  * centroid's change is locally symmetric about it, which holds while the smoothing spans less
  * than the patch's travel between touching the third lamella: hence the speed limit. Returns
  * m/s, or 0 where a passage is not found on the loaded part of the hump [lo, hi) around the
- * axle's centre c (the sum above 30 % of its peak). The centroid is formed over the hump and the
- * smoothing's reach around it only, in work (3 × n doubles): slow vehicles' events are long. */
+ * axle's centre c (the sum above LEVEL_S_MIN_REL of its peak). The centroid is formed over the hump and the
+ * smoothing's reach around it only, in work (3 × n doubles): slow vehicles' events are long.
+ * *ret_partial: exactly one of the two passages was found (the tyre landed on the joint or left
+ * it half-way). */
 static double level_speed(const struct pl_lane *l, double *const *sig, const double *S, int n, int lo, int hi,
-			  int c, double pitch, double *work)
+			  int c, double pitch, double *work, bool *ret_partial)
 {
+	*ret_partial = false;
 	const struct wim_lane_cfg *lc = l->cfg;
 	/* without identified modes nothing says what to smooth out: the moments' speed stays */
 	if (lc->n_modes < 1)
@@ -481,9 +519,23 @@ static double level_speed(const struct pl_lane *l, double *const *sig, const dou
 	for (int i = 0; i < m; i++)
 		y_m[i] = s[i] > 0.05 * peak ? g->direction * half_l * y_m[i] / s[i] : 0;
 	smooth_modes(l, y_m, tmp, m, 1, LEVEL_MODES);
-	double s_min = 0.3 * peak;
-	double ta = level_time(y_m, s, lo - r0, hi - r0, c - r0, -1, -0.5 * pitch, s_min);
-	double tb = level_time(y_m, s, lo - r0, hi - r0, c - r0, +1, +0.5 * pitch, s_min);
+	double s_min = LEVEL_S_MIN_REL * peak;
+	/* the passages are searched from the centroid's rising zero crossing nearest to the axle's
+	 * centre: where the tyre force varies strongly (a hopping wheel), the lane sum's first-moment
+	 * time lies well off the joint's middle, up to beyond a passage */
+	int st = c - r0;
+	for (int d = 0, found = 0; d < m && !found; d++)
+		for (int sg = -1; sg <= 1 && !found; sg += 2) {
+			int i = c - r0 + sg * d;
+			if (i >= lo - r0 && i + 1 < hi - r0 && s[i] > s_min && s[i + 1] > s_min &&
+			    y_m[i] <= 0 && y_m[i + 1] > 0) {
+				st = i;
+				found = 1;
+			}
+		}
+	double ta = level_time(y_m, s, lo - r0, hi - r0, st, -1, -0.5 * pitch, s_min);
+	double tb = level_time(y_m, s, lo - r0, hi - r0, st, +1, +0.5 * pitch, s_min);
+	*ret_partial = (ta < 0) != (tb < 0);
 	if (ta < 0 || tb < 0 || !(tb > ta))
 		return 0;
 	return pitch / ((tb - ta) * l->dt);
@@ -854,38 +906,33 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 				v = K / dn;
 		}
 		double vl = 0;
+		bool hopping = false; /* the centroid kept against moments that are far off */
 		/* level_speed_max_kmh 0 switches the centroid off, the blend zone above it too */
-		if (v > 0.5 && pc->level_speed_max_kmh > 0 && v * 3.6 < pc->level_blend_max_kmh) {
+		/* the centroid is looked at up to LEVEL_RATIO_MAX times the blend zone: a hopping wheel's
+		 * moments can read that fast, and the centroid says so (hopping, speed_partial) */
+		if (v > 0.5 && pc->level_speed_max_kmh > 0 &&
+		    v * 3.6 < LEVEL_RATIO_MAX * pc->level_blend_max_kmh) {
 			vl = level_speed(l, sig, S, n, hu[a].lo, hu[a].hi, (int)lround(tc / l->dt), pitch,
-					 ss + n);
-			/* a passage found in ringing rather than the centroid's change is far off */
-			if (!(vl > 0 && fabs(vl / v - 1) < 0.1))
+					 ss + n, &ax.speed_partial);
+			/* above the blend zone only a hopping wheel's centroid counts */
+			if (v * 3.6 >= pc->level_blend_max_kmh && !(vl * 3.6 < pc->level_speed_max_kmh))
 				vl = 0;
+			/* A passage found in ringing rather than the centroid's change is far off the
+			 * moments' speed, unless the moments are what is off: a tyre force that varied
+			 * strongly over the crossing (a hopping wheel) throws them, the centroid not */
+			if (vl > 0 && !(fabs(vl / v - 1) < LEVEL_TOL_REL)) {
+				hopping = vl * 3.6 < pc->level_speed_max_kmh && v < LEVEL_RATIO_MAX * vl &&
+					  vl < LEVEL_RATIO_MAX * v;
+				if (!hopping)
+					vl = 0;
+			}
 		}
 		const double v_mom = v;
-		if (vl > 0 && v * 3.6 < pc->level_speed_max_kmh) {
+		if (vl > 0 && (v * 3.6 < pc->level_speed_max_kmh || hopping)) {
 			v = vl;
 			ax.level_speed = true;
 		}
-		if (v > 0.5 && v < 75) {
-			/* how much the tyre force varied while the whole patch (up to PATCH_MAX_M, as
-			 * in normalised_dt) was on the joint: what disturbs this axle's speed, so it
-			 * sets the axle's weight in the vehicle's speed (assembly.c) */
-			double tcs = tc / l->dt;
-			double hs = 0.5 * (wim_joint_total_width_m(g, gap) - PATCH_MAX_M) / v / l->dt;
-			double fmin_kn = INFINITY, fmax_kn = -INFINITY, fsum = 0;
-			int cnt = 0;
-			for (int i = (int)ceil(tcs - hs); i <= (int)floor(tcs + hs); i++)
-				if (i >= 0 && i < n) {
-					fmin_kn = fmin(fmin_kn, ss[i]);
-					fmax_kn = fmax(fmax_kn, ss[i]);
-					fsum += ss[i];
-					cnt++;
-				}
-			ax.force_var = cnt > 0 && fsum > 0 ? (fmax_kn - fmin_kn) / (fsum / cnt) : 1.0;
-		} else {
-			ax.force_var = 1.0;
-		}
+		ax.force_var = force_variation(ss, n, tc / l->dt, v, wim_joint_total_width_m(g, gap), l->dt);
 		if (ax.level_speed) {
 			ax.speed_sd_rel = level_sd_rel(v * 3.6);
 		} else {
@@ -906,6 +953,9 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 				ax.speed_sd_rel = 1 / sqrt(wm + wl);
 			}
 		}
+		/* a tyre that landed on the joint or left it half-way: its own speed says nothing */
+		if (ax.speed_partial)
+			ax.speed_sd_rel = fmax(ax.speed_sd_rel, SPEED_SD_PARTIAL_REL);
 		if (!(v > 0.5 && v < 75)) {
 			ax.flags |= WIM_FLAG_IMPLAUSIBLE;
 			v = fmax(v, 0);

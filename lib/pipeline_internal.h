@@ -67,6 +67,10 @@ struct pl_axle {
 	/* the speed is the load centroid's (level_speed), which the tyre force does not weight,
 	 * rather than the moments' (and so carries no speed factor) */
 	bool level_speed;
+	/* the centroid passed only one of its two levels while the lane was loaded: the tyre landed
+	 * on the joint or left it half-way (a hopping wheel), and neither the centroid nor the
+	 * moments (which then read up to 5 times off) say its speed; the vehicle's does */
+	bool speed_partial;
 	/* the expected scatter of speed_kmh, relative (event.c: the centroid's, the moments' by
 	 * force_var, or the two together): the axle's weight in the vehicle's speed */
 	double speed_sd_rel;

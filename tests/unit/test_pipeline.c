@@ -1000,6 +1000,73 @@ static void level_speed_slow_rough(void **state)
 	frames_free(fr);
 }
 
+/* only empty semi-trailers, at 30-45 km/h, on both lanes, no straddlers: on the class B road their
+ * trailer tridems hop over the joint */
+static void empty_semi5_slow(struct wim_scenario *s)
+{
+	for (int t = 0; t < s->n_types; t++)
+		if (!strcmp(s->types[t].name, "semi5"))
+			for (int b = 0; b < s->types[t].n_bodies; b++)
+				s->types[t].bodies[b].payload_max_kg = s->types[t].bodies[b].payload_min_kg;
+	for (int l = 0; l < s->n_lanes; l++) {
+		struct wim_scen_lane *ln = &s->lanes[l];
+		ln->flow_veh_h = 400;
+		ln->straddle_fraction = 0;
+		for (int m = 0; m < ln->n_mix; m++) {
+			bool semi = !strcmp(s->types[ln->mix[m].type].name, "semi5");
+			ln->mix[m].share = semi ? 1 : 0;
+			ln->mix[m].speed.min_kmh = 30;
+			ln->mix[m].speed.max_kmh = 45;
+		}
+	}
+}
+
+/* A hopping wheel's tyre force varies so much over the crossing that its moments read 10 % to
+ * five times off; the load centroid does not depend on the force, and is kept against them then
+ * (event.c, LEVEL_RATIO_MAX); a tyre that lands on the joint half-way has no speed of its own at
+ * all (speed_partial), and the vehicle's is used; an empty trailer's hopping axle reads as light
+ * as a car's, but it leads a group (assembly.c). Before, 12 of these 57 semi-trailers came out
+ * split or short of axles. Every empty semi-trailer is one record of five axles within 1 % of its
+ * speed, and all but one of the 285 axles' own speeds are within 5 % of it. */
+static void hopping_axles_centroid(void **state)
+{
+	(void)state;
+	if (!WIM_SLOW_TESTS)
+		skip();
+	struct frames *fr = calloc(1, sizeof(*fr));
+	rig_frames_tweaked("bench-class-b.yaml", 240, empty_semi5_slow, fr);
+	struct result *res = calloc(1, sizeof(*res));
+	char text[sizeof(config_text) + 512];
+	snprintf(text, sizeof(text), "%ssite_file: %s/tests/regression/site-area.yaml\n", config_text,
+		 WIM_SOURCE_ROOT);
+	struct wim_pipeline *p = run_frames(fr, text, res);
+	int n = 0, n_axles = 0, n_off = 0;
+	for (int t = 0; t < fr->n_truth; t++) {
+		const struct wim_truth_vehicle *tv = &fr->truth[t];
+		const struct wim_vehicle_record *r = find(res, tv->t_ns, tv->lanes_mask);
+		assert_non_null(r);
+		assert_int_equal(r->n_axles, 5);
+		assert_true(fabs(r->speed_kmh / tv->speed_kmh - 1) < 0.01);
+		for (int a = 0; a < r->n_axles; a++) {
+			double e = r->axles[a].speed_kmh / tv->speed_kmh - 1;
+			if (fabs(e) >= 0.05)
+				printf("# %.1f km/h, axle %d: own speed %+.1f %%\n", tv->speed_kmh, a + 1,
+				       100 * e);
+			n_off += fabs(e) >= 0.05;
+			n_axles++;
+		}
+		n++;
+	}
+	printf("# %d empty semi-trailers at 30-45 km/h, class B: all of five axles, %d of %d axles' own "
+	       "speeds 5 %% or more off\n",
+	       n, n_off, n_axles);
+	assert_true(n >= 50 && res->n == n);
+	assert_true(n_off <= 1);
+	wim_pipeline_free(p);
+	free(res);
+	frames_free(fr);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -1020,6 +1087,7 @@ int main(void)
 		cmocka_unit_test(level_speed_slow_rough),
 		cmocka_unit_test(level_blend_rough),
 		cmocka_unit_test(pending_full),
+		cmocka_unit_test(hopping_axles_centroid),
 	};
 	return cmocka_run_group_tests(tests, setup, teardown);
 }
