@@ -479,8 +479,9 @@ static double level_time(const double *y_m, const double *s, int lo, int hi, int
  * centroid's change is locally symmetric about it, which holds while the smoothing spans less
  * than the patch's travel between touching the third lamella: hence the speed limit. Returns
  * m/s, or 0 where a passage is not found on the loaded part of the hump [lo, hi) around the
- * axle's centre c (the sum above LEVEL_S_MIN_REL of its peak). The centroid is formed over the hump and the
- * smoothing's reach around it only, in work (3 × n doubles): slow vehicles' events are long.
+ * axle's centre c (the sum above LEVEL_S_MIN_REL of its peak). The centroid is formed over the
+ * hump and the smoothing's reach around it only, in work (3 × n doubles): slow vehicles' events
+ * are long.
  * *ret_partial: exactly one of the two passages was found (the tyre landed on the joint or left
  * it half-way). */
 static double level_speed(const struct pl_lane *l, double *const *sig, const double *S, int n, int lo, int hi,
