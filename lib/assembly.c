@@ -340,7 +340,7 @@ static void emit_vehicle(struct wim_pipeline *p, struct pl_vehicle_open *ov, int
 		r.flags |= WIM_FLAG_IMPLAUSIBLE;
 	const uint32_t invalid = WIM_FLAG_PARTIAL | WIM_FLAG_SENSOR_FAULT | WIM_FLAG_DATA_GAP |
 				 WIM_FLAG_CLOCK | WIM_FLAG_SATURATED | WIM_FLAG_IMPLAUSIBLE |
-				 WIM_FLAG_GHOST_SUSPECT;
+				 WIM_FLAG_GHOST_SUSPECT | WIM_FLAG_OFF_EDGE;
 	r.valid = !(r.flags & invalid);
 	snprintf(r.method, sizeof(r.method), "%s", wim_method_str(pc->method));
 	snprintf(r.calibration_id, sizeof(r.calibration_id), "%s", l->cfg->cal.id);
@@ -492,6 +492,12 @@ static int lane_of_y(const struct wim_pipeline *p, double y, int fallback)
 #define CAR_LIGHT_KN 12.0 /* lighter than any axle of a truck, bus or truck trailer */
 #define SLOW_TRAFFIC_KMH 50.0 /* below it, loads separate vehicles the spacing cannot */
 #define COUPLING_SPACING_M 6.0 /* longer than any spacing but a coupling's (king pin, drawbar) */
+/* no two vehicles follow closer than their overhangs (1.6 m between the last axle of one and the
+ * first of the next) and this headway; the rig's traffic keeps 1 s */
+#define MIN_VEHICLE_GAP_M 1.6
+#define MIN_HEADWAY_S 0.3
+#define EDGE_DY_MAX_M 1.1 /* a wheel off the joint moves an axle's load centroid by up to a half track */
+#define FIT_OFF_EDGE 2 /* fits(): the axle belongs to the vehicle, across a wheel off the joint */
 
 /* The next axle of a's lane already waiting in the pending list follows it closer than a group's
  * spacing, at a's own speed (the vehicle's, v_mps, if a has none): a leads a tandem or tridem,
@@ -553,8 +559,19 @@ static int fits(const struct wim_pipeline *p, const struct pl_vehicle_open *ov, 
 	if (!a->speed_partial && (a->speed_kmh > 2 * v_kmh || 2 * a->speed_kmh < v_kmh) &&
 	    own_spacing > pc->max_axle_spacing_m)
 		return 0;
-	if (dy > pc->offset_tolerance_m)
-		return 0;
+	/* Closer than two vehicles ever follow each other (their overhangs and a headway), two axles
+	 * of one lane segment are one vehicle's even when their offsets disagree by up to a half
+	 * track: a wheel beyond the station's instrumented width takes its share off one axle's load
+	 * centroid and not the next's (a semi-trailer 0.9 m off its lane's centre: its steer axle's
+	 * outer wheel off the joint, the drive axle's twin tyres half on it, their offsets 0.66 m
+	 * apart); the record is flagged off_edge, its loads miss that wheel's share */
+	bool off_edge = false;
+	if (dy > pc->offset_tolerance_m) {
+		off_edge = a->lane_index == last->lane_index && a->lanes_mask == last->lanes_mask &&
+			   dy <= EDGE_DY_MAX_M && spacing < MIN_VEHICLE_GAP_M + MIN_HEADWAY_S * v;
+		if (!off_edge)
+			return 0;
+	}
 	/* A gap as long as a coupling: in queued traffic the next vehicle can follow as close (one
 	 * second at 30 km/h is 8 m), so there the axle must keep the vehicle's track closely (a
 	 * trailer follows its tractor's track; the offset does not depend on the tyre force) */
@@ -582,7 +599,7 @@ static int fits(const struct wim_pipeline *p, const struct pl_vehicle_open *ov, 
 		    !leads_group(p, a, v))
 			return 0;
 	}
-	return 1;
+	return off_edge ? FIT_OFF_EDGE : 1;
 }
 
 static int64_t close_time(const struct wim_pipeline *p, const struct pl_vehicle_open *ov)
@@ -624,13 +641,16 @@ void pl_assembly_advance(struct wim_pipeline *p, int64_t watermark_ns, int flush
 				lane = lane_of_y(p, a->y_road_m, lane);
 		}
 		struct pl_vehicle_open *ov = &p->open[lane];
-		if (!fits(p, ov, a) && ov->active)
+		int fit = fits(p, ov, a);
+		if (!fit && ov->active)
 			emit_vehicle(p, ov, lane);
 		if (!ov->active) {
 			ov->active = 1;
 			ov->n = 0;
 		}
 		ov->axles[ov->n++] = *a;
+		if (fit == FIT_OFF_EDGE)
+			ov->axles[ov->n - 1].flags |= WIM_FLAG_OFF_EDGE;
 		ov->last_t_ns = a->t_ns;
 		ov->last_speed_kmh = a->speed_kmh;
 	}

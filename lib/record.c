@@ -8,9 +8,9 @@
 #include <string.h>
 
 static const char *const flag_names[] = {
-	"speed_change", "straddling",	"partial",	 "overlap", "sensor_fault",
-	"out_of_range", "gap_fallback", "data_gap",	 "clock",   "saturated",
-	"unclassified", "implausible",	"ghost_suspect",
+	"speed_change", "straddling",	"partial",	 "overlap",  "sensor_fault",
+	"out_of_range", "gap_fallback", "data_gap",	 "clock",    "saturated",
+	"unclassified", "implausible",	"ghost_suspect", "off_edge",
 };
 static const char *const overload_names[] = { "axle", "group", "gross" };
 

@@ -1067,6 +1067,61 @@ static void hopping_axles_centroid(void **state)
 	frames_free(fr);
 }
 
+/* semi-trailers only, at 60-110 km/h, 0.9 m off their lane's centre towards the station's outer
+ * edges (lane 1 to the left, lane 2 to the right), no straddlers */
+static void semi5_at_outer_edges(struct wim_scenario *s)
+{
+	for (int l = 0; l < s->n_lanes; l++) {
+		struct wim_scen_lane *ln = &s->lanes[l];
+		ln->flow_veh_h = 300;
+		ln->straddle_fraction = 0;
+		ln->offset_mean_m = l == 0 ? -0.9 : 0.9;
+		ln->offset_sd_m = 0.01;
+		for (int m = 0; m < ln->n_mix; m++) {
+			ln->mix[m].share = !strcmp(s->types[ln->mix[m].type].name, "semi5") ? 1 : 0;
+			ln->mix[m].speed.min_kmh = 60;
+			ln->mix[m].speed.max_kmh = 110;
+		}
+	}
+}
+
+/* A wheel beyond the instrumented width takes its share off one axle's load centroid and not
+ * the next's: the steer axle's outer tyre is off the joint, the drive axle's twin tyres half on
+ * it, and their offsets disagree by more than offset_tolerance_m. Axles closer than two
+ * vehicles ever follow each other stay one vehicle, flagged off_edge and not valid (before, the
+ * steer axle came out as a vehicle of its own). */
+static void wheel_off_edge(void **state)
+{
+	(void)state;
+	struct frames *fr = calloc(1, sizeof(*fr));
+	rig_frames_tweaked("bench-class-a.yaml", 120, semi5_at_outer_edges, fr);
+	struct result *res = calloc(1, sizeof(*res));
+	char text[sizeof(config_text) + 512];
+	snprintf(text, sizeof(text), "%ssite_file: %s/tests/regression/site-area.yaml\n", config_text,
+		 WIM_SOURCE_ROOT);
+	struct wim_pipeline *p = run_frames(fr, text, res);
+	int n = 0, n_edge = 0;
+	for (int t = 0; t < fr->n_truth; t++) {
+		const struct wim_truth_vehicle *tv = &fr->truth[t];
+		const struct wim_vehicle_record *r = find(res, tv->t_ns, tv->lanes_mask);
+		assert_non_null(r);
+		assert_int_equal(r->n_axles, 5);
+		if (r->flags & WIM_FLAG_OFF_EDGE) {
+			assert_false(r->valid);
+			n_edge++;
+		}
+		n++;
+	}
+	printf("# %d semi-trailers 0.9 m off their lane's centre: all of five axles, %d flagged "
+	       "off_edge\n",
+	       n, n_edge);
+	assert_true(n >= 10 && res->n == n);
+	assert_true(n_edge >= n / 2);
+	wim_pipeline_free(p);
+	free(res);
+	frames_free(fr);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -1088,6 +1143,7 @@ int main(void)
 		cmocka_unit_test(level_blend_rough),
 		cmocka_unit_test(pending_full),
 		cmocka_unit_test(hopping_axles_centroid),
+		cmocka_unit_test(wheel_off_edge),
 	};
 	return cmocka_run_group_tests(tests, setup, teardown);
 }

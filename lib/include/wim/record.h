@@ -29,6 +29,7 @@ enum wim_record_flag {
 	WIM_FLAG_UNCLASSIFIED = 1u << 10, /* no classification rule matched */
 	WIM_FLAG_IMPLAUSIBLE = 1u << 11, /* plausibility checks failed (steer axle, spacing, gross) */
 	WIM_FLAG_GHOST_SUSPECT = 1u << 12, /* single light axle, probably not a vehicle */
+	WIM_FLAG_OFF_EDGE = 1u << 13, /* a wheel probably beyond the instrumented width: loads short */
 };
 
 /* Overload flags (bit set) against the limits of the configuration. */
