@@ -542,6 +542,38 @@ static double level_speed(const struct pl_lane *l, double *const *sig, const dou
 	return pitch / ((tb - ta) * l->dt);
 }
 
+/* the moments' speed (m/s) from a window's corrected integrals A and first moments M of the
+ * front and rear sums (signals 0 and 1), 0 where the timing gives no plausible one (0.5-75 m/s) */
+static double moments_speed(const double *A, const double *M, int direction, double K)
+{
+	double tf = A[0] != 0 ? M[0] / A[0] : 0, tr = A[1] != 0 ? M[1] / A[1] : 0;
+	double dtfr = direction * (tr - tf), v = dtfr > 0 ? K / dtfr : 0;
+	return v > 0.5 && v < 75 ? v : 0;
+}
+
+/* the nearer of hump a's neighbours (by their peaks' times) */
+static int nearer_hump(const struct hump *hu, int na, int a)
+{
+	if (a == 0)
+		return 1;
+	if (a == na - 1)
+		return na - 2;
+	return hu[a].c - hu[a - 1].c < hu[a + 1].c - hu[a].c ? a - 1 : a + 1;
+}
+
+/* the hump with the largest area (a excluded) whose moments give a speed, -1 if none does: a
+ * hopping wheel's moments can read far too fast and still plausibly, a heavy axle's cannot */
+static int heaviest_timed(const double (*AA)[MAX_SIG], const double (*MM)[MAX_SIG], int na, int a,
+			  int direction, double K)
+{
+	int best = -1;
+	for (int b = 0; b < na; b++)
+		if (b != a && moments_speed(AA[b], MM[b], direction, K) > 0 &&
+		    (best < 0 || AA[b][0] + AA[b][1] > AA[best][0] + AA[best][1]))
+			best = b;
+	return best;
+}
+
 int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int64_t k1, uint32_t flags,
 		     uint32_t event_id)
 {
@@ -818,9 +850,15 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 			MM[a][sg] = m0;
 		}
 	}
-	/* A hump that carries next to nothing or whose timing gives no speed is not an axle but a
-	 * piece of one (a hopping tyre's pulse with a dip, ringing): integrals and moments add, so
-	 * it joins the nearer neighbour exactly */
+	/* A hump that carries next to nothing is not an axle but a piece of one (ringing), and so is
+	 * one whose timing gives no speed and that lies within the crossing of its nearer neighbour
+	 * (a hopping tyre's pulse with a dip): integrals and moments add, so it joins the neighbour
+	 * exactly. Farther off it is an axle of its own whose tyre hopped over the joint (an empty
+	 * trailer's at 120 km/h: its moments read five times too fast or backwards), and it keeps
+	 * its window; joined, its moments threw the neighbour's, and a whole tractor and tridem
+	 * became one axle (seed 4242, road B). The crossing is reckoned at the speed of the heaviest
+	 * hump whose timing gives one. */
+	double wt_m = wim_joint_total_width_m(g, l->gap_m);
 	for (;;) {
 		double amax = 0;
 		for (int a = 0; a < na; a++)
@@ -828,19 +866,20 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 		int bad = -1;
 		for (int a = 0; a < na && na > 1 && bad < 0; a++) {
 			double area = AA[a][0] + AA[a][1];
-			double tf = AA[a][0] != 0 ? MM[a][0] / AA[a][0] : 0,
-			       tr = AA[a][1] != 0 ? MM[a][1] / AA[a][1] : 0;
-			double dtfr = g->direction * (tr - tf), v = dtfr > 0 ? K / dtfr : 0;
-			if (area < 0.03 * amax || !(v > 0.5 && v < 75))
+			if (area < 0.03 * amax) {
+				bad = a;
+				continue;
+			}
+			if (moments_speed(AA[a], MM[a], g->direction, K) > 0)
+				continue;
+			int nn = nearer_hump(hu, na, a), ref = heaviest_timed(AA, MM, na, a, g->direction, K);
+			double v_ref = ref >= 0 ? moments_speed(AA[ref], MM[ref], g->direction, K) : 0;
+			if (!(v_ref > 0) || abs(hu[a].c - hu[nn].c) * l->dt < (wt_m + PATCH_MAX_M) / v_ref)
 				bad = a;
 		}
 		if (bad < 0)
 			break;
-		int into =
-			bad == 0 ? 1
-			: bad == na - 1
-				? na - 2
-				: (hu[bad].c - hu[bad - 1].c < hu[bad + 1].c - hu[bad].c ? bad - 1 : bad + 1);
+		int into = nearer_hump(hu, na, bad);
 		for (int sg = 0; sg < n_sig; sg++) {
 			AA[into][sg] += AA[bad][sg];
 			MM[into][sg] += MM[bad][sg];
@@ -897,7 +936,17 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 		double tf = A[0] != 0 ? M[0] / A[0] : 0, tr = A[1] != 0 ? M[1] / A[1] : 0;
 		double dtfr = g->direction * (tr - tf);
 		double v = dtfr > 0 ? K / dtfr : 0;
-		if (v > 0.5 && v < 75) {
+		/* an axle of its own whose timing gives no speed (its tyre hopped, kept above): the
+		 * heaviest timed axle's moments stand in, for its load, until the vehicle's speed does */
+		bool borrowed = false;
+		if (!(v > 0.5 && v < 75) && na > 1) {
+			int ref = heaviest_timed(AA, MM, na, a, g->direction, K);
+			if (ref >= 0) {
+				v = moments_speed(AA[ref], MM[ref], g->direction, K);
+				ax.speed_partial = borrowed = true;
+			}
+		}
+		if (v > 0.5 && v < 75 && !borrowed) {
 			double Tb[2][2] = { { Ts[a][0], Ts[a][1] }, { Te[a][0], Te[a][1] } };
 			double Ub[2][2] = { { Us[a][0], Us[a][1] }, { Ue[a][0], Ue[a][1] } };
 			double dn =
@@ -911,7 +960,7 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 		/* level_speed_max_kmh 0 switches the centroid off, the blend zone above it too */
 		/* the centroid is looked at up to LEVEL_RATIO_MAX times the blend zone: a hopping wheel's
 		 * moments can read that fast, and the centroid says so (hopping, speed_partial) */
-		if (v > 0.5 && pc->level_speed_max_kmh > 0 &&
+		if (v > 0.5 && !borrowed && pc->level_speed_max_kmh > 0 &&
 		    v * 3.6 < LEVEL_RATIO_MAX * pc->level_blend_max_kmh) {
 			vl = level_speed(l, sig, S, n, hu[a].lo, hu[a].hi, (int)lround(tc / l->dt), pitch,
 					 ss + n, &ax.speed_partial);
