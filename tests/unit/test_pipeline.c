@@ -411,6 +411,15 @@ static struct wim_pipeline *run_frames(const struct frames *fr, const char *text
 	return p;
 }
 
+/* run_frames with the regression site file (modes and calibration of the bench's site) */
+static struct wim_pipeline *run_frames_site(const struct frames *fr, struct result *res)
+{
+	char text[sizeof(config_text) + 512];
+	snprintf(text, sizeof(text), "%ssite_file: %s/tests/regression/site-area.yaml\n", config_text,
+		 WIM_SOURCE_ROOT);
+	return run_frames(fr, text, res);
+}
+
 static void frames_free(struct frames *fr)
 {
 	for (int i = 0; i < fr->n; i++)
@@ -1036,10 +1045,7 @@ static void hopping_axles_centroid(void **state)
 	struct frames *fr = calloc(1, sizeof(*fr));
 	rig_frames_tweaked("bench-class-b.yaml", 240, empty_semi5_slow, fr);
 	struct result *res = calloc(1, sizeof(*res));
-	char text[sizeof(config_text) + 512];
-	snprintf(text, sizeof(text), "%ssite_file: %s/tests/regression/site-area.yaml\n", config_text,
-		 WIM_SOURCE_ROOT);
-	struct wim_pipeline *p = run_frames(fr, text, res);
+	struct wim_pipeline *p = run_frames_site(fr, res);
 	int n = 0, n_axles = 0, n_off = 0;
 	for (int t = 0; t < fr->n_truth; t++) {
 		const struct wim_truth_vehicle *tv = &fr->truth[t];
@@ -1096,10 +1102,7 @@ static void wheel_off_edge(void **state)
 	struct frames *fr = calloc(1, sizeof(*fr));
 	rig_frames_tweaked("bench-class-a.yaml", 120, semi5_at_outer_edges, fr);
 	struct result *res = calloc(1, sizeof(*res));
-	char text[sizeof(config_text) + 512];
-	snprintf(text, sizeof(text), "%ssite_file: %s/tests/regression/site-area.yaml\n", config_text,
-		 WIM_SOURCE_ROOT);
-	struct wim_pipeline *p = run_frames(fr, text, res);
+	struct wim_pipeline *p = run_frames_site(fr, res);
 	int n = 0, n_edge = 0;
 	for (int t = 0; t < fr->n_truth; t++) {
 		const struct wim_truth_vehicle *tv = &fr->truth[t];
