@@ -493,9 +493,9 @@ static int lane_of_y(const struct wim_pipeline *p, double y, int fallback)
 #define SLOW_TRAFFIC_KMH 50.0 /* below it, loads separate vehicles the spacing cannot */
 #define COUPLING_SPACING_M 6.0 /* longer than any spacing but a coupling's (king pin, drawbar) */
 /* no two vehicles follow closer than their overhangs (1.6 m between the last axle of one and the
- * first of the next) and this headway; the rig's traffic keeps 1 s */
+ * first of the next) and this headway (5.6 m at 100 km/h); the rig's traffic keeps 1 s */
 #define MIN_VEHICLE_GAP_M 1.6
-#define MIN_HEADWAY_S 0.3
+#define MIN_HEADWAY_S 0.2
 #define EDGE_DY_MAX_M 1.1 /* a wheel off the joint moves an axle's load centroid by up to a half track */
 #define FIT_OFF_EDGE 2 /* fits(): the axle belongs to the vehicle, across a wheel off the joint */
 
@@ -539,13 +539,23 @@ static int fits(const struct wim_pipeline *p, const struct pl_vehicle_open *ov, 
 	double spacing = v * (double)(a->t_ns - last->t_ns) * 1e-9;
 	if (spacing > pc->max_axle_spacing_m)
 		return 0;
+	/* Closer than two vehicles ever follow each other (their overhangs and a headway), at the
+	 * vehicle's speed and at the axle's own (a fast vehicle a second behind a crawling one is
+	 * close only at the slow one's speed), two axles of one lane segment are one vehicle's,
+	 * whatever their speeds say (a hopping trailer axle's moments can read 50 % fast and its
+	 * hump still look steady) and even when their offsets disagree by up to a half track
+	 * (below) */
+	double gap_min_m = MIN_VEHICLE_GAP_M + MIN_HEADWAY_S * v;
+	double own_spacing = a->speed_kmh / 3.6 * (double)(a->t_ns - last->t_ns) * 1e-9;
+	bool inseparable = a->lane_index == last->lane_index && a->lanes_mask == last->lanes_mask &&
+			   spacing < gap_min_m && (a->speed_partial || own_spacing < gap_min_m);
 	/* speed may change between axles (braking: flagged later) and single axles' estimates
 	 * scatter, but not like another vehicle's; a light axle's speed is not trusted for it,
 	 * nor one whose force varied over the crossing: that one must keep the track */
 	double dy = fabs(a->y_road_m - last->y_road_m);
 	double vtol = (speed_trusted(a) && wsum_t > 0 && a->load_kn > 0.7 * heaviest ? 3 : 4) *
 		      pc->speed_tolerance_rel;
-	if (!a->speed_partial && a->load_kn > 0.35 * heaviest &&
+	if (!a->speed_partial && !inseparable && a->load_kn > 0.35 * heaviest &&
 	    (speed_trusted(a) || dy > UNTRUSTED_OFFSET_M) &&
 	    fabs(a->speed_kmh - v_kmh) > vtol * fmax(v_kmh, 1))
 		return 0;
@@ -555,20 +565,17 @@ static int fits(const struct wim_pipeline *p, const struct pl_vehicle_open *ov, 
 	 * road, so speed alone cannot tell (nor can the trusted flag, on that road). An axle whose
 	 * tyre landed on the joint or left it half-way (speed_partial) has no speed of its own: its
 	 * moments read up to five times off. */
-	double own_spacing = a->speed_kmh / 3.6 * (double)(a->t_ns - last->t_ns) * 1e-9;
-	if (!a->speed_partial && (a->speed_kmh > 2 * v_kmh || 2 * a->speed_kmh < v_kmh) &&
+	if (!a->speed_partial && !inseparable && (a->speed_kmh > 2 * v_kmh || 2 * a->speed_kmh < v_kmh) &&
 	    own_spacing > pc->max_axle_spacing_m)
 		return 0;
-	/* Closer than two vehicles ever follow each other (their overhangs and a headway), two axles
-	 * of one lane segment are one vehicle's even when their offsets disagree by up to a half
-	 * track: a wheel beyond the station's instrumented width takes its share off one axle's load
-	 * centroid and not the next's (a semi-trailer 0.9 m off its lane's centre: its steer axle's
-	 * outer wheel off the joint, the drive axle's twin tyres half on it, their offsets 0.66 m
-	 * apart); the record is flagged off_edge, its loads miss that wheel's share */
+	/* Inseparable axles whose offsets disagree by up to a half track: a wheel beyond the
+	 * station's instrumented width takes its share off one axle's load centroid and not the
+	 * next's (a semi-trailer 0.9 m off its lane's centre: its steer axle's outer wheel off the
+	 * joint, the drive axle's twin tyres half on it, their offsets 0.66 m apart); the record is
+	 * flagged off_edge, its loads miss that wheel's share */
 	bool off_edge = false;
 	if (dy > pc->offset_tolerance_m) {
-		off_edge = a->lane_index == last->lane_index && a->lanes_mask == last->lanes_mask &&
-			   dy <= EDGE_DY_MAX_M && spacing < MIN_VEHICLE_GAP_M + MIN_HEADWAY_S * v;
+		off_edge = inseparable && dy <= EDGE_DY_MAX_M;
 		if (!off_edge)
 			return 0;
 	}

@@ -1009,9 +1009,12 @@ static void level_speed_slow_rough(void **state)
 	frames_free(fr);
 }
 
-/* only empty semi-trailers, at 30-45 km/h, on both lanes, no straddlers: on the class B road their
- * trailer tridems hop over the joint */
-static void empty_semi5_slow(struct wim_scenario *s)
+/* only empty semi-trailers, at 30-45 km/h unless set otherwise, on both lanes, no straddlers: on
+ * the class B road their trailer tridems hop over the joint */
+/* the speed range of empty_semi5 (hopping_axles_fast sets its own) */
+static double empty_semi5_min_kmh = 30, empty_semi5_max_kmh = 45;
+
+static void empty_semi5(struct wim_scenario *s)
 {
 	for (int t = 0; t < s->n_types; t++)
 		if (!strcmp(s->types[t].name, "semi5"))
@@ -1024,10 +1027,52 @@ static void empty_semi5_slow(struct wim_scenario *s)
 		for (int m = 0; m < ln->n_mix; m++) {
 			bool semi = !strcmp(s->types[ln->mix[m].type].name, "semi5");
 			ln->mix[m].share = semi ? 1 : 0;
-			ln->mix[m].speed.min_kmh = 30;
-			ln->mix[m].speed.max_kmh = 45;
+			ln->mix[m].speed.min_kmh = empty_semi5_min_kmh;
+			ln->mix[m].speed.max_kmh = empty_semi5_max_kmh;
 		}
 	}
+}
+
+/* The same empty semi-trailers at 110-130 km/h: there their trailer axles often leave the joint
+ * in the air. Every passage is one record (an axle whose moments read 50 % fast but that follows
+ * its neighbour 1.3 m behind belongs to it: no vehicle follows that close), and every
+ * semi-trailer whose five axles all put 8 kN or more on the lamellae (the truth's mean force)
+ * comes out with five; the others lack the axles the joint hardly felt. */
+static void hopping_axles_fast(void **state)
+{
+	(void)state;
+	if (!WIM_SLOW_TESTS)
+		skip();
+	empty_semi5_min_kmh = 110;
+	empty_semi5_max_kmh = 130;
+	struct frames *fr = calloc(1, sizeof(*fr));
+	rig_frames_tweaked("bench-class-b.yaml", 240, empty_semi5, fr);
+	empty_semi5_min_kmh = 30;
+	empty_semi5_max_kmh = 45;
+	struct result *res = calloc(1, sizeof(*res));
+	struct wim_pipeline *p = run_frames_site(fr, res);
+	int n = 0, n_felt = 0, n_felt_right = 0, n_right = 0;
+	for (int t = 0; t < fr->n_truth; t++) {
+		const struct wim_truth_vehicle *tv = &fr->truth[t];
+		const struct wim_vehicle_record *r = find(res, tv->t_ns, tv->lanes_mask);
+		assert_non_null(r);
+		assert_true(r->n_axles >= 2 && r->n_axles <= 5);
+		bool felt = true;
+		for (int a = 0; a < tv->n_axles; a++)
+			felt &= tv->axles[a].mean_kn >= 8.0;
+		n_felt += felt;
+		n_felt_right += felt && r->n_axles == 5;
+		n_right += r->n_axles == 5;
+		n++;
+	}
+	printf("# %d empty semi-trailers at 110-130 km/h, class B: one record each, %d of them with five "
+	       "axles; %d of the %d whose axles all loaded the joint with 8 kN or more\n",
+	       n, n_right, n_felt_right, n_felt);
+	assert_true(n >= 30 && res->n == n);
+	assert_true(n_felt >= 10 && n_felt_right == n_felt);
+	wim_pipeline_free(p);
+	free(res);
+	frames_free(fr);
 }
 
 /* A hopping wheel's tyre force varies so much over the crossing that its moments read 10 % to
@@ -1043,7 +1088,7 @@ static void hopping_axles_centroid(void **state)
 	if (!WIM_SLOW_TESTS)
 		skip();
 	struct frames *fr = calloc(1, sizeof(*fr));
-	rig_frames_tweaked("bench-class-b.yaml", 240, empty_semi5_slow, fr);
+	rig_frames_tweaked("bench-class-b.yaml", 240, empty_semi5, fr);
 	struct result *res = calloc(1, sizeof(*res));
 	struct wim_pipeline *p = run_frames_site(fr, res);
 	int n = 0, n_axles = 0, n_off = 0;
@@ -1147,6 +1192,7 @@ int main(void)
 		cmocka_unit_test(pending_full),
 		cmocka_unit_test(hopping_axles_centroid),
 		cmocka_unit_test(wheel_off_edge),
+		cmocka_unit_test(hopping_axles_fast),
 	};
 	return cmocka_run_group_tests(tests, setup, teardown);
 }
