@@ -263,12 +263,18 @@ static void emit_vehicle(struct wim_pipeline *p, struct pl_vehicle_open *ov, int
 		double vref = n_trusted > 0 ? vfit[i] : vmean;
 		if (vref > 0 && a->b_eff_m > 0 && !a->partner_event && !(a->flags & WIM_FLAG_IMPLAUSIBLE)) {
 			double scale = vref / a->speed_kmh;
-			if (isfinite(scale) && scale > 0) {
-				a->load_kn *= scale;
+			/* an axle without a speed of its own also had its calibration factor taken at
+			 * that speed */
+			double cal = a->speed_partial && a->cal_at_speed > 0
+					     ? wim_calibration_factor(&l->cfg->cal, vref) / a->cal_at_speed
+					     : 1.0;
+			if (isfinite(scale) && scale > 0 && isfinite(cal) && cal > 0) {
+				a->load_kn *= scale * cal;
 				a->load_uncal_kn *= scale;
-				a->uncertainty_kn *= scale;
-				a->left_kn *= scale;
-				a->right_kn *= scale;
+				a->uncertainty_kn *= scale * cal;
+				a->left_kn *= scale * cal;
+				a->right_kn *= scale * cal;
+				a->cal_at_speed *= cal;
 			}
 		}
 	}

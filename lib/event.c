@@ -1130,8 +1130,10 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 		if (ax.flags &
 		    (WIM_FLAG_OVERLAP | WIM_FLAG_SENSOR_FAULT | WIM_FLAG_DATA_GAP | WIM_FLAG_PARTIAL))
 			ax.uncertainty_kn *= 2;
-		if (lc->cal.max_speed_kmh > 0 && (ax.speed_kmh > lc->cal.max_speed_kmh * 1.05 ||
-						  ax.speed_kmh < lc->cal.min_speed_kmh * 0.95))
+		/* (an axle without a speed of its own leaves that to its vehicle's other axles) */
+		if (lc->cal.max_speed_kmh > 0 && !ax.speed_partial &&
+		    (ax.speed_kmh > lc->cal.max_speed_kmh * 1.05 ||
+		     ax.speed_kmh < lc->cal.min_speed_kmh * 0.95))
 			ax.flags |= WIM_FLAG_OUT_OF_RANGE;
 		if (lc->cal.max_load_kn > 0 && ax.load_kn > lc->cal.max_load_kn * 1.1)
 			ax.flags |= WIM_FLAG_OUT_OF_RANGE;
