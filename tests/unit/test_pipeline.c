@@ -1035,9 +1035,9 @@ static void empty_semi5(struct wim_scenario *s)
 
 /* The same empty semi-trailers at 110-130 km/h: there their trailer axles often leave the joint
  * in the air. Every passage is one record (an axle whose moments read 50 % fast but that follows
- * its neighbour 1.3 m behind belongs to it: no vehicle follows that close), and every
- * semi-trailer whose five axles all put 8 kN or more on the lamellae (the truth's mean force)
- * comes out with five; the others lack the axles the joint hardly felt. */
+ * its neighbour 1.3 m behind belongs to it: no vehicle follows that close), every semi-trailer
+ * whose five axles all put 8 kN or more on the lamellae (the truth's mean force) comes out with
+ * five, and 98 % as many axles are found as put 2 kN or more on the lamellae. */
 static void hopping_axles_fast(void **state)
 {
 	(void)state;
@@ -1051,25 +1051,32 @@ static void hopping_axles_fast(void **state)
 	empty_semi5_max_kmh = 45;
 	struct result *res = calloc(1, sizeof(*res));
 	struct wim_pipeline *p = run_frames_site(fr, res);
-	int n = 0, n_felt = 0, n_felt_right = 0, n_right = 0;
+	int n = 0, n_felt = 0, n_felt_right = 0, n_right = 0, n_touch = 0, n_found = 0;
 	for (int t = 0; t < fr->n_truth; t++) {
 		const struct wim_truth_vehicle *tv = &fr->truth[t];
 		const struct wim_vehicle_record *r = find(res, tv->t_ns, tv->lanes_mask);
 		assert_non_null(r);
 		assert_true(r->n_axles >= 2 && r->n_axles <= 5);
 		bool felt = true;
-		for (int a = 0; a < tv->n_axles; a++)
+		for (int a = 0; a < tv->n_axles; a++) {
 			felt &= tv->axles[a].mean_kn >= 8.0;
+			n_touch += tv->axles[a].mean_kn >= 2.0;
+		}
+		n_found += r->n_axles;
 		n_felt += felt;
 		n_felt_right += felt && r->n_axles == 5;
 		n_right += r->n_axles == 5;
 		n++;
 	}
 	printf("# %d empty semi-trailers at 110-130 km/h, class B: one record each, %d of them with five "
-	       "axles; %d of the %d whose axles all loaded the joint with 8 kN or more\n",
-	       n, n_right, n_felt_right, n_felt);
+	       "axles; %d of the %d whose axles all loaded the joint with 8 kN or more; %d axles found, "
+	       "%d put 2 kN or more on the lamellae\n",
+	       n, n_right, n_felt_right, n_felt, n_found, n_touch);
 	assert_true(n >= 30 && res->n == n);
 	assert_true(n_felt >= 10 && n_felt_right == n_felt);
+	/* a hump whose timing gives no speed, farther off its neighbour than a crossing, is an axle
+	 * (event.c); joined to its neighbour, 175 instead of 180 axles were found here */
+	assert_true(n_found >= 0.98 * n_touch);
 	wim_pipeline_free(p);
 	free(res);
 	frames_free(fr);
