@@ -555,14 +555,15 @@ static int fits(const struct wim_pipeline *p, const struct pl_vehicle_open *ov, 
 	double own_spacing = a->speed_kmh / 3.6 * (double)(a->t_ns - last->t_ns) * 1e-9;
 	bool inseparable = a->lane_index == last->lane_index && a->lanes_mask == last->lanes_mask &&
 			   spacing < gap_min_m && (a->speed_partial || own_spacing < gap_min_m);
+	/* the speed rules below: not for an axle without a speed of its own, nor an inseparable one */
+	bool speed_rules = !a->speed_partial && !inseparable;
 	/* speed may change between axles (braking: flagged later) and single axles' estimates
 	 * scatter, but not like another vehicle's; a light axle's speed is not trusted for it,
 	 * nor one whose force varied over the crossing: that one must keep the track */
 	double dy = fabs(a->y_road_m - last->y_road_m);
 	double vtol = (speed_trusted(a) && wsum_t > 0 && a->load_kn > 0.7 * heaviest ? 3 : 4) *
 		      pc->speed_tolerance_rel;
-	if (!a->speed_partial && !inseparable && a->load_kn > 0.35 * heaviest &&
-	    (speed_trusted(a) || dy > UNTRUSTED_OFFSET_M) &&
+	if (speed_rules && a->load_kn > 0.35 * heaviest && (speed_trusted(a) || dy > UNTRUSTED_OFFSET_M) &&
 	    fabs(a->speed_kmh - v_kmh) > vtol * fmax(v_kmh, 1))
 		return 0;
 	/* An axle twice as fast or half as fast as the vehicle, and so far behind at its own speed
@@ -571,7 +572,7 @@ static int fits(const struct wim_pipeline *p, const struct pl_vehicle_open *ov, 
 	 * road, so speed alone cannot tell (nor can the trusted flag, on that road). An axle whose
 	 * tyre landed on the joint or left it half-way (speed_partial) has no speed of its own: its
 	 * moments read up to five times off. */
-	if (!a->speed_partial && !inseparable && (a->speed_kmh > 2 * v_kmh || 2 * a->speed_kmh < v_kmh) &&
+	if (speed_rules && (a->speed_kmh > 2 * v_kmh || 2 * a->speed_kmh < v_kmh) &&
 	    own_spacing > pc->max_axle_spacing_m)
 		return 0;
 	/* Inseparable axles whose offsets disagree by up to a half track: a wheel beyond the

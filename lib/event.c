@@ -543,11 +543,19 @@ static double level_speed(const struct pl_lane *l, double *const *sig, const dou
 }
 
 /* the moments' speed (m/s) from a window's corrected integrals A and first moments M of the
- * front and rear sums (signals 0 and 1), 0 where the timing gives no plausible one (0.5-75 m/s) */
-static double moments_speed(const double *A, const double *M, int direction, double K)
+ * front and rear sums (signals 0 and 1): K over the rear's first-moment time less the front's, 0
+ * where that is not positive */
+static double moments_v(const double *A, const double *M, int direction, double K)
 {
 	double tf = A[0] != 0 ? M[0] / A[0] : 0, tr = A[1] != 0 ? M[1] / A[1] : 0;
-	double dtfr = direction * (tr - tf), v = dtfr > 0 ? K / dtfr : 0;
+	double dtfr = direction * (tr - tf);
+	return dtfr > 0 ? K / dtfr : 0;
+}
+
+/* moments_v where it is plausible (0.5-75 m/s), else 0 */
+static double moments_speed(const double *A, const double *M, int direction, double K)
+{
+	double v = moments_v(A, M, direction, K);
 	return v > 0.5 && v < 75 ? v : 0;
 }
 
@@ -683,8 +691,8 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 	 * without it); the fit's tail carried back to the tyre's exit instead of the samples was
 	 * worse still (the identified modes do not model the first milliseconds after it). A hump
 	 * only ever shrinks, and never past its peak. */
+	double wt_m = wim_joint_total_width_m(g, l->gap_m); /* the joint's total width now */
 	{
-		double wt = wim_joint_total_width_m(g, l->gap_m);
 		double loaded = loaded_width_m(g, l->gap_m);
 		for (int a = 0; a < na; a++) {
 			int first = -1, last = -1;
@@ -698,7 +706,7 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 				continue;
 			double v_est = loaded / ((last - first + 1) * l->dt);
 			double mid = 0.5 * (first + last);
-			int ext = (int)ceil(0.5 * (wt + PATCH_MAX_M) / v_est / l->dt) + box / 2 + 1;
+			int ext = (int)ceil(0.5 * (wt_m + PATCH_MAX_M) / v_est / l->dt) + box / 2 + 1;
 			int hi = (int)ceil(mid) + ext, lo = (int)floor(mid) - ext;
 			if (hi < hu[a].hi && hi > hu[a].c)
 				hu[a].hi = hi;
@@ -858,7 +866,6 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 	 * its window; joined, its moments threw the neighbour's, and a whole tractor and tridem
 	 * became one axle (seed 4242, road B). The crossing is reckoned at the speed of the heaviest
 	 * hump whose timing gives one. */
-	double wt_m = wim_joint_total_width_m(g, l->gap_m);
 	for (;;) {
 		double amax = 0;
 		for (int a = 0; a < na; a++)
@@ -933,9 +940,7 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 		 * window (it becomes sample indices below) */
 		if (!(tc >= ws[a] * l->dt && tc <= we[a] * l->dt))
 			tc = hu[a].c * l->dt;
-		double tf = A[0] != 0 ? M[0] / A[0] : 0, tr = A[1] != 0 ? M[1] / A[1] : 0;
-		double dtfr = g->direction * (tr - tf);
-		double v = dtfr > 0 ? K / dtfr : 0;
+		double v = moments_v(A, M, g->direction, K);
 		/* an axle of its own whose timing gives no speed (its tyre hopped, kept above): the
 		 * heaviest timed axle's moments stand in, for its load, until the vehicle's speed does */
 		bool borrowed = false;
@@ -950,16 +955,15 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 			double Tb[2][2] = { { Ts[a][0], Ts[a][1] }, { Te[a][0], Te[a][1] } };
 			double Ub[2][2] = { { Us[a][0], Us[a][1] }, { Ue[a][0], Ue[a][1] } };
 			double dn =
-				g->direction * normalised_dt(l, sig, ss, n, i0, i1, tc, v,
-							     wim_joint_total_width_m(g, gap), box, Tb, Ub);
+				g->direction * normalised_dt(l, sig, ss, n, i0, i1, tc, v, wt_m, box, Tb, Ub);
 			if (dn > 0)
 				v = K / dn;
 		}
 		double vl = 0;
 		bool hopping = false; /* the centroid kept against moments that are far off */
-		/* level_speed_max_kmh 0 switches the centroid off, the blend zone above it too */
-		/* the centroid is looked at up to LEVEL_RATIO_MAX times the blend zone: a hopping wheel's
-		 * moments can read that fast, and the centroid says so (hopping, speed_partial) */
+		/* level_speed_max_kmh 0 switches the centroid off, the blend zone above it too; it is
+		 * looked at up to LEVEL_RATIO_MAX times the blend zone: a hopping wheel's moments can
+		 * read that fast, and the centroid says so (hopping, speed_partial) */
 		if (v > 0.5 && !borrowed && pc->level_speed_max_kmh > 0 &&
 		    v * 3.6 < LEVEL_RATIO_MAX * pc->level_blend_max_kmh) {
 			vl = level_speed(l, sig, S, n, hu[a].lo, hu[a].hi, (int)lround(tc / l->dt), pitch,
@@ -982,7 +986,7 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 			v = vl;
 			ax.level_speed = true;
 		}
-		ax.force_var = force_variation(ss, n, tc / l->dt, v, wim_joint_total_width_m(g, gap), l->dt);
+		ax.force_var = force_variation(ss, n, tc / l->dt, v, wt_m, l->dt);
 		if (ax.level_speed) {
 			ax.speed_sd_rel = level_sd_rel(v * 3.6);
 		} else {
