@@ -47,24 +47,64 @@ struct fit {
 	double c[MAX_SIG][MAX_FIT_MODES], d[MAX_SIG][MAX_FIT_MODES];
 };
 
-/* Tail integrals from sample m on: T = ∫ X dτ, U = ∫ (τ − τ_m) X dτ of the fitted ringing. */
-static void tail(const struct fit *f, int sig, int m, double *ret_T, double *ret_U)
+/* The fitted ringing's tail integrals from a boundary whose modes' phasors e^{−στ}(cos ωτ, sin ωτ)
+ * (τ from the fit's reference sample) are pr, pi: T = ∫ X dτ, U = ∫ (τ − τ_m) X dτ. */
+static void tail_at(const struct fit *f, int sig, const double *pr, const double *pi, double *ret_T,
+		    double *ret_U)
 {
 	double T = 0, U = 0;
-	if (f->ok) {
-		double tm = (m - f->i0) * f->dt;
-		for (int k = 0; k < f->n_modes; k++) {
-			double s = f->sigma[k], w = f->omega[k], e = exp(-s * tm);
-			double cw = cos(w * tm), sw = sin(w * tm);
-			double c1 = e * (f->c[sig][k] * cw + f->d[sig][k] * sw);
-			double d1 = e * (-f->c[sig][k] * sw + f->d[sig][k] * cw);
-			double q = s * s + w * w;
-			T += (c1 * s + d1 * w) / q;
-			U += (c1 * (s * s - w * w) + d1 * 2 * s * w) / (q * q);
-		}
+	for (int k = 0; k < f->n_modes; k++) {
+		double s = f->sigma[k], w = f->omega[k];
+		double c1 = f->c[sig][k] * pr[k] + f->d[sig][k] * pi[k];
+		double d1 = -f->c[sig][k] * pi[k] + f->d[sig][k] * pr[k];
+		double q = s * s + w * w;
+		T += (c1 * s + d1 * w) / q;
+		U += (c1 * (s * s - w * w) + d1 * 2 * s * w) / (q * q);
 	}
 	*ret_T = T;
 	*ret_U = U;
+}
+
+/* the modes' phasors at sample m */
+static void tail_phasors(const struct fit *f, int m, double *pr, double *pi)
+{
+	double tm = (m - f->i0) * f->dt;
+	for (int k = 0; k < f->n_modes; k++) {
+		double e = exp(-f->sigma[k] * tm);
+		pr[k] = e * cos(f->omega[k] * tm);
+		pi[k] = e * sin(f->omega[k] * tm);
+	}
+}
+
+/* the phasors' factor for one sample forward (st = +1) or back (st = −1) */
+static void tail_factor(const struct fit *f, int st, double *zr, double *zi)
+{
+	for (int k = 0; k < f->n_modes; k++) {
+		double e = exp(-st * f->sigma[k] * f->dt);
+		zr[k] = e * cos(f->omega[k] * f->dt);
+		zi[k] = st * e * sin(f->omega[k] * f->dt);
+	}
+}
+
+/* the phasors moved by one sample by the factors zr, zi */
+static void tail_step(const struct fit *f, const double *zr, const double *zi, double *pr, double *pi)
+{
+	for (int k = 0; k < f->n_modes; k++) {
+		double r = pr[k] * zr[k] - pi[k] * zi[k];
+		pi[k] = pr[k] * zi[k] + pi[k] * zr[k];
+		pr[k] = r;
+	}
+}
+
+/* Tail integrals from sample m on: T = ∫ X dτ, U = ∫ (τ − τ_m) X dτ of the fitted ringing. */
+static void tail(const struct fit *f, int sig, int m, double *ret_T, double *ret_U)
+{
+	*ret_T = *ret_U = 0;
+	if (!f->ok)
+		return;
+	double pr[MAX_FIT_MODES], pi[MAX_FIT_MODES];
+	tail_phasors(f, m, pr, pi);
+	tail_at(f, sig, pr, pi, ret_T, ret_U);
 }
 
 /* The window boundary at sample m, with the correction by the fitted ringing's tail averaged
@@ -72,26 +112,44 @@ static void tail(const struct fit *f, int sig, int m, double *ret_T, double *ret
  * first moment, returned as the T and U of a boundary at m (so callers use them as tail()'s).
  * The fit is never exact (close modes, a few periods of data); its error oscillates with the
  * boundary's position, so a single boundary chosen within a period carries it whole into the
- * moment times at speed, and the mean over one period of boundaries cancels most of it. */
+ * moment times at speed, and the mean over one period of boundaries cancels most of it. The
+ * tails are stepped from m by rotating the modes' phasors (one complex product a sample). */
 static void mean_tail(const struct fit *f, const double *x, int sig, int m, int kb, int ke, double *ret_T,
 		      double *ret_U)
 {
 	double dt = f->dt, sT = 0, sU = 0, cx = 0, cm = 0, t, u;
+	double pr[MAX_FIT_MODES], pi[MAX_FIT_MODES], zr[MAX_FIT_MODES], zi[MAX_FIT_MODES];
+	if (f->ok) {
+		tail_phasors(f, m, pr, pi);
+		tail_factor(f, +1, zr, zi);
+	}
 	for (int k = m; k < ke; k++) { /* k >= m: ∫_m^k x */
 		if (k >= kb) {
-			tail(f, sig, k, &t, &u);
+			t = u = 0;
+			if (f->ok)
+				tail_at(f, sig, pr, pi, &t, &u);
 			sT += cx + t;
 			sU += cm + k * dt * t + u;
 		}
+		if (f->ok)
+			tail_step(f, zr, zi, pr, pi);
 		cx += x[k] * dt;
 		cm += (double)k * dt * dt * x[k];
 	}
 	cx = cm = 0;
+	if (f->ok) {
+		tail_phasors(f, m, pr, pi);
+		tail_factor(f, -1, zr, zi);
+	}
 	for (int k = m - 1; k >= kb; k--) { /* k < m: −∫_k^m x */
+		if (f->ok)
+			tail_step(f, zr, zi, pr, pi);
 		cx += x[k] * dt;
 		cm += (double)k * dt * dt * x[k];
 		if (k < ke) {
-			tail(f, sig, k, &t, &u);
+			t = u = 0;
+			if (f->ok)
+				tail_at(f, sig, pr, pi, &t, &u);
 			sT += t - cx;
 			sU += k * dt * t + u - cm;
 		}

@@ -354,66 +354,77 @@ static void lane_bearing_columns(struct pl_lane *l, const struct pl_src *src, si
 		float last = c->last_value;
 		enum wim_channel_status st = c->status;
 		size_t pos = l->ring_pos;
-		for (int i = 0; i < n; i++) {
-			size_t at = pos * ns + (size_t)s;
-			if (++pos == ring_n)
-				pos = 0;
-			double v = val[i];
-			float fv = (float)v;
-			raw0[at] = fv;
-			/* one comparison for the common case; NaN and saturation are told apart after it */
-			int fault = 0;
-			if (!(fabs(v) < range)) {
-				if (!isfinite(v)) {
-					st = data_ok ? WIM_CH_NAN : WIM_CH_MISSING;
+		for (int i = 0; i < n;) {
+			/* the samples up to the ring's end are contiguous, a slot row apart */
+			int run = ring_n - pos < (size_t)(n - i) ? (int)(ring_n - pos) : n - i;
+			float *rawp = raw0 + pos * ns + (size_t)s, *condp = cond0 + pos * ns + (size_t)s;
+			pos = pos + (size_t)run == ring_n ? 0 : pos + (size_t)run;
+			for (int end = i + run; i < end; i++, rawp += ns, condp += ns) {
+				double v = val[i];
+				float fv = (float)v;
+				*rawp = fv;
+				/* one comparison for the common case; NaN and saturation are told apart
+				 * after it */
+				int fault = 0;
+				if (!(fabs(v) < range)) {
+					if (!isfinite(v)) {
+						st = data_ok ? WIM_CH_NAN : WIM_CH_MISSING;
+						n_bad++;
+						good_run = 0;
+						*condp = 0;
+						fl[i] |= fault_nan;
+						continue;
+					}
+					st = WIM_CH_SATURATED;
 					n_bad++;
-					good_run = 0;
-					cond0[at] = 0;
-					fl[i] |= fault_nan;
-					continue;
-				}
-				st = WIM_CH_SATURATED;
-				n_bad++;
-				fl[i] |= PL_S_SATURATED;
-				fault = 1;
-			}
-			/* real channels are never constant for seconds: noise alone moves them */
-			if (fv == last) {
-				if (++same_run > stuck_n) {
-					st = fv == 0 ? WIM_CH_DEAD : WIM_CH_STUCK;
-					n_bad++;
+					fl[i] |= PL_S_SATURATED;
 					fault = 1;
 				}
-			} else {
-				same_run = 0;
-				last = fv;
-			}
-			/* a fault ends after PL_FAULT_HOLD_S of clean data (a glitch must not flag the
-			 * lane's records for ever); the events it touched keep their flag */
-			if (fault)
-				good_run = 0;
-			else if (st != WIM_CH_OK && st != WIM_CH_NOISY && ++good_run >= hold_n)
-				st = WIM_CH_OK;
-			if (st != WIM_CH_OK && st != WIM_CH_NOISY)
-				fl[i] |= PL_S_NOT_OK |
-					 (st == WIM_CH_STUCK || st == WIM_CH_DEAD ? PL_S_FAULTY : 0);
-			if (idle[i] && !fault) {
-				double alpha = zero_alpha;
-				double dev = v - zero;
-				if (n_idle < zero_n) {
-					alpha = 1.0 / (double)(n_idle + 1);
-				} else if (dev * dev > PL_ZERO_CLIP2 * (var + PL_ZERO_SD_MIN2)) {
-					/* a spike moves the zero and the noise by a bounded step only: one
-					 * wild sample must not blind the detection for minutes */
-					dev = copysign(sqrt(PL_ZERO_CLIP2 * (var + PL_ZERO_SD_MIN2)), dev);
+				/* real channels are never constant for seconds: noise alone moves them */
+				if (fv == last) {
+					if (++same_run > stuck_n) {
+						st = fv == 0 ? WIM_CH_DEAD : WIM_CH_STUCK;
+						n_bad++;
+						fault = 1;
+					}
+				} else {
+					same_run = 0;
+					last = fv;
 				}
-				zero += alpha * dev;
-				var += alpha * (dev * dev - var);
-				n_idle++;
+				/* a fault ends after PL_FAULT_HOLD_S of clean data (a glitch must not flag
+				 * the lane's records for ever); the events it touched keep their flag. A
+				 * fault has just made the status bad, so a good status means no fault. */
+				if (st != WIM_CH_OK && st != WIM_CH_NOISY) {
+					if (fault)
+						good_run = 0;
+					else if (++good_run >= hold_n)
+						st = WIM_CH_OK;
+					if (st != WIM_CH_OK)
+						fl[i] |=
+							PL_S_NOT_OK |
+							(st == WIM_CH_STUCK || st == WIM_CH_DEAD ? PL_S_FAULTY
+												 : 0);
+				}
+				if (idle[i] && !fault) {
+					double alpha = zero_alpha;
+					double dev = v - zero;
+					if (n_idle < zero_n) {
+						alpha = 1.0 / (double)(n_idle + 1);
+					} else if (dev * dev > PL_ZERO_CLIP2 * (var + PL_ZERO_SD_MIN2)) {
+						/* a spike moves the zero and the noise by a bounded step
+						 * only: one wild sample must not blind the detection for
+						 * minutes */
+						dev = copysign(sqrt(PL_ZERO_CLIP2 * (var + PL_ZERO_SD_MIN2)),
+							       dev);
+					}
+					zero += alpha * dev;
+					var += alpha * (dev * dev - var);
+					n_idle++;
+				}
+				float fc = (float)(v - zero);
+				*condp = fc;
+				sum[i] += fc;
 			}
-			float fc = (float)(v - zero);
-			cond0[at] = fc;
-			sum[i] += fc;
 		}
 		c->zero_kn = zero;
 		c->var_kn2 = var;

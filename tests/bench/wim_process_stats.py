@@ -3,10 +3,12 @@
 (docs/performance.md): seeded captures of the rig's two-lane traffic (7 channels per lane at
 5 kHz) of 600 s and 3600 s, each run through `wim-process --stats` a few times; prints the
 channel-samples per CPU second (reading, CRC checks and the whole correction stage, one
-thread) and the peak RSS, which must not grow with the length of the capture. Not run by
-meson test.
+thread) and the peak RSS, which must not grow with the length of the capture. The station is
+config/bench.yaml with the benchmark's site file (tests/regression/site-area.yaml: the joint's
+modes and the calibration), as at a set-up site: without modes the ringing fits and the load
+centroid are skipped. Not run by meson test.
 
-usage: tests/bench/wim_process_stats.py BUILD_DIR [RUNS] [--four-lanes]"""
+usage: tests/bench/wim_process_stats.py BUILD_DIR [RUNS] [--four-lanes] [--site FILE|none]"""
 import argparse
 import os
 import re
@@ -21,6 +23,8 @@ def main():
     ap.add_argument("build")
     ap.add_argument("runs", nargs="?", type=int, default=3)
     ap.add_argument("--four-lanes", action="store_true", help="config/scenarios/bench-4lane.yaml instead")
+    ap.add_argument("--site", help="site file (default: tests/regression/site-area.yaml for two lanes, "
+                    "none for four); none: the station without one")
     args = ap.parse_args()
     root = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
     sim = os.path.join(args.build, "tools", "wim-sim")
@@ -28,7 +32,15 @@ def main():
     scen = os.path.join(root, "config", "scenarios", "bench-4lane.yaml" if args.four_lanes else "traffic.yaml")
     cfg = os.path.join(root, "config", "bench-4lane.yaml" if args.four_lanes else "bench.yaml")
     tmp = tempfile.mkdtemp(prefix="wim-process-stats-")
+    site = args.site or ("none" if args.four_lanes else os.path.join(root, "tests", "regression", "site-area.yaml"))
     try:
+        if site != "none":
+            station = os.path.join(tmp, "station.yaml")
+            with open(cfg) as f, open(station, "w") as o:
+                o.write(f.read() + "\nsite_file: %s\n" % os.path.abspath(site))
+            cfg = station
+        print("station: %s%s" % (os.path.basename(args.build and (cfg if site == "none" else "bench.yaml")),
+                                   "" if site == "none" else " + site file " + os.path.relpath(site, root)), flush=True)
         print("machine: %d CPUs; load average %.2f %.2f %.2f" % ((os.cpu_count(),) + os.getloadavg()), flush=True)
         for dur in (600, 3600):
             cap = os.path.join(tmp, "traffic-%d.wcap" % dur)
