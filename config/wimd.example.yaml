@@ -41,6 +41,7 @@ lanes:
         - {speed_kmh: 80, factor: 1.000}
         - {speed_kmh: 100, factor: 0.991}
       speed_factor: 1.0        # multiplies the measured speed, 0.5..2, default 1
+      level_factor: 1.0        # multiplies the fitted load centroid's speed (from 55 km/h), 0.5..2, default 1
       min_speed_kmh: 30        # calibrated speed range, outside: OUT_OF_RANGE flag; 0..300, default 5
       max_speed_kmh: 130       # 1..300, default 200, above min_speed_kmh
       max_load_kn: 200         # calibrated axle load range, above: flag; 1..5000 kN, default 196.1 (20 t)

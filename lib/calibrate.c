@@ -518,6 +518,13 @@ double wim_speed_factor(const struct wim_calibration_cfg *c, double raw_kmh)
 	return c->speed_factor > 0 ? c->speed_factor : 1.0;
 }
 
+double wim_level_factor(const struct wim_calibration_cfg *c, double fit_kmh)
+{
+	if (c->n_level_points > 0)
+		return piecewise(c->level_pt_kmh, c->level_factor_at, c->n_level_points, fit_kmh);
+	return c->level_factor > 0 ? c->level_factor : 1.0;
+}
+
 double wim_calibration_factor(const struct wim_calibration_cfg *c, double v_kmh)
 {
 	if (c->n_points == 0)

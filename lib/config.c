@@ -221,6 +221,7 @@ void wim_calibration_defaults(struct wim_calibration_cfg *cal)
 	copy_str(cal->id, sizeof(cal->id), "uncalibrated");
 	cal->factor = 1.0;
 	cal->speed_factor = 1.0;
+	cal->level_factor = 1.0;
 	cal->min_speed_kmh = 5.0;
 	cal->max_speed_kmh = 200.0;
 	cal->max_load_kn = 20.0 * T_KN; /* heaviest legal axle group and then some */
@@ -299,6 +300,7 @@ void wim_config_defaults(struct wim_config *c)
 	 * on the moments alone (wim-calibrate), so the switch may fall on a reference speed */
 	p->level_speed_max_kmh = 70.0;
 	p->level_blend_max_kmh = 100.0;
+	p->level_fit_min_kmh = 55.0;
 
 	classification_defaults(&c->classification);
 	limits_defaults(&c->limits);
@@ -496,6 +498,34 @@ static void parse_heavy_offset(struct wim_yctx *y, const struct wim_ynode *cal_n
 			    off, v, HEAVY_OFFSET_MAX_KN);
 }
 
+/* A sequence key of {speed_kmh, factor} points over speed (speed_points, level_points): at most
+ * WIM_CFG_MAX_CAL_POINTS, ascending speed_kmh, factors within 0.5..2 */
+static void factor_points(struct wim_yctx *y, const struct wim_ynode *n, const char *key, int *ret_n,
+			  double *kmh, double *factor)
+{
+	const struct wim_ynode *pts = wim_y_seq(y, n, key, false);
+	if (!pts)
+		return;
+	if (pts->n > WIM_CFG_MAX_CAL_POINTS) {
+		wim_y_error(y, pts, "at most %d %s", WIM_CFG_MAX_CAL_POINTS, key);
+		return;
+	}
+	*ret_n = 0;
+	for (size_t i = 0; i < pts->n && !y->err; i++) {
+		const struct wim_ynode *p = pts->items[i];
+		if (p->type != WIM_Y_MAP) {
+			wim_y_error(y, p, "%s: a point must be a mapping {speed_kmh, factor}", key);
+			return;
+		}
+		kmh[i] = wim_y_num(y, p, "speed_kmh", true, 0, 0, 300);
+		factor[i] = wim_y_num(y, p, "factor", true, 1, 0.5, 2.0);
+		if (!y->err && i > 0 && !(kmh[i] > kmh[i - 1]))
+			wim_y_error(y, p, "%s must have ascending speed_kmh", key);
+		wim_y_check_unused(y, p);
+		(*ret_n)++;
+	}
+}
+
 static void parse_calibration(struct parse *ps, const struct wim_ynode *n, struct wim_calibration_cfg *cal,
 			      int li)
 {
@@ -534,27 +564,9 @@ static void parse_calibration(struct parse *ps, const struct wim_ynode *n, struc
 		}
 	}
 	cal->speed_factor = wim_y_num(y, n, "speed_factor", false, cal->speed_factor, 0.5, 2.0);
-	const struct wim_ynode *spts = wim_y_seq(y, n, "speed_points", false);
-	if (spts) {
-		if (spts->n > WIM_CFG_MAX_CAL_POINTS) {
-			wim_y_error(y, spts, "at most %d speed points", WIM_CFG_MAX_CAL_POINTS);
-			return;
-		}
-		cal->n_speed_points = 0;
-		for (size_t i = 0; i < spts->n && !y->err; i++) {
-			const struct wim_ynode *p = spts->items[i];
-			if (p->type != WIM_Y_MAP) {
-				wim_y_error(y, p, "a speed point must be a mapping {speed_kmh, factor}");
-				return;
-			}
-			cal->speed_pt_kmh[i] = wim_y_num(y, p, "speed_kmh", true, 0, 0, 300);
-			cal->speed_factor_at[i] = wim_y_num(y, p, "factor", true, 1, 0.5, 2.0);
-			if (!y->err && i > 0 && !(cal->speed_pt_kmh[i] > cal->speed_pt_kmh[i - 1]))
-				wim_y_error(y, p, "speed points must have ascending speed_kmh");
-			wim_y_check_unused(y, p);
-			cal->n_speed_points++;
-		}
-	}
+	factor_points(y, n, "speed_points", &cal->n_speed_points, cal->speed_pt_kmh, cal->speed_factor_at);
+	cal->level_factor = wim_y_num(y, n, "level_factor", false, cal->level_factor, 0.5, 2.0);
+	factor_points(y, n, "level_points", &cal->n_level_points, cal->level_pt_kmh, cal->level_factor_at);
 	ps->pos->cal_speed[li] = key_at(n, "max_speed_kmh");
 	cal->min_speed_kmh = wim_y_num(y, n, "min_speed_kmh", false, cal->min_speed_kmh, 0, 300);
 	cal->max_speed_kmh = wim_y_num(y, n, "max_speed_kmh", false, cal->max_speed_kmh, 1, 300);
@@ -719,6 +731,7 @@ static void parse_processing(struct parse *ps, const struct wim_ynode *n, struct
 		wim_y_num(y, n, "level_speed_max_kmh", false, p->level_speed_max_kmh, 0, 300);
 	p->level_blend_max_kmh =
 		wim_y_num(y, n, "level_blend_max_kmh", false, p->level_blend_max_kmh, 0, 300);
+	p->level_fit_min_kmh = wim_y_num(y, n, "level_fit_min_kmh", false, p->level_fit_min_kmh, 0, 300);
 	wim_y_check_unused(y, n);
 }
 
@@ -1247,7 +1260,7 @@ static int validate_lanes(const struct wim_config *c, const struct cfg_pos *pp, 
 			return fail(d, c, pp, P(cal_speed[i]),
 				    "lane %d: min_speed_kmh %g must be below max_speed_kmh %g", l->lane,
 				    cal->min_speed_kmh, cal->max_speed_kmh);
-		if (!(cal->factor > 0) || !(cal->speed_factor > 0))
+		if (!(cal->factor > 0) || !(cal->speed_factor > 0) || !(cal->level_factor > 0))
 			return fail(d, c, pp, P(lane[i]), "lane %d: calibration factors must be positive",
 				    l->lane);
 	}
@@ -1916,6 +1929,11 @@ char *wim_site_to_yaml(const struct wim_site *s)
 			for (int k = 0; k < c->n_speed_points; k++)
 				put(&t, "        - {speed_kmh: %.6g, factor: %.6g}\n", c->speed_pt_kmh[k],
 				    c->speed_factor_at[k]);
+			put(&t, "      level_points:%s\n", c->n_level_points ? "" : " []");
+			for (int k = 0; k < c->n_level_points; k++)
+				put(&t, "        - {speed_kmh: %.6g, factor: %.6g}\n", c->level_pt_kmh[k],
+				    c->level_factor_at[k]);
+			put(&t, "      level_factor: %.6g\n", c->level_factor);
 			put(&t,
 			    "      speed_factor: %.6g\n      min_speed_kmh: %.6g\n      max_speed_kmh: %.6g\n"
 			    "      max_load_kn: %.6g\n      residual_rel: %.4g\n      steer_target_kn: "

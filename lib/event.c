@@ -495,6 +495,31 @@ static double level_sd_rel(double v_kmh)
 #define LEVEL_TOL_REL 0.1
 #define LEVEL_RATIO_MAX 3.0
 
+/* From processing.level_fit_min_kmh (the moments' speed) on, the centroid's speed is not taken from its
+ * passages but fitted (level_fit): the smoothing then spans more of the patch's travel than the
+ * passages' symmetry survives, and the fit models it. It is fitted where the smoothed lane sum is
+ * above LEVEL_FIT_REL of its peak (the ratio is noisy and the smoothing's edges lie below), with
+ * the patch length free within [PATCH_FIT_MIN_M, PATCH_FIT_MAX_M]. */
+#define LEVEL_FIT_REL 0.5
+#define PATCH_FIT_MIN_M 0.05
+#define PATCH_FIT_MAX_M 0.40
+#define LEVEL_FIT_ITER 30
+/* In the blend zone the fit reads fast on light axles: cars' by 0.7 %, motorcycles' by 1.4 % at
+ * 70-90 km/h (sd 0.8-0.9 %), trucks' and buses' by 0.2-0.4 % (sd 0.1-0.4 %), vans' not (the rig's
+ * class A traffic on a smooth road: the error is the model's, not the road's). There an axle
+ * lighter than this (uncalibrated) keeps its passages: the vehicles more than 1 % off their speed
+ * on the bench's captures and two more seeds per road went from 287 with the fit on every axle to
+ * 235 with it from 12 kN (239 from 8 kN, 237 from 20 kN; 308 without the fit). */
+#define LEVEL_FIT_MIN_KN 12.0
+
+/* The fitted centroid's speed scatters by ~0.25-0.4 % per axle up to 80 km/h on the class A road
+ * and 0.6-0.9 % on class B, and from 80 km/h on by more and more, up to ~1.2 % at 90 (bench,
+ * axles' own speeds against the truth; docs/correction.md) */
+static double level_fit_sd_rel(double v_kmh)
+{
+	return 0.005 + 0.001 * fmax(v_kmh - 75.0, 0.0);
+}
+
 /* x smoothed in place by moving averages of one period of each of the lane's first LEVEL_MODES
  * modes (centred), with tmp as scratch */
 static void smooth_modes(const struct pl_lane *l, double *x, double *tmp, int n, int m0, int m1)
@@ -510,6 +535,154 @@ static void smooth_modes(const struct pl_lane *l, double *x, double *tmp, int n,
 		moving_average(tmp, x, n, bx);
 	}
 }
+
+/* the cumulative pressure of the patch, 1 − u⁴ over u ∈ [−1, 1] (the rig's and seed 000's
+ * 4th-order distribution), unnormalised (total 1.6) */
+static double patch_cum(double u)
+{
+	/* plain comparisons: the model's innermost loop (fmin/fmax are calls) */
+	u = u < -1.0 ? -1.0 : u > 1.0 ? 1.0 : u;
+	double u2 = u * u;
+	return u - u * u2 * u2 / 5;
+}
+
+/* The centroid a steady tyre force at v_mps gives over m samples, the patch's centre at the
+ * middle lamella at sample t0, smoothed exactly as level_speed smooths the measured one (the
+ * sums first, the ratio after), in y and s; tmp scratch (m). The patch of length pl_m carries
+ * the rig's and seed 000's pressure 1 − u⁴ along its length; what lies over a gap is carried by
+ * the rest (the tyre bridges it), what lies beyond the joint by the pavement. Per sample the
+ * lamellae's share of the load goes to s and their moment (share × position) to y. */
+static void level_model(const struct pl_lane *l, double v_mps, double t0, double pl_m, int m, double *y,
+			double *s, double *tmp)
+{
+	const struct wim_joint_geometry *g = &l->cfg->geom;
+	double pitch = g->lamella_width_m + l->gap_m, half = 0.5 * wim_joint_total_width_m(g, l->gap_m);
+	double k = 2 / pl_m, hw = 0.5 * g->lamella_width_m, g1 = patch_cum(1.0), peak = 0;
+	int nl = g->n_lamellae < WIM_MAX_LAMELLAE ? g->n_lamellae : WIM_MAX_LAMELLAE;
+	double xl[WIM_MAX_LAMELLAE];
+	for (int j = 0; j < nl; j++)
+		xl[j] = (j - 0.5 * (nl - 1)) * pitch;
+	for (int i = 0; i < m; i++) {
+		double x = v_mps * (i - t0) * l->dt, lam = 0, mom = 0;
+		double sup = (patch_cum(k * (-half - x)) + g1) + (g1 - patch_cum(k * (half - x)));
+		for (int j = 0; j < nl; j++) {
+			double sh = patch_cum(k * (xl[j] + hw - x)) - patch_cum(k * (xl[j] - hw - x));
+			lam += sh;
+			mom += sh * xl[j];
+		}
+		sup += lam;
+		double inv = sup > 1e-12 ? 1 / sup : 0;
+		s[i] = lam * inv;
+		y[i] = mom * inv;
+	}
+	smooth_modes(l, y, tmp, m, 0, 1);
+	smooth_modes(l, s, tmp, m, 0, 1);
+	for (int i = 0; i < m; i++)
+		peak = s[i] > peak ? s[i] : peak;
+	for (int i = 0; i < m; i++)
+		y[i] = s[i] > 0.05 * peak ? y[i] / s[i] : 0;
+	smooth_modes(l, y, tmp, m, 1, LEVEL_MODES);
+}
+
+/* the weighted squared misfit of the model (level_model into ym) to the measured centroid y_m
+ * where the smoothed sum s is above LEVEL_FIT_REL of its peak, weighted by s */
+static double level_misfit(const struct pl_lane *l, const double *p, int m, const double *y_m,
+			   const double *s, double s_fit, double *ym, double *sm, double *tmp)
+{
+	level_model(l, p[0], p[1], p[2], m, ym, sm, tmp);
+	double c = 0;
+	for (int i = 0; i < m; i++)
+		if (s[i] > s_fit) {
+			double r = s[i] * (y_m[i] - ym[i]);
+			c += r * r;
+		}
+	return c;
+}
+
+/* The speed (m/s) from a least-squares fit of the modelled centroid (level_model: speed, time and
+ * patch length free; Levenberg–Marquardt with a numerical Jacobian) to the measured one y_m over
+ * m samples, from v0 and the sample t0 of the centroid's rising zero crossing; 0 where it fails.
+ * work: 6 × m doubles. The tyre force cancels in the ratio as it does for the passages; what the
+ * fit adds is the smoothing's own effect on the centroid's shape, which moves the passages from
+ * about 60 km/h on. */
+static double level_fit(const struct pl_lane *l, const double *y_m, const double *s, int m, double peak,
+			double v0, double t0, double *work)
+{
+	/* ym holds the model at p; a trial step's model goes to jac[0], which the normal equations
+	 * no longer need, and takes ym's place when the step is kept */
+	double *ym = work, *sm = work + m, *tmp = work + 2 * m;
+	double *jac[3] = { work + 3 * m, work + 4 * m, work + 5 * m };
+	double s_fit = LEVEL_FIT_REL * peak, p[3] = { v0, t0, 0.2 }, lambda = 1e-3;
+	int rows = 0;
+	for (int i = 0; i < m; i++)
+		rows += s[i] > s_fit;
+	if (rows < 6)
+		return 0;
+	double cost = level_misfit(l, p, m, y_m, s, s_fit, ym, sm, tmp);
+	for (int it = 0; it < LEVEL_FIT_ITER; it++) {
+		const double h[3] = { 1e-4 * p[0], 0.01, 1e-3 };
+		for (int k = 0; k < 3; k++) {
+			double q[3] = { p[0], p[1], p[2] };
+			q[k] += h[k];
+			level_model(l, q[0], q[1], q[2], m, jac[k], sm, tmp);
+			for (int i = 0; i < m; i++)
+				jac[k][i] = (jac[k][i] - ym[i]) / h[k];
+		}
+		double JtJ[9] = { 0 }, Jtr[3] = { 0 };
+		for (int i = 0; i < m; i++) {
+			if (!(s[i] > s_fit))
+				continue;
+			double w2 = s[i] * s[i], r = y_m[i] - ym[i];
+			for (int a = 0; a < 3; a++) {
+				Jtr[a] += w2 * jac[a][i] * r;
+				for (int b = 0; b < 3; b++)
+					JtJ[3 * a + b] += w2 * jac[a][i] * jac[b][i];
+			}
+		}
+		bool improved = false, done = false;
+		for (int tries = 0; tries < 8 && !improved; tries++) {
+			double A[9], dp[3];
+			memcpy(A, JtJ, sizeof(A));
+			for (int a = 0; a < 3; a++)
+				A[4 * a] *= 1 + lambda;
+			if (wim_la_solve(3, 1, A, Jtr, dp) != 0)
+				return 0;
+			/* a step this small is convergence: trying smaller ones only costs models */
+			if (fabs(dp[0]) < 1e-6 * p[0] && fabs(dp[1]) < 1e-3 && fabs(dp[2]) < 1e-5) {
+				done = true;
+				break;
+			}
+			double q[3] = { p[0] + dp[0], p[1] + dp[1], p[2] + dp[2] };
+			q[2] = fmin(fmax(q[2], PATCH_FIT_MIN_M), PATCH_FIT_MAX_M);
+			if (!(q[0] > 0.5 && q[0] < 75))
+				return 0;
+			double c1 = level_misfit(l, q, m, y_m, s, s_fit, jac[0], sm, tmp);
+			if (c1 < cost) {
+				done = fabs(q[0] / p[0] - 1) < 1e-6;
+				memcpy(p, q, sizeof(p));
+				cost = c1;
+				lambda *= 0.3;
+				improved = true;
+				double *t = ym;
+				ym = jac[0];
+				jac[0] = t;
+			} else {
+				lambda *= 10;
+			}
+		}
+		if (!improved || done)
+			break;
+	}
+	return p[0];
+}
+
+/* The load centroid along the bars that level_speed formed over m samples (in its work): y (m),
+ * the lane sum smoothed s, the axle's centre c (a sample of the m), the sum's peak */
+struct centroid {
+	double *y, *s;
+	int m, c;
+	double peak;
+};
 
 /* The sample (fractional) where the centroid y first passes level lev, searched from sample k in
  * steps of st (±1) while the sum s stays above s_min; -1 if it does not. */
@@ -538,14 +711,16 @@ static double level_time(const double *y_m, const double *s, int lo, int hi, int
  * than the patch's travel between touching the third lamella: hence the speed limit. Returns
  * m/s, or 0 where a passage is not found on the loaded part of the hump [lo, hi) around the
  * axle's centre c (the sum above LEVEL_S_MIN_REL of its peak). The centroid is formed over the
- * hump and the smoothing's reach around it only, in work (3 × n doubles): slow vehicles' events
+ * hump and the smoothing's reach around it only, in work (3 × n doubles, left there for
+ * level_fit_speed with their span in *ret_cen): slow vehicles' events
  * are long.
  * *ret_partial: exactly one of the two passages was found (the tyre landed on the joint or left
  * it half-way). */
 static double level_speed(const struct pl_lane *l, double *const *sig, const double *S, int n, int lo, int hi,
-			  int c, double pitch, double *work, bool *ret_partial)
+			  int c, double pitch, double *work, bool *ret_partial, struct centroid *ret_cen)
 {
 	*ret_partial = false;
+	*ret_cen = (struct centroid){ 0 };
 	const struct wim_lane_cfg *lc = l->cfg;
 	/* without identified modes nothing says what to smooth out: the moments' speed stays */
 	if (lc->n_modes < 1)
@@ -597,7 +772,47 @@ static double level_speed(const struct pl_lane *l, double *const *sig, const dou
 	*ret_partial = (ta < 0) != (tb < 0);
 	if (ta < 0 || tb < 0 || !(tb > ta))
 		return 0;
+	*ret_cen = (struct centroid){ y_m, s, m, c - r0, peak };
 	return pitch / ((tb - ta) * l->dt);
+}
+
+/* The centroid's speed fitted (level_fit) on what level_speed left in cen, from the moments' speed
+ * v0 and the rising zero crossing nearest to the axle's centre on the part it is fitted on;
+ * work: 6 × cen->m doubles (after level_speed's 3 × m). 0 where it fails. */
+static double level_fit_speed(const struct pl_lane *l, const struct centroid *cen, double v0, double *work)
+{
+	const double *y = cen->y, *s = cen->s;
+	int m = cen->m, c = cen->c;
+	if (m < 2 || c < 0 || c >= m)
+		return 0;
+	double t0 = c, s_fit = LEVEL_FIT_REL * cen->peak;
+	for (int d = 0; d < m; d++) {
+		int hit = -1;
+		for (int sg = -1; sg <= 1 && hit < 0; sg += 2) {
+			int i = c + sg * d;
+			if (i >= 0 && i + 1 < m && s[i] > s_fit && y[i] <= 0 && y[i + 1] > 0)
+				hit = i;
+		}
+		if (hit >= 0) {
+			t0 = hit + y[hit] / (y[hit] - y[hit + 1]);
+			break;
+		}
+	}
+	/* the model is needed where it is fitted and the smoothing's reach around it only */
+	int f0 = -1, f1 = -1, reach = 2;
+	for (int i = 0; i < m; i++)
+		if (s[i] > s_fit) {
+			f0 = f0 < 0 ? i : f0;
+			f1 = i + 1;
+		}
+	const struct wim_lane_cfg *lc = l->cfg;
+	for (int k = 0; k < LEVEL_MODES && k < lc->n_modes; k++)
+		if (lc->modes[k].f_hz > 0)
+			reach += (int)lround(l->rate_hz / lc->modes[k].f_hz) / 2 + 1;
+	if (f0 < 0)
+		return 0;
+	int w0 = f0 - reach > 0 ? f0 - reach : 0, w1 = f1 + reach < m ? f1 + reach : m;
+	return level_fit(l, y + w0, s + w0, w1 - w0, cen->peak, v0, t0 - w0, work);
 }
 
 /* the moments' speed (m/s) from a window's corrected integrals A and first moments M of the
@@ -1019,13 +1234,15 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 		}
 		double vl = 0;
 		bool hopping = false; /* the centroid kept against moments that are far off */
+		bool fitted = false; /* the centroid's speed is level_fit's */
 		/* level_speed_max_kmh 0 switches the centroid off, the blend zone above it too; it is
 		 * looked at up to LEVEL_RATIO_MAX times the blend zone: a hopping wheel's moments can
 		 * read that fast, and the centroid says so (hopping, speed_partial) */
 		if (v > 0.5 && !borrowed && pc->level_speed_max_kmh > 0 &&
 		    v * 3.6 < LEVEL_RATIO_MAX * pc->level_blend_max_kmh) {
+			struct centroid cen = { 0 };
 			vl = level_speed(l, sig, S, n, hu[a].lo, hu[a].hi, (int)lround(tc / l->dt), pitch,
-					 ss + n, &ax.speed_partial);
+					 ss + n, &ax.speed_partial, &cen);
 			/* above the blend zone only a hopping wheel's centroid counts */
 			if (v * 3.6 >= pc->level_blend_max_kmh && !(vl * 3.6 < pc->level_speed_max_kmh))
 				vl = 0;
@@ -1038,6 +1255,18 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 				if (!hopping)
 					vl = 0;
 			}
+			/* from level_fit_min_kmh on, the fitted centroid in place of its passages
+			 * (in the blend zone for axles of LEVEL_FIT_MIN_KN or more), with the lane's
+			 * centroid factor (calibrated on reference trucks: the fit reads 0.1-0.4 % fast
+			 * at 70-90 km/h, the joint's own dynamics, which it does not model) */
+			if (vl > 0 && !hopping && v * 3.6 >= pc->level_fit_min_kmh &&
+			    (v * 3.6 < pc->level_speed_max_kmh || v * area / b_eff >= LEVEL_FIT_MIN_KN)) {
+				double vf = level_fit_speed(l, &cen, v, ss + n + 3 * (size_t)cen.m);
+				if (vf > 0 && fabs(vf / v - 1) < LEVEL_TOL_REL) {
+					vl = vf * wim_level_factor(&lc->cal, vf * 3.6);
+					fitted = true;
+				}
+			}
 		}
 		const double v_mom = v;
 		if (vl > 0 && (v * 3.6 < pc->level_speed_max_kmh || hopping)) {
@@ -1046,7 +1275,7 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 		}
 		ax.force_var = force_variation(ss, n, tc / l->dt, v, wt_m, l->dt);
 		if (ax.level_speed) {
-			ax.speed_sd_rel = level_sd_rel(v * 3.6);
+			ax.speed_sd_rel = fitted ? level_fit_sd_rel(v * 3.6) : level_sd_rel(v * 3.6);
 		} else {
 			v *= wim_speed_factor(&lc->cal, v * 3.6);
 			/* uncalibrated, a scale; an implausible speed (flagged below) must not make the
@@ -1059,7 +1288,8 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 				/* the blend zone: the two estimates' errors are independent (the
 				 * centroid's from the smoothing and the ringing, the moments' from the
 				 * tyre force's variation), so each is weighted by its inverse variance */
-				double sl = level_sd_fast_rel(v_mom * 3.6);
+				double sl = fitted ? level_fit_sd_rel(v_mom * 3.6)
+						   : level_sd_fast_rel(v_mom * 3.6);
 				double wm = 1 / (ax.speed_sd_rel * ax.speed_sd_rel), wl = 1 / (sl * sl);
 				v = (wm * v + wl * vl) / (wm + wl);
 				ax.speed_sd_rel = 1 / sqrt(wm + wl);

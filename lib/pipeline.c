@@ -160,7 +160,7 @@ static int lane_start(struct wim_pipeline *p, struct pl_lane *l, uint32_t rate_h
 		 * is cut max_event_s after that start, so its pre- and post-samples are within
 		 * max_event_s; the margin covers the last frame's samples */
 		size_t ring_n = (size_t)((pc->max_event_s + PL_RING_S) * rate_hz);
-		size_t need = ring_n * (size_t)(l->n_slots + 8);
+		size_t need = ring_n * (size_t)PL_EVENT_WORK(l->n_bars);
 		if (need > p->work_n) {
 			double *w = realloc(p->work, need * sizeof(double));
 			if (!w)

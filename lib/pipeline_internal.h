@@ -155,6 +155,11 @@ struct pl_vehicle_open {
 	double last_speed_kmh;
 };
 
+/* doubles of wim_pipeline.work per sample of an event (event.c): the front, rear and bar sums, the
+ * lane sum and its smoothing, and the load centroid's (level_speed 3, level_fit 6) */
+#define PL_LEVEL_WORK 9
+#define PL_EVENT_WORK(n_bars) (2 + (n_bars) + 2 + PL_LEVEL_WORK)
+
 struct wim_pipeline {
 	const struct wim_config *cfg;
 	struct wim_pipeline_sink sink;

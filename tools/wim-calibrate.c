@@ -492,6 +492,9 @@ struct lane_cal {
 	double speed_factor;
 	int n_speed_refs;
 	struct wim_cal_fit speed_fit; /* speed factor over the measured speed */
+	int n_level_refs; /* passes the fitted centroid's factor was fitted on (0: none) */
+	double level_fit_min_kmh; /* from where (processing.level_fit_min_kmh) */
+	struct wim_cal_fit level_fit; /* the fitted centroid's factor over its speed */
 	struct wim_cal_fit fit;
 	struct wim_calibration_cfg cal;
 	double before_mean, before_sd, after_mean, after_sd; /* relative axle errors */
@@ -502,6 +505,62 @@ struct lane_cal {
 	double gross_heavy_mean, gross_heavy_sd;
 	double lightest_kn; /* the lightest reference axle */
 };
+
+/* The ratio reference / measured speed per pass of lane l whose measured speed is in [lo_kmh,
+ * hi_kmh), fitted over the measured speed like the load factor (wim_cal_fit_factor): the vehicle's
+ * speed, not its axles', since a factor scales every axle's estimate at that speed alike and so
+ * the vehicle's speed, which the pipeline forms with its own weights. *ret_n: the passes with a
+ * reference speed in the range. 0, or -ENOMEM, or wim_cal_fit_factor's error. */
+static int fit_speed_ratio(const struct lane_cal *l, const struct ref_speed *speeds, int n_speeds,
+			   double lo_kmh, double hi_kmh, struct wim_cal_fit *ret, int *ret_n)
+{
+	*ret_n = 0;
+	struct wim_cal_obs *so = calloc((size_t)l->n_passes + 1, sizeof(*so));
+	if (!so)
+		return -ENOMEM;
+	for (int i = 0; i < l->n_passes; i++) {
+		const struct wim_vehicle_record *r = l->passes[i].r;
+		const struct ref_speed *sp = nearest_speed(speeds, n_speeds, r->t_ns);
+		if (!sp || !(r->speed_kmh > 0) || r->speed_kmh < lo_kmh || r->speed_kmh >= hi_kmh)
+			continue;
+		so[(*ret_n)++] = (struct wim_cal_obs){ r->speed_kmh, sp->speed_kmh / r->speed_kmh };
+	}
+	int e = *ret_n > 0 ? wim_cal_fit_factor(so, *ret_n, NULL, ret) : 0;
+	free(so);
+	return e;
+}
+
+/* the calibration of lane `lane` in cfg, NULL if it has none */
+static struct wim_calibration_cfg *lane_cal_of(struct wim_config *cfg, int lane)
+{
+	for (int i = 0; i < cfg->n_lanes; i++)
+		if (cfg->lanes[i].lane == lane)
+			return &cfg->lanes[i].cal;
+	return NULL;
+}
+
+/* a fitted factor over speed as a calibration's single factor and its points (these only where
+ * the fit says the factor depends on speed) */
+static void put_factor(const struct wim_cal_fit *f, double *ret_factor, int *ret_n, double *kmh, double *at)
+{
+	*ret_factor = f->factor;
+	*ret_n = 0;
+	if (f->piecewise)
+		for (int b = 0; b < f->n_bins; b++) {
+			kmh[b] = f->bin_speed_kmh[b];
+			at[b] = f->bin_factor[b];
+			(*ret_n)++;
+		}
+}
+
+/* every factor of a fit within FACTOR_MIN..FACTOR_MAX */
+static bool factor_plausible(const struct wim_cal_fit *f)
+{
+	bool ok = f->factor >= FACTOR_MIN && f->factor <= FACTOR_MAX;
+	for (int b = 0; b < f->n_bins; b++)
+		ok &= f->bin_factor[b] >= FACTOR_MIN && f->bin_factor[b] <= FACTOR_MAX;
+	return ok;
+}
 
 static int match_passes(const struct records *rs, const struct wim_ref_truck *t, int nt, struct lane_cal *lc,
 			int n_lanes)
@@ -580,6 +639,17 @@ free_work:
 }
 
 /* the table of residual errors per truck, speed bin and axle, before and after calibration */
+/* a speed or centroid factor's bins and whether it depends on speed */
+static void print_speed_fit(const char *what, const struct wim_cal_fit *f)
+{
+	printf("  %s over speed:", what);
+	for (int b = 0; b < f->n_bins; b++)
+		printf("%s %.1f km/h %.4f (n %d, sd %.4f)", b ? ";" : "", f->bin_speed_kmh[b],
+		       f->bin_factor[b], f->bin_n[b], f->bin_sd[b]);
+	printf("\n  %s: %s (ANOVA F = %.2f, p = %.3g)\n", what,
+	       f->piecewise ? "piecewise over speed" : "one factor", f->f_stat, f->p_value);
+}
+
 static void print_table(const struct lane_cal *l, const struct wim_ref_truck *t, int nt)
 {
 	printf("\nlane %d: %d reference passes (%d records matched no reference truck, %d invalid or "
@@ -648,15 +718,18 @@ static void print_table(const struct lane_cal *l, const struct wim_ref_truck *t,
 		       f->f_stat, f->p_value);
 	printf(", mean %.4f; speed factor %.4f%s\n", f->factor, l->speed_factor,
 	       l->n_speed_refs ? "" : " (no reference speeds)");
-	if (l->n_speed_refs && l->speed_fit.n_bins >= 2) {
-		printf("  speed factor over speed:");
-		for (int b = 0; b < l->speed_fit.n_bins; b++)
-			printf("%s %.1f km/h %.4f (n %d, sd %.4f)", b ? ";" : "",
-			       l->speed_fit.bin_speed_kmh[b], l->speed_fit.bin_factor[b],
-			       l->speed_fit.bin_n[b], l->speed_fit.bin_sd[b]);
-		printf("\n  speed factor: %s (ANOVA F = %.2f, p = %.3g)\n",
-		       l->speed_fit.piecewise ? "piecewise over speed" : "one factor", l->speed_fit.f_stat,
-		       l->speed_fit.p_value);
+	if (l->n_speed_refs && l->speed_fit.n_bins >= 2)
+		print_speed_fit("speed factor", &l->speed_fit);
+	if (l->n_level_refs) {
+		print_speed_fit("centroid factor", &l->level_fit);
+		printf("  centroid factor %.4f (the fitted load centroid's speed, from %g km/h, %d passes)\n",
+		       l->level_fit.factor, l->level_fit_min_kmh, l->n_level_refs);
+	} else if (l->n_speed_refs) {
+		printf("  centroid factor 1 (too few reference passes from %g km/h to the blend zone's "
+		       "end)\n",
+		       l->level_fit_min_kmh);
+	} else {
+		printf("  centroid factor 1 (no reference speeds)\n");
 	}
 	printf("  calibrated %.1f..%.1f km/h, axle loads up to %.1f kN, residual_rel %.4f\n",
 	       l->cal.min_speed_kmh, l->cal.max_speed_kmh, l->cal.max_load_kn, l->cal.residual_rel);
@@ -860,6 +933,7 @@ static int cmd_reference(const struct opts *o)
 		if (lane_selected(o, run->lanes[i].lane)) {
 			lc[n_lc].lane = run->lanes[i].lane;
 			lc[n_lc].speed_factor = 1.0;
+			lc[n_lc].level_fit_min_kmh = run->processing.level_fit_min_kmh;
 			n_lc++;
 		}
 	}
@@ -878,66 +952,64 @@ static int cmd_reference(const struct opts *o)
 		for (int k = 0; k < n_lc; k++) {
 			/* the ratio reference / measured per pass, over the measured speed: the bias of
 			 * the speed estimate changes with speed (how the tyre force varies over the
-			 * lamellae does), so it is fitted like the load factor, by speed bins. The
-			 * vehicle's speed, not its axles': the factor scales every axle's estimate at
-			 * that speed alike, so it scales the vehicle's speed, which the pipeline forms
-			 * with its own weights (trusted axles, load over the expected scatter); an
-			 * unweighted mean over axles would let tandem and tridem axles, which scatter
-			 * and are biased by the overlap, set it */
-			struct wim_cal_obs *so =
-				calloc((size_t)lc[k].n_passes * WIM_RECORD_MAX_AXLES + 1, sizeof(*so));
-			int n = 0, n_obs = 0;
-			if (!so) {
-				fail("out of memory");
-				goto free_all;
-			}
-			for (int i = 0; i < lc[k].n_passes; i++) {
-				const struct wim_vehicle_record *r = lc[k].passes[i].r;
-				const struct ref_speed *s = nearest_speed(speeds, n_speeds, r->t_ns);
-				if (!s || !(r->speed_kmh > 0))
-					continue;
-				n++;
-				so[n_obs++] =
-					(struct wim_cal_obs){ r->speed_kmh, s->speed_kmh / r->speed_kmh };
-			}
+			 * lamellae does), so it is fitted like the load factor, by speed bins; the
+			 * vehicle's speed (fit_speed_ratio): an unweighted mean over axles would let
+			 * tandem and tridem axles, which scatter and are biased by the overlap, set it */
+			int n = 0,
+			    e = fit_speed_ratio(&lc[k], speeds, n_speeds, 0, INFINITY, &lc[k].speed_fit, &n);
 			lc[k].n_speed_refs = n;
 			if (n < o->min_passes) {
-				free(so);
 				fail("lane %d: only %d reference passes have a reference speed in %s (at "
 				     "least %d needed)",
 				     lc[k].lane, n, o->speeds, o->min_passes);
 				goto free_all;
 			}
-			int e = wim_cal_fit_factor(so, n_obs, NULL, &lc[k].speed_fit);
-			free(so);
 			if (e) {
 				fail("lane %d: the speed factor cannot be fitted: %s", lc[k].lane,
 				     wim_strerror(e));
 				goto free_all;
 			}
 			lc[k].speed_factor = lc[k].speed_fit.factor;
-			bool plausible = lc[k].speed_factor >= FACTOR_MIN && lc[k].speed_factor <= FACTOR_MAX;
-			for (int b = 0; b < lc[k].speed_fit.n_bins; b++)
-				plausible &= lc[k].speed_fit.bin_factor[b] >= FACTOR_MIN &&
-					     lc[k].speed_fit.bin_factor[b] <= FACTOR_MAX;
-			if (!plausible) {
+			if (!factor_plausible(&lc[k].speed_fit)) {
 				fail("lane %d: implausible speed factor %.4f (outside %.1f..%.1f): are %s "
 				     "the speeds of these captures?",
 				     lc[k].lane, lc[k].speed_factor, FACTOR_MIN, FACTOR_MAX, o->speeds);
 				goto free_all;
 			}
-			for (int i = 0; i < run->n_lanes; i++) {
-				if (run->lanes[i].lane != lc[k].lane)
-					continue;
-				struct wim_calibration_cfg *c = &run->lanes[i].cal;
-				c->speed_factor = lc[k].speed_factor;
-				c->n_speed_points = 0;
-				if (lc[k].speed_fit.piecewise)
-					for (int b = 0; b < lc[k].speed_fit.n_bins; b++) {
-						c->speed_pt_kmh[b] = lc[k].speed_fit.bin_speed_kmh[b];
-						c->speed_factor_at[b] = lc[k].speed_fit.bin_factor[b];
-						c->n_speed_points++;
-					}
+			struct wim_calibration_cfg *c = lane_cal_of(run, lc[k].lane);
+			if (c)
+				put_factor(&lc[k].speed_fit, &c->speed_factor, &c->n_speed_points,
+					   c->speed_pt_kmh, c->speed_factor_at);
+		}
+		/* The fitted centroid's factor (from level_fit_min_kmh to the blend zone's end,
+		 * docs/calibration.md): the captures again with the centroid alone up to the end of
+		 * the blend zone, the ratio reference / measured per pass in that range. */
+		if (level_max_kmh > 0) {
+			run->processing.level_speed_max_kmh = run->processing.level_blend_max_kmh;
+			if (run_all(run, o, &rs) || match_passes(&rs, trucks, nt, lc, n_lc))
+				goto free_all;
+			run->processing.level_speed_max_kmh = level_max_kmh;
+			for (int k = 0; k < n_lc; k++) {
+				int n = 0, e = fit_speed_ratio(&lc[k], speeds, n_speeds,
+							       run->processing.level_fit_min_kmh,
+							       run->processing.level_blend_max_kmh,
+							       &lc[k].level_fit, &n);
+				if (e) {
+					fail("lane %d: the centroid's factor cannot be fitted: %s",
+					     lc[k].lane, wim_strerror(e));
+					goto free_all;
+				}
+				/* too few passes in the range leave it at 1, said in the report */
+				lc[k].n_level_refs = n >= o->min_passes ? n : 0;
+				if (lc[k].n_level_refs && !factor_plausible(&lc[k].level_fit)) {
+					fail("lane %d: implausible centroid factor %.4f (outside %.1f..%.1f)",
+					     lc[k].lane, lc[k].level_fit.factor, FACTOR_MIN, FACTOR_MAX);
+					goto free_all;
+				}
+				struct wim_calibration_cfg *c = lane_cal_of(run, lc[k].lane);
+				if (c && lc[k].n_level_refs)
+					put_factor(&lc[k].level_fit, &c->level_factor, &c->n_level_points,
+						   c->level_pt_kmh, c->level_factor_at);
 			}
 		}
 		if (run_all(run, o, &rs) || match_passes(&rs, trucks, nt, lc, n_lc))
@@ -1003,14 +1075,12 @@ static int cmd_reference(const struct opts *o)
 		const struct wim_lane_cfg *lcfg = wim_config_lane(su.cfg, l->lane);
 		wim_calibration_defaults(&l->cal);
 		wim_cal_fit_apply(f, &l->cal);
-		l->cal.speed_factor = l->speed_factor;
-		l->cal.n_speed_points = 0;
-		if (l->n_speed_refs && l->speed_fit.piecewise)
-			for (int b = 0; b < l->speed_fit.n_bins; b++) {
-				l->cal.speed_pt_kmh[b] = l->speed_fit.bin_speed_kmh[b];
-				l->cal.speed_factor_at[b] = l->speed_fit.bin_factor[b];
-				l->cal.n_speed_points++;
-			}
+		if (l->n_speed_refs)
+			put_factor(&l->speed_fit, &l->cal.speed_factor, &l->cal.n_speed_points,
+				   l->cal.speed_pt_kmh, l->cal.speed_factor_at);
+		if (l->n_level_refs)
+			put_factor(&l->level_fit, &l->cal.level_factor, &l->cal.n_level_points,
+				   l->cal.level_pt_kmh, l->cal.level_factor_at);
 		l->cal.steer_target_kn =
 			old && old->has_calibration ? old->cal.steer_target_kn : lcfg->cal.steer_target_kn;
 		double max_kn = 0;

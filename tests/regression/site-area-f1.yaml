@@ -22,11 +22,13 @@ lanes:
         - {speed_kmh: 88.1513, factor: 1.02101}
         - {speed_kmh: 107.981, factor: 1.01875}
         - {speed_kmh: 128.293, factor: 1.01337}
+      level_points: []
+      level_factor: 0.999137
       speed_factor: 1.01043
       min_speed_kmh: 4.99921
       max_speed_kmh: 131.473
       max_load_kn: 104.522
-      residual_rel: 0.07124
+      residual_rel: 0.07154
       steer_target_kn: 0
   - lane: 2
     modes:
@@ -49,22 +51,18 @@ lanes:
         - {speed_kmh: 88.3836, factor: 1.01831}
         - {speed_kmh: 107.752, factor: 1.02089}
         - {speed_kmh: 128.221, factor: 1.01392}
+      level_points: []
+      level_factor: 0.999569
       speed_factor: 1.00961
       min_speed_kmh: 4.99887
       max_speed_kmh: 131.165
       max_load_kn: 104.522
-      residual_rel: 0.05795
+      residual_rel: 0.05736
       steer_target_kn: 0
 history:
-  - date: "2026-12-13T12:10:13Z"
+  - date: "2026-12-13T16:29:38Z"
     tool: "wim-calibrate joint"
     summary: "hits.wcap: lane 1 5 modes from 43 decays, strongest 109.06 Hz zeta 0.0166; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
-  - date: "2026-12-13T12:28:06Z"
-    tool: "wim-calibrate joint"
-    summary: "hits.wcap: lane 1 5 modes from 43 decays, strongest 109.06 Hz zeta 0.0166; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
-  - date: "2026-12-13T13:01:37Z"
-    tool: "wim-calibrate joint"
-    summary: "hits.wcap: lane 1 5 modes from 43 decays, strongest 109.06 Hz zeta 0.0166; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
-  - date: "2026-12-13T13:01:42Z"
+  - date: "2026-12-13T16:29:45Z"
     tool: "wim-calibrate reference"
-    summary: "method area, reference.wcap: lane 1 piecewise 1.0375, speed 1.0104, residual 7.12 %, 160 passes, heavy term; lane 2 piecewise 1.0428, speed 1.0096, residual 5.79 %, 160 passes, heavy term;"
+    summary: "method area, reference.wcap: lane 1 piecewise 1.0364, speed 1.0104, residual 7.15 %, 160 passes, heavy term; lane 2 piecewise 1.0415, speed 1.0096, residual 5.74 %, 160 passes, heavy term;"

@@ -12,14 +12,14 @@ lanes:
     calibration:
       id: "SIM-A9-L1-2026-06-01-ref"
       date: "2026-06-01"
-      factor: 1.03747
+      factor: 1.03637
       points:
         - {speed_kmh: 5.00012, factor: 1.00701}
         - {speed_kmh: 9.99932, factor: 1.0099}
         - {speed_kmh: 30.0069, factor: 1.00483}
         - {speed_kmh: 50.0208, factor: 1.02287}
-        - {speed_kmh: 69.678, factor: 1.05062}
-        - {speed_kmh: 89.5906, factor: 1.08117}
+        - {speed_kmh: 70.0765, factor: 1.04466}
+        - {speed_kmh: 89.8389, factor: 1.07815}
         - {speed_kmh: 110.208, factor: 1.06628}
         - {speed_kmh: 129.887, factor: 1.06143}
       speed_points:
@@ -31,13 +31,15 @@ lanes:
         - {speed_kmh: 88.1513, factor: 1.02101}
         - {speed_kmh: 107.981, factor: 1.01875}
         - {speed_kmh: 128.293, factor: 1.01337}
+      level_points: []
+      level_factor: 0.999137
       speed_factor: 1.01043
       min_speed_kmh: 4.99921
       max_speed_kmh: 131.473
       max_load_kn: 104.522
-      residual_rel: 0.07124
+      residual_rel: 0.07154
       steer_target_kn: 0
-      heavy_offset: {factor: 0.998493, factor_per_kmh: -0.000486385, kn_per_kmh: 0.084126, kn_per_kmh2: -9.96894e-05}
+      heavy_offset: {factor: 0.999206, factor_per_kmh: -0.000509614, kn_per_kmh: 0.0810044, kn_per_kmh2: -6.80669e-05}
   - lane: 2
     modes:
       - {f_hz: 109.046, zeta: 0.01661}
@@ -49,14 +51,14 @@ lanes:
     calibration:
       id: "SIM-A9-L2-2026-06-01-ref"
       date: "2026-06-01"
-      factor: 1.04277
+      factor: 1.04154
       points:
         - {speed_kmh: 5.00011, factor: 1.00514}
         - {speed_kmh: 10.0009, factor: 1.00717}
         - {speed_kmh: 30.0164, factor: 1.00748}
         - {speed_kmh: 50.0172, factor: 1.02216}
-        - {speed_kmh: 69.6275, factor: 1.03603}
-        - {speed_kmh: 89.6563, factor: 1.07242}
+        - {speed_kmh: 70.1052, factor: 1.02899}
+        - {speed_kmh: 89.8924, factor: 1.0696}
         - {speed_kmh: 110.02, factor: 1.09546}
         - {speed_kmh: 129.664, factor: 1.0963}
       speed_points:
@@ -68,23 +70,19 @@ lanes:
         - {speed_kmh: 88.3836, factor: 1.01831}
         - {speed_kmh: 107.752, factor: 1.02089}
         - {speed_kmh: 128.221, factor: 1.01392}
+      level_points: []
+      level_factor: 0.999569
       speed_factor: 1.00961
       min_speed_kmh: 4.99887
       max_speed_kmh: 131.165
       max_load_kn: 104.522
-      residual_rel: 0.05795
+      residual_rel: 0.05736
       steer_target_kn: 0
-      heavy_offset: {factor: 0.996812, factor_per_kmh: 0, kn_per_kmh: 0.0417224, kn_per_kmh2: 8.70127e-05}
+      heavy_offset: {factor: 0.997179, factor_per_kmh: 0, kn_per_kmh: 0.0367893, kn_per_kmh2: 0.000123445}
 history:
-  - date: "2026-12-13T12:10:13Z"
+  - date: "2026-12-13T16:29:38Z"
     tool: "wim-calibrate joint"
     summary: "hits.wcap: lane 1 5 modes from 43 decays, strongest 109.06 Hz zeta 0.0166; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
-  - date: "2026-12-13T12:28:06Z"
-    tool: "wim-calibrate joint"
-    summary: "hits.wcap: lane 1 5 modes from 43 decays, strongest 109.06 Hz zeta 0.0166; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
-  - date: "2026-12-13T13:01:37Z"
-    tool: "wim-calibrate joint"
-    summary: "hits.wcap: lane 1 5 modes from 43 decays, strongest 109.06 Hz zeta 0.0166; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
-  - date: "2026-12-13T13:01:42Z"
+  - date: "2026-12-13T16:29:45Z"
     tool: "wim-calibrate reference"
-    summary: "method area, reference.wcap: lane 1 piecewise 1.0375, speed 1.0104, residual 7.12 %, 160 passes, heavy term; lane 2 piecewise 1.0428, speed 1.0096, residual 5.79 %, 160 passes, heavy term;"
+    summary: "method area, reference.wcap: lane 1 piecewise 1.0364, speed 1.0104, residual 7.15 %, 160 passes, heavy term; lane 2 piecewise 1.0415, speed 1.0096, residual 5.74 %, 160 passes, heavy term;"

@@ -252,6 +252,9 @@ static const char site_text[] =
 	"        - {speed_kmh: 10, factor: 1.03}\n"
 	"        - {speed_kmh: 90, factor: 1.01}\n"
 	"      speed_factor: 1.004\n"
+	"      level_points:\n"
+	"        - {speed_kmh: 70, factor: 0.9985}\n"
+	"        - {speed_kmh: 90, factor: 0.9998}\n"
 	"      min_speed_kmh: 9.5\n"
 	"      max_speed_kmh: 91\n"
 	"      max_load_kn: 106\n"
@@ -287,6 +290,12 @@ static void site_round_trip(void **state)
 	assert_float_equal(s2->lanes[0].modes[1].f_hz, 131.5, 1e-9);
 	assert_float_equal(s2->lanes[0].cal.factor_at[1], 1.01, 1e-9);
 	assert_float_equal(s2->lanes[0].cal.steer_target_kn, 63.8, 1e-9);
+	/* the centroid factor: its points, the single factor at its default, the rule */
+	assert_int_equal(s2->lanes[0].cal.n_level_points, 2);
+	assert_float_equal(s2->lanes[0].cal.level_factor, 1.0, 0);
+	assert_float_equal(wim_level_factor(&s2->lanes[0].cal, 80), 0.99915, 1e-12);
+	assert_float_equal(wim_level_factor(&s2->lanes[0].cal, 120), 0.9998, 1e-12);
+	assert_float_equal(wim_level_factor(&s2->lanes[1].cal, 80), 1.0, 0);
 	assert_string_equal(s2->lanes[0].cal.id, "SIM-L1-ref");
 	assert_true(s2->lanes[0].cal.has_heavy);
 	assert_float_equal(s2->lanes[0].cal.heavy_factor, 0.986, 1e-9);
@@ -322,6 +331,12 @@ static void site_errors(void **state)
 		  "1}\n"
 		  "        - {speed_kmh: 30, factor: 1}\n",
 		  6, 11, "ascending" },
+		{ "lanes:\n  - lane: 1\n    calibration:\n      level_points:\n        - {speed_kmh: 90, "
+		  "factor: "
+		  "1}\n"
+		  "        - {speed_kmh: 70, factor: 1}\n",
+		  6, 11, "level_points must have ascending" },
+		{ "lanes:\n  - lane: 1\n    calibration: {level_factor: 3}\n", 3, 33, "out of range" },
 		{ "lanes:\n  - lane: 1\n    colibration: {}\n", 3, 5, "unknown key" },
 		{ "history:\n  - {date: yesterday, tool: x}\n", 2, 12, "ISO 8601" },
 		{ "lanes:\n  - lane: 1\n    calibration:\n      heavy_offset: {factor: 3}\n", 4, 30,

@@ -64,7 +64,7 @@ static int setup(void **state)
 	cfg.n_lanes = 1;
 	cfg.lanes[0].lane = 1;
 	wim_joint_geometry_default(&cfg.lanes[0].geom);
-	cfg.lanes[0].cal.factor = cfg.lanes[0].cal.speed_factor = 1;
+	cfg.lanes[0].cal.factor = cfg.lanes[0].cal.speed_factor = cfg.lanes[0].cal.level_factor = 1;
 	cfg.lanes[0].cal.max_speed_kmh = 200;
 	snprintf(cfg.station.id, sizeof(cfg.station.id), "T");
 	for (int b = 0; b < 3; b++)

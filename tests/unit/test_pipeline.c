@@ -824,48 +824,81 @@ static int teardown(void **state)
 	return 0;
 }
 
-/* Traffic at 70-100 km/h on a class B road through the benchmark's site (modes and speed factor,
- * tests/regression/site-area.yaml): the centroid's and the moments' speeds together (the blend
- * zone, event.c) against the moments alone, whose error there is the tyre force's variation over
- * the crossing: the blend's mean |error| is well below the moments'. */
+/* The vehicles of 360 s of the bench's class B traffic through the benchmark's site
+ * (tests/regression/site-area.yaml: modes, speed and centroid factors) at lo..hi km/h (heavy ones
+ * only where heavy, gross weight 35 kN or more), processed twice: as configured (run 0) and with
+ * `alt` added to the configuration (run 1); the sum of their |speed errors| and how many are within
+ * 1 % per run */
+static void speed_two_ways(const char *alt, double lo_kmh, double hi_kmh, bool heavy, const char *what0,
+			   const char *what1, double *sum_err, int *within, int *n)
+{
+	struct frames *fr = calloc(1, sizeof(*fr));
+	rig_frames("bench-class-b.yaml", 360, fr);
+	for (int run = 0; run < 2; run++) {
+		struct result *res = calloc(1, sizeof(*res));
+		char text[sizeof(config_text) + 512];
+		snprintf(text, sizeof(text), "%ssite_file: %s/tests/regression/site-area.yaml\n%s",
+			 config_text, WIM_SOURCE_ROOT, run ? alt : "");
+		struct wim_pipeline *p = run_frames(fr, text, res);
+		sum_err[run] = 0;
+		within[run] = n[run] = 0;
+		for (int t = 0; t < fr->n_truth; t++) {
+			const struct wim_truth_vehicle *tv = &fr->truth[t];
+			const struct wim_vehicle_record *r = find(res, tv->t_ns, tv->lanes_mask);
+			if (!r || tv->speed_kmh < lo_kmh || tv->speed_kmh >= hi_kmh ||
+			    r->n_axles != tv->n_axles || (heavy && tv->gvw_kn < 35))
+				continue;
+			double e = r->speed_kmh / tv->speed_kmh - 1;
+			printf("# %s %.1f km/h, %s: speed %+.2f %%\n", tv->vehicle, tv->speed_kmh,
+			       run ? what1 : what0, 100 * e);
+			sum_err[run] += fabs(e);
+			within[run] += fabs(e) < 0.01;
+			n[run]++;
+		}
+		wim_pipeline_free(p);
+		free(res);
+	}
+	printf("# %.0f-%.0f km/h, class B%s: mean |speed error| %.2f %% (%s) against %.2f %% (%s), within 1 "
+	       "%%: "
+	       "%d and %d of %d vehicles\n",
+	       lo_kmh, hi_kmh, heavy ? ", heavy vehicles" : "", 100 * sum_err[0] / fmax(n[0], 1), what0,
+	       100 * sum_err[1] / fmax(n[1], 1), what1, within[0], within[1], n[0]);
+	frames_free(fr);
+}
+
+/* Traffic at 72-100 km/h on a class B road: the centroid's and the moments' speeds together (the
+ * blend zone, event.c) against the moments alone (no blend zone: it ends where the centroid alone
+ * ends), whose error there is the tyre force's variation over the crossing: the blend's mean
+ * |error| is well below the moments'. */
 static void level_blend_rough(void **state)
 {
 	(void)state;
 	if (!WIM_SLOW_TESTS)
 		skip();
-	struct frames *fr = calloc(1, sizeof(*fr));
-	rig_frames("bench-class-b.yaml", 360, fr);
-	double sum_err[2] = { 0, 0 };
-	int n_fast[2] = { 0, 0 }, within[2] = { 0, 0 };
-	for (int run = 0; run < 2; run++) {
-		struct result *res = calloc(1, sizeof(*res));
-		char text[sizeof(config_text) + 512];
-		/* run 1: no blend zone (it ends where the centroid alone ends) */
-		snprintf(text, sizeof(text), "%ssite_file: %s/tests/regression/site-area.yaml\n%s",
-			 config_text, WIM_SOURCE_ROOT, run ? "processing: {level_blend_max_kmh: 70}\n" : "");
-		struct wim_pipeline *p = run_frames(fr, text, res);
-		for (int t = 0; t < fr->n_truth; t++) {
-			const struct wim_truth_vehicle *tv = &fr->truth[t];
-			const struct wim_vehicle_record *r = find(res, tv->t_ns, tv->lanes_mask);
-			if (!r || tv->speed_kmh < 72 || tv->speed_kmh >= 100 || r->n_axles != tv->n_axles)
-				continue;
-			double e = r->speed_kmh / tv->speed_kmh - 1;
-			printf("# %s %.1f km/h, %s: speed %+.2f %%\n", tv->vehicle, tv->speed_kmh,
-			       run ? "moments" : "blend", 100 * e);
-			sum_err[run] += fabs(e);
-			within[run] += fabs(e) < 0.01;
-			n_fast[run]++;
-		}
-		wim_pipeline_free(p);
-		free(res);
-	}
-	printf("# 72-100 km/h, class B: mean |speed error| %.2f %% (blend) against %.2f %% (moments), "
-	       "within 1 %%: %d and %d of %d vehicles\n",
-	       100 * sum_err[0] / n_fast[0], 100 * sum_err[1] / n_fast[1], within[0], within[1], n_fast[0]);
-	assert_true(n_fast[0] >= 8 && n_fast[1] == n_fast[0]);
+	double sum_err[2];
+	int within[2], n[2];
+	speed_two_ways("processing: {level_blend_max_kmh: 70}\n", 72, 100, false, "blend", "moments", sum_err,
+		       within, n);
+	assert_true(n[0] >= 8 && n[1] == n[0]);
 	assert_true(sum_err[0] < 0.75 * sum_err[1]);
 	assert_true(within[0] >= within[1]);
-	frames_free(fr);
+}
+
+/* Heavy vehicles at 60-95 km/h on a class B road: the fitted centroid (from level_fit_min_kmh,
+ * event.c) against its passages (the fit switched off), which the smoothing moves at these
+ * speeds: the fit's mean |error| is well below. */
+static void level_fit_heavy(void **state)
+{
+	(void)state;
+	if (!WIM_SLOW_TESTS)
+		skip();
+	double sum_err[2];
+	int within[2], n[2];
+	speed_two_ways("processing: {level_fit_min_kmh: 300}\n", 60, 95, true, "fit", "passages", sum_err,
+		       within, n);
+	assert_true(n[0] >= 8 && n[1] == n[0]);
+	assert_true(sum_err[0] < 0.8 * sum_err[1]);
+	assert_true(within[0] >= within[1]);
 }
 
 /* lane 1 as busy as a lane gets (one vehicle a second, heavy vehicles and vans: no cars and
@@ -1196,6 +1229,7 @@ int main(void)
 		cmocka_unit_test(heavy_term_heavy_only),
 		cmocka_unit_test(level_speed_slow_rough),
 		cmocka_unit_test(level_blend_rough),
+		cmocka_unit_test(level_fit_heavy),
 		cmocka_unit_test(pending_full),
 		cmocka_unit_test(hopping_axles_centroid),
 		cmocka_unit_test(wheel_off_edge),

@@ -61,6 +61,11 @@ struct wim_calibration_cfg {
 	int n_speed_points; /* speed factor over the measured speed, piecewise linear */
 	double speed_pt_kmh[WIM_CFG_MAX_CAL_POINTS];
 	double speed_factor_at[WIM_CFG_MAX_CAL_POINTS];
+	/* the same for the fitted load centroid's speed (processing.level_fit_min_kmh) */
+	double level_factor;
+	int n_level_points;
+	double level_pt_kmh[WIM_CFG_MAX_CAL_POINTS];
+	double level_factor_at[WIM_CFG_MAX_CAL_POINTS];
 	double min_speed_kmh; /* calibrated speed range; outside: flag */
 	double max_speed_kmh;
 	double max_load_kn; /* calibrated load range; above: flag */
@@ -125,6 +130,10 @@ struct wim_processing_cfg {
 	 * together, each weighted by the inverse of its expected variance (event.c); above, the
 	 * moments' alone */
 	double level_blend_max_kmh;
+	/* from this speed (the moments') on, the centroid's speed is fitted with a model of its own
+	 * smoothing rather than read off its passages; in the blend zone only for axles of 12 kN or
+	 * more; at or above level_blend_max_kmh: never */
+	double level_fit_min_kmh;
 };
 
 /* ---- classification ---- */
