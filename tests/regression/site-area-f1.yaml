@@ -60,9 +60,9 @@ lanes:
       residual_rel: 0.05736
       steer_target_kn: 0
 history:
-  - date: "2026-12-13T16:29:38Z"
+  - date: "2026-12-13T16:57:22Z"
     tool: "wim-calibrate joint"
     summary: "hits.wcap: lane 1 5 modes from 43 decays, strongest 109.06 Hz zeta 0.0166; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
-  - date: "2026-12-13T16:29:45Z"
+  - date: "2026-12-13T16:57:29Z"
     tool: "wim-calibrate reference"
     summary: "method area, reference.wcap: lane 1 piecewise 1.0364, speed 1.0104, residual 7.15 %, 160 passes, heavy term; lane 2 piecewise 1.0415, speed 1.0096, residual 5.74 %, 160 passes, heavy term;"

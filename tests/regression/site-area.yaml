@@ -39,7 +39,7 @@ lanes:
       max_load_kn: 104.522
       residual_rel: 0.07154
       steer_target_kn: 0
-      heavy_offset: {factor: 0.999206, factor_per_kmh: -0.000509614, kn_per_kmh: 0.0810044, kn_per_kmh2: -6.80669e-05}
+      heavy_offset: {factor: 0.999206, factor_per_kmh: -0.000509614, kn_per_kmh: 0.0810045, kn_per_kmh2: -6.8067e-05}
   - lane: 2
     modes:
       - {f_hz: 109.046, zeta: 0.01661}
@@ -57,7 +57,7 @@ lanes:
         - {speed_kmh: 10.0009, factor: 1.00717}
         - {speed_kmh: 30.0164, factor: 1.00748}
         - {speed_kmh: 50.0172, factor: 1.02216}
-        - {speed_kmh: 70.1052, factor: 1.02899}
+        - {speed_kmh: 70.1051, factor: 1.02899}
         - {speed_kmh: 89.8924, factor: 1.0696}
         - {speed_kmh: 110.02, factor: 1.09546}
         - {speed_kmh: 129.664, factor: 1.0963}
@@ -80,9 +80,9 @@ lanes:
       steer_target_kn: 0
       heavy_offset: {factor: 0.997179, factor_per_kmh: 0, kn_per_kmh: 0.0367893, kn_per_kmh2: 0.000123445}
 history:
-  - date: "2026-12-13T16:29:38Z"
+  - date: "2026-12-13T16:57:22Z"
     tool: "wim-calibrate joint"
     summary: "hits.wcap: lane 1 5 modes from 43 decays, strongest 109.06 Hz zeta 0.0166; lane 2 6 modes from 37 decays, strongest 109.05 Hz zeta 0.0166;"
-  - date: "2026-12-13T16:29:45Z"
+  - date: "2026-12-13T16:57:29Z"
     tool: "wim-calibrate reference"
     summary: "method area, reference.wcap: lane 1 piecewise 1.0364, speed 1.0104, residual 7.15 %, 160 passes, heavy term; lane 2 piecewise 1.0415, speed 1.0096, residual 5.74 %, 160 passes, heavy term;"
