@@ -493,6 +493,33 @@ static void lane_chunk(struct wim_pipeline *p, struct pl_lane *l, const struct p
 	idle_mask(l, 0, n, idle);
 	lane_bearing_columns(l, src, i0, n, idle, sum, fl);
 	for (int i = 0; i < n; i++) {
+		if (!l->in_event) {
+			/* An idle run, with the lane's state in locals (no strict aliasing: each store
+			 * to the ring would reload it): each sample's bad-data mark, and whether an
+			 * event opens; the event's flags are set when it opens, so the per-sample
+			 * ones are not needed here. The sample that opens one goes on below. */
+			int64_t k = l->k, warm = l->warmup_k;
+			size_t rp = l->ring_pos, rn = l->ring_n;
+			uint8_t *const badp = l->bad;
+			const uint8_t gap_bad = src->data_ok ? 0 : PL_BAD_DATA_GAP;
+			const double thr = l->thr_on_kn;
+			const int can_open = !l->rezero;
+			int opens = 0;
+			for (; i < n; i++) {
+				badp[rp] = (uint8_t)((fl[i] & PL_S_SENSOR ? PL_BAD_SENSOR : 0) | gap_bad);
+				if (can_open && k >= warm && sum[i] > thr) {
+					opens = 1;
+					break;
+				}
+				k++;
+				if (++rp == rn)
+					rp = 0;
+			}
+			l->k = k;
+			l->ring_pos = rp;
+			if (!opens)
+				break;
+		}
 		int was_in_event = l->in_event;
 		int bad = (fl[i] & PL_S_SENSOR ? PL_BAD_SENSOR : 0) | (src->data_ok ? 0 : PL_BAD_DATA_GAP);
 		l->gap_ok = !(fl[i] & PL_S_GAP_BAD);
