@@ -21,9 +21,11 @@
  * Below processing.level_speed_max_kmh the speed comes instead from the times at which the load
  * centroid along the bars passes the centres of the gaps between lamellae (level_speed): the
  * centroid depends on the patch's position only, so the tyre force's variation, which weights the
- * moments, drops out; up to processing.level_blend_max_kmh the two speeds are combined by their
- * expected variances. The seed 001 method (dominant mode excited at contact, subtracted) and the
- * raw peak are computed as well and selectable. */
+ * moments, drops out; from processing.level_fit_min_kmh the centroid is fitted with a model of a
+ * patch crossing the lamellae smoothed as the data are (level_fit), since the smoothing then moves
+ * the passages; up to processing.level_blend_max_kmh the centroid's and the moments' speeds are
+ * combined by their expected variances. The seed 001 method (dominant mode excited at contact, subtracted)
+ * and the raw peak are computed as well and selectable. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
