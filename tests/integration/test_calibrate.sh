@@ -128,6 +128,9 @@ for text in lanes:
     assert factors and all(0.9 <= f <= 1.2 for f in factors), factors
     sf = float(re.search(r"speed_factor: ([0-9.e+-]+)", cal).group(1))
     assert 0.97 < sf < 1.03, sf
+    # the fitted centroid's factor, from the passes at 55-100 km/h: within a few tenths of 1
+    lf = float(re.search(r"level_factor: ([0-9.e+-]+)", cal).group(1))
+    assert 0.99 < lf < 1.01 and lf != 1.0, lf
     rr = float(re.search(r"residual_rel: ([0-9.e+-]+)", cal).group(1))
     assert 0 < rr < 0.10, rr
     # the heavy-vehicle term: the joint costs a heavy axle some kN at motorway speed
@@ -140,6 +143,8 @@ for text in lanes:
     assert 2 < c1 * 100 + c2 * 1e4 < 12, (c1, c2)
 PY
 grep -q "heavy vehicles (TLS" "$tmp/ref.out" || fail "no heavy-vehicle fit printed"
+[ "$(grep -cE "centroid factor [0-9.]+ \(the fitted load centroid's speed, from 55 km/h, [0-9]+ passes\)" "$tmp/ref.out")" -eq 2 ] ||
+	fail "the centroid factor was not fitted on both lanes: $(grep 'centroid factor' "$tmp/ref.out")"
 # the trucks at two loads are recognised on both lanes: the factor's slope is tried (the F-test
 # decides; it is printed with its p either way)
 [ "$(grep -cE 'heavy factor over speed: (fitted|not supported).*F-test p' "$tmp/ref.out")" -eq 2 ] ||
