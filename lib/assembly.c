@@ -458,9 +458,9 @@ static void merge_straddlers(struct wim_pipeline *p, int64_t final_before)
 			a->y_road_m = (a->y_road_m * a->load_kn + b->y_road_m * b->load_kn) / w;
 			a->t_ns = a->t_ns + (int64_t)((double)(b->t_ns - a->t_ns) * b->load_kn / w);
 			/* a half whose tyre landed or took off on the joint has no speed of its own */
-			if (a->speed_partial != b->speed_partial)
-				a->speed_kmh = a->speed_partial ? b->speed_kmh : a->speed_kmh;
-			else
+			if (a->speed_partial && !b->speed_partial)
+				a->speed_kmh = b->speed_kmh;
+			else if (a->speed_partial == b->speed_partial)
 				a->speed_kmh = (a->speed_kmh * a->load_kn + b->speed_kmh * b->load_kn) / w;
 			a->speed_partial = a->speed_partial && b->speed_partial;
 			a->left_kn = a->lane_index < b->lane_index ? a->load_kn : b->load_kn;

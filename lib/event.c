@@ -50,12 +50,13 @@ struct fit {
 };
 
 /* The fitted ringing's tail integrals from a boundary whose modes' phasors e^{−στ}(cos ωτ, sin ωτ)
- * (τ from the fit's reference sample) are pr, pi: T = ∫ X dτ, U = ∫ (τ − τ_m) X dτ. */
-static void tail_at(const struct fit *f, int sig, const double *pr, const double *pi, double *ret_T,
+ * (τ from the fit's reference sample) are pr, pi: T = ∫ X dτ, U = ∫ (τ − τ_m) X dτ. Without a
+ * fit (nm 0), none. */
+static void tail_at(const struct fit *f, int nm, int sig, const double *pr, const double *pi, double *ret_T,
 		    double *ret_U)
 {
 	double T = 0, U = 0;
-	for (int k = 0; k < f->n_modes; k++) {
+	for (int k = 0; k < nm; k++) {
 		double s = f->sigma[k], w = f->omega[k];
 		double c1 = f->c[sig][k] * pr[k] + f->d[sig][k] * pi[k];
 		double d1 = -f->c[sig][k] * pi[k] + f->d[sig][k] * pr[k];
@@ -67,11 +68,11 @@ static void tail_at(const struct fit *f, int sig, const double *pr, const double
 	*ret_U = U;
 }
 
-/* the modes' phasors at sample m */
-static void tail_phasors(const struct fit *f, int m, double *pr, double *pi)
+/* the first nm modes' phasors at sample m */
+static void tail_phasors(const struct fit *f, int nm, int m, double *pr, double *pi)
 {
 	double tm = (m - f->i0) * f->dt;
-	for (int k = 0; k < f->n_modes; k++) {
+	for (int k = 0; k < nm; k++) {
 		double e = exp(-f->sigma[k] * tm);
 		pr[k] = e * cos(f->omega[k] * tm);
 		pi[k] = e * sin(f->omega[k] * tm);
@@ -79,9 +80,9 @@ static void tail_phasors(const struct fit *f, int m, double *pr, double *pi)
 }
 
 /* the phasors' factor for one sample forward (st = +1) or back (st = −1) */
-static void tail_factor(const struct fit *f, int st, double *zr, double *zi)
+static void tail_factor(const struct fit *f, int nm, int st, double *zr, double *zi)
 {
-	for (int k = 0; k < f->n_modes; k++) {
+	for (int k = 0; k < nm; k++) {
 		double e = exp(-st * f->sigma[k] * f->dt);
 		zr[k] = e * cos(f->omega[k] * f->dt);
 		zi[k] = st * e * sin(f->omega[k] * f->dt);
@@ -89,9 +90,9 @@ static void tail_factor(const struct fit *f, int st, double *zr, double *zi)
 }
 
 /* the phasors moved by one sample by the factors zr, zi */
-static void tail_step(const struct fit *f, const double *zr, const double *zi, double *pr, double *pi)
+static void tail_step(int nm, const double *zr, const double *zi, double *pr, double *pi)
 {
-	for (int k = 0; k < f->n_modes; k++) {
+	for (int k = 0; k < nm; k++) {
 		double r = pr[k] * zr[k] - pi[k] * zi[k];
 		pi[k] = pr[k] * zi[k] + pi[k] * zr[k];
 		pr[k] = r;
@@ -101,12 +102,10 @@ static void tail_step(const struct fit *f, const double *zr, const double *zi, d
 /* Tail integrals from sample m on: T = ∫ X dτ, U = ∫ (τ − τ_m) X dτ of the fitted ringing. */
 static void tail(const struct fit *f, int sig, int m, double *ret_T, double *ret_U)
 {
-	*ret_T = *ret_U = 0;
-	if (!f->ok)
-		return;
+	int nm = f->ok ? f->n_modes : 0;
 	double pr[MAX_FIT_MODES], pi[MAX_FIT_MODES];
-	tail_phasors(f, m, pr, pi);
-	tail_at(f, sig, pr, pi, ret_T, ret_U);
+	tail_phasors(f, nm, m, pr, pi);
+	tail_at(f, nm, sig, pr, pi, ret_T, ret_U);
 }
 
 /* The window boundary at sample m, with the correction by the fitted ringing's tail averaged
@@ -119,39 +118,30 @@ static void tail(const struct fit *f, int sig, int m, double *ret_T, double *ret
 static void mean_tail(const struct fit *f, const double *x, int sig, int m, int kb, int ke, double *ret_T,
 		      double *ret_U)
 {
+	int nm = f->ok ? f->n_modes : 0;
 	double dt = f->dt, sT = 0, sU = 0, cx = 0, cm = 0, t, u;
 	double pr[MAX_FIT_MODES], pi[MAX_FIT_MODES], zr[MAX_FIT_MODES], zi[MAX_FIT_MODES];
-	if (f->ok) {
-		tail_phasors(f, m, pr, pi);
-		tail_factor(f, +1, zr, zi);
-	}
+	tail_phasors(f, nm, m, pr, pi);
+	tail_factor(f, nm, +1, zr, zi);
 	for (int k = m; k < ke; k++) { /* k >= m: ∫_m^k x */
 		if (k >= kb) {
-			t = u = 0;
-			if (f->ok)
-				tail_at(f, sig, pr, pi, &t, &u);
+			tail_at(f, nm, sig, pr, pi, &t, &u);
 			sT += cx + t;
 			sU += cm + k * dt * t + u;
 		}
-		if (f->ok)
-			tail_step(f, zr, zi, pr, pi);
+		tail_step(nm, zr, zi, pr, pi);
 		cx += x[k] * dt;
 		cm += (double)k * dt * dt * x[k];
 	}
 	cx = cm = 0;
-	if (f->ok) {
-		tail_phasors(f, m, pr, pi);
-		tail_factor(f, -1, zr, zi);
-	}
+	tail_phasors(f, nm, m, pr, pi);
+	tail_factor(f, nm, -1, zr, zi);
 	for (int k = m - 1; k >= kb; k--) { /* k < m: −∫_k^m x */
-		if (f->ok)
-			tail_step(f, zr, zi, pr, pi);
+		tail_step(nm, zr, zi, pr, pi);
 		cx += x[k] * dt;
 		cm += (double)k * dt * dt * x[k];
 		if (k < ke) {
-			t = u = 0;
-			if (f->ok)
-				tail_at(f, sig, pr, pi, &t, &u);
+			tail_at(f, nm, sig, pr, pi, &t, &u);
 			sT += t - cx;
 			sU += k * dt * t + u - cm;
 		}
@@ -541,13 +531,17 @@ static double level_fit_sd_rel(double v_kmh)
 
 /* x smoothed in place by moving averages of one period of each of the lane's first LEVEL_MODES
  * modes (centred), with tmp as scratch */
-static void smooth_modes(const struct pl_lane *l, double *x, double *tmp, int n, int m0, int m1)
+/* the samples in one period of the lane's mode m, 0 where it has none */
+static int mode_box(const struct pl_lane *l, int m)
 {
 	const struct wim_lane_cfg *lc = l->cfg;
-	for (int m = m0; m < m1 && m < lc->n_modes; m++) {
-		if (!(lc->modes[m].f_hz > 0))
-			continue;
-		int bx = (int)lround(l->rate_hz / lc->modes[m].f_hz);
+	return m < lc->n_modes && lc->modes[m].f_hz > 0 ? (int)lround(l->rate_hz / lc->modes[m].f_hz) : 0;
+}
+
+static void smooth_modes(const struct pl_lane *l, double *x, double *tmp, int n, int m0, int m1)
+{
+	for (int m = m0; m < m1 && m < l->cfg->n_modes; m++) {
+		int bx = mode_box(l, m);
 		if (bx < 2)
 			continue;
 		memcpy(tmp, x, (size_t)n * sizeof(double));
@@ -703,6 +697,20 @@ struct centroid {
 	double peak;
 };
 
+/* The sample i nearest to c (the earlier one first at a tie) in [lo, hi − 1) where the centroid y
+ * rises through zero (y[i] ≤ 0 < y[i + 1]) with the sum s above s_min at both; −1 if none. */
+static int rising_crossing(const double *y, const double *s, int lo, int hi, int c, double s_min)
+{
+	for (int d = 0; c - d >= lo || c + d < hi; d++)
+		for (int sg = -1; sg <= 1; sg += 2) {
+			int i = c + sg * d;
+			if (i >= lo && i + 1 < hi && s[i] > s_min && s[i + 1] > s_min && y[i] <= 0 &&
+			    y[i + 1] > 0)
+				return i;
+		}
+	return -1;
+}
+
 /* The sample (fractional) where the centroid y first passes level lev, searched from sample k in
  * steps of st (±1) while the sum s stays above s_min; -1 if it does not. */
 static double level_time(const double *y_m, const double *s, int lo, int hi, int k, int st, double lev,
@@ -745,9 +753,8 @@ static double level_speed(const struct pl_lane *l, double *const *sig, const dou
 	if (lc->n_modes < 1)
 		return 0;
 	int reach = 2;
-	for (int m = 0; m < LEVEL_MODES && m < lc->n_modes; m++)
-		if (lc->modes[m].f_hz > 0)
-			reach += (int)lround(l->rate_hz / lc->modes[m].f_hz);
+	for (int m = 0; m < LEVEL_MODES; m++)
+		reach += mode_box(l, m);
 	int r0 = lo - reach > 0 ? lo - reach : 0, r1 = hi + reach < n ? hi + reach : n, m = r1 - r0;
 	if (c < lo || c >= hi || m < 2)
 		return 0;
@@ -776,16 +783,8 @@ static double level_speed(const struct pl_lane *l, double *const *sig, const dou
 	/* the passages are searched from the centroid's rising zero crossing nearest to the axle's
 	 * centre: where the tyre force varies strongly (a hopping wheel), the lane sum's first-moment
 	 * time lies well off the joint's middle, up to beyond a passage */
-	int st = c - r0;
-	for (int d = 0, found = 0; d < m && !found; d++)
-		for (int sg = -1; sg <= 1 && !found; sg += 2) {
-			int i = c - r0 + sg * d;
-			if (i >= lo - r0 && i + 1 < hi - r0 && s[i] > s_min && s[i + 1] > s_min &&
-			    y_m[i] <= 0 && y_m[i + 1] > 0) {
-				st = i;
-				found = 1;
-			}
-		}
+	int st = rising_crossing(y_m, s, lo - r0, hi - r0, c - r0, s_min);
+	st = st >= 0 ? st : c - r0;
 	double ta = level_time(y_m, s, lo - r0, hi - r0, st, -1, -0.5 * pitch, s_min);
 	double tb = level_time(y_m, s, lo - r0, hi - r0, st, +1, +0.5 * pitch, s_min);
 	*ret_partial = (ta < 0) != (tb < 0);
@@ -804,19 +803,9 @@ static double level_fit_speed(const struct pl_lane *l, const struct centroid *ce
 	int m = cen->m, c = cen->c;
 	if (m < 2 || c < 0 || c >= m)
 		return 0;
-	double t0 = c, s_fit = LEVEL_FIT_REL * cen->peak;
-	for (int d = 0; d < m; d++) {
-		int hit = -1;
-		for (int sg = -1; sg <= 1 && hit < 0; sg += 2) {
-			int i = c + sg * d;
-			if (i >= 0 && i + 1 < m && s[i] > s_fit && y[i] <= 0 && y[i + 1] > 0)
-				hit = i;
-		}
-		if (hit >= 0) {
-			t0 = hit + y[hit] / (y[hit] - y[hit + 1]);
-			break;
-		}
-	}
+	double s_fit = LEVEL_FIT_REL * cen->peak;
+	int hit = rising_crossing(y, s, 0, m, c, s_fit);
+	double t0 = hit >= 0 ? hit + y[hit] / (y[hit] - y[hit + 1]) : c;
 	/* the model is needed where it is fitted and the smoothing's reach around it only */
 	int f0 = -1, f1 = -1, reach = 2;
 	for (int i = 0; i < m; i++)
@@ -824,10 +813,9 @@ static double level_fit_speed(const struct pl_lane *l, const struct centroid *ce
 			f0 = f0 < 0 ? i : f0;
 			f1 = i + 1;
 		}
-	const struct wim_lane_cfg *lc = l->cfg;
-	for (int k = 0; k < LEVEL_MODES && k < lc->n_modes; k++)
-		if (lc->modes[k].f_hz > 0)
-			reach += (int)lround(l->rate_hz / lc->modes[k].f_hz) / 2 + 1;
+	for (int k = 0; k < LEVEL_MODES; k++)
+		if (mode_box(l, k) > 0)
+			reach += mode_box(l, k) / 2 + 1;
 	if (f0 < 0)
 		return 0;
 	int w0 = f0 - reach > 0 ? f0 - reach : 0, w1 = f1 + reach < m ? f1 + reach : m;

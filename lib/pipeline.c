@@ -492,6 +492,7 @@ static void lane_chunk(struct wim_pipeline *p, struct pl_lane *l, const struct p
 	int gap_ok_end = l->gap_ok;
 	idle_mask(l, 0, n, idle);
 	lane_bearing_columns(l, src, i0, n, idle, sum, fl);
+	const uint8_t gap_bad = src->data_ok ? 0 : PL_BAD_DATA_GAP;
 	for (int i = 0; i < n; i++) {
 		if (!l->in_event) {
 			/* An idle run, with the lane's state in locals (no strict aliasing: each store
@@ -501,7 +502,6 @@ static void lane_chunk(struct wim_pipeline *p, struct pl_lane *l, const struct p
 			int64_t k = l->k, warm = l->warmup_k;
 			size_t rp = l->ring_pos, rn = l->ring_n;
 			uint8_t *const badp = l->bad;
-			const uint8_t gap_bad = src->data_ok ? 0 : PL_BAD_DATA_GAP;
 			const double thr = l->thr_on_kn;
 			const int can_open = !l->rezero;
 			int opens = 0;
@@ -521,7 +521,7 @@ static void lane_chunk(struct wim_pipeline *p, struct pl_lane *l, const struct p
 				break;
 		}
 		int was_in_event = l->in_event;
-		int bad = (fl[i] & PL_S_SENSOR ? PL_BAD_SENSOR : 0) | (src->data_ok ? 0 : PL_BAD_DATA_GAP);
+		int bad = (fl[i] & PL_S_SENSOR ? PL_BAD_SENSOR : 0) | gap_bad;
 		l->gap_ok = !(fl[i] & PL_S_GAP_BAD);
 		l->bad[l->ring_pos] = (uint8_t)bad;
 		if (fl[i] & PL_S_SATURATED)

@@ -65,7 +65,8 @@ struct pl_axle {
 	 * much the tyre force varied over the crossing, which is what disturbs the axle's speed */
 	double force_var;
 	/* the speed is the load centroid's (level_speed), which the tyre force does not weight,
-	 * rather than the moments' (and so carries no speed factor) */
+	 * rather than the moments' (and so carries no speed factor; a fitted one carries the
+	 * centroid factor instead) */
 	bool level_speed;
 	/* the centroid passed only one of its two levels while the lane was loaded: the tyre landed
 	 * on the joint or left it half-way (a hopping wheel), and neither the centroid nor the

@@ -638,7 +638,6 @@ free_work:
 	free(gb);
 }
 
-/* the table of residual errors per truck, speed bin and axle, before and after calibration */
 /* a speed or centroid factor's bins and whether it depends on speed */
 static void print_speed_fit(const char *what, const struct wim_cal_fit *f)
 {
@@ -650,6 +649,7 @@ static void print_speed_fit(const char *what, const struct wim_cal_fit *f)
 	       f->piecewise ? "piecewise over speed" : "one factor", f->f_stat, f->p_value);
 }
 
+/* the table of residual errors per truck, speed bin and axle, before and after calibration */
 static void print_table(const struct lane_cal *l, const struct wim_ref_truck *t, int nt)
 {
 	printf("\nlane %d: %d reference passes (%d records matched no reference truck, %d invalid or "

@@ -129,9 +129,9 @@ double wim_calibration_factor(const struct wim_calibration_cfg *c, double speed_
 /* The speed factor at a measured (uncorrected) speed: piecewise linear between the speed
  * points, constant beyond them; speed_factor without points. */
 double wim_speed_factor(const struct wim_calibration_cfg *c, double raw_kmh);
-/* The fitted load centroid's factor (from processing.level_fit_min_kmh on the centroid's speed is
- * fitted rather than taken from its passages, docs/correction.md) at its speed: piecewise linear between the
- * level points, constant beyond them; level_factor without points. */
+/* The fitted load centroid's factor at its speed (from processing.level_fit_min_kmh the centroid's
+ * speed is fitted rather than taken from its passages, docs/correction.md): piecewise linear
+ * between the level points, constant beyond them; level_factor without points. */
 double wim_level_factor(const struct wim_calibration_cfg *c, double fit_kmh);
 
 /* ---- heavy-vehicle term ---- */
