@@ -329,111 +329,170 @@ static void lane_gap_column(struct wim_pipeline *p, struct pl_lane *l, const str
 	}
 }
 
-/* The bearings over a chunk, one channel at a time: raw and conditioned values into the ring,
- * health, zero tracking on the samples that idle[] marks, the lane sum per sample. The channel's
- * state lives in locals over the loop: the build has no strict aliasing, so each store to the
- * ring would otherwise make the compiler load every field again. */
+/* One bearing channel's running state over a chunk, in locals (the build has no strict
+ * aliasing, so each store to the ring would otherwise make the compiler load every field of
+ * the channel again). */
+struct col_state {
+	double zero, var;
+	uint64_t n_idle, same_run, good_run, n_bad;
+	float last;
+	enum wim_channel_status st;
+};
+
+/* What the chunk's channels share. */
+struct col_const {
+	double zero_alpha;
+	uint64_t zero_n, stuck_n, hold_n;
+	int data_ok;
+	uint8_t fault_nan;
+};
+
+static inline void col_load(struct col_state *cs, const struct pl_channel *c)
+{
+	*cs = (struct col_state){ c->zero_kn,  c->var_kn2, c->n_idle,	  c->same_run,
+				  c->good_run, 0,	   c->last_value, c->status };
+}
+
+static inline void col_store(const struct col_state *cs, struct pl_channel *c)
+{
+	c->zero_kn = cs->zero;
+	c->var_kn2 = cs->var;
+	c->n_idle = cs->n_idle;
+	c->same_run = cs->same_run;
+	c->good_run = cs->good_run;
+	c->last_value = cs->last;
+	c->status = cs->st;
+	c->bad_samples += cs->n_bad;
+}
+
+/* One sample v of one bearing: its raw and conditioned values into the ring, health, zero
+ * tracking when idle. Returns 0 for an unusable (NaN) sample, which adds nothing to the lane
+ * sum; else 1 and the conditioned value in *fc. */
+static inline __attribute__((always_inline)) int col_sample(struct col_state *cs, const struct col_const *k,
+							    double range, double v, int idle, float *rawp,
+							    float *condp, uint8_t *fl, float *fc)
+{
+	float fv = (float)v;
+	*rawp = fv;
+	/* one comparison for the common case; NaN and saturation are told apart after it */
+	int fault = 0;
+	if (!(fabs(v) < range)) {
+		if (!isfinite(v)) {
+			cs->st = k->data_ok ? WIM_CH_NAN : WIM_CH_MISSING;
+			cs->n_bad++;
+			cs->good_run = 0;
+			*condp = 0;
+			*fl |= k->fault_nan;
+			return 0;
+		}
+		cs->st = WIM_CH_SATURATED;
+		cs->n_bad++;
+		*fl |= PL_S_SATURATED;
+		fault = 1;
+	}
+	/* real channels are never constant for seconds: noise alone moves them */
+	if (fv == cs->last) {
+		if (++cs->same_run > k->stuck_n) {
+			cs->st = fv == 0 ? WIM_CH_DEAD : WIM_CH_STUCK;
+			cs->n_bad++;
+			fault = 1;
+		}
+	} else {
+		cs->same_run = 0;
+		cs->last = fv;
+	}
+	/* a fault ends after PL_FAULT_HOLD_S of clean data (a glitch must not flag the lane's
+	 * records for ever); the events it touched keep their flag. A fault has just made the
+	 * status bad, so a good status means no fault. */
+	if (cs->st != WIM_CH_OK && cs->st != WIM_CH_NOISY) {
+		if (fault)
+			cs->good_run = 0;
+		else if (++cs->good_run >= k->hold_n)
+			cs->st = WIM_CH_OK;
+		if (cs->st != WIM_CH_OK)
+			*fl |= PL_S_NOT_OK |
+			       (cs->st == WIM_CH_STUCK || cs->st == WIM_CH_DEAD ? PL_S_FAULTY : 0);
+	}
+	if (idle && !fault) {
+		double alpha = k->zero_alpha;
+		double dev = v - cs->zero;
+		if (cs->n_idle < k->zero_n) {
+			alpha = 1.0 / (double)(cs->n_idle + 1);
+		} else if (dev * dev > PL_ZERO_CLIP2 * (cs->var + PL_ZERO_SD_MIN2)) {
+			/* a spike moves the zero and the noise by a bounded step only: one wild
+			 * sample must not blind the detection for minutes */
+			dev = copysign(sqrt(PL_ZERO_CLIP2 * (cs->var + PL_ZERO_SD_MIN2)), dev);
+		}
+		cs->zero += alpha * dev;
+		cs->var += alpha * (dev * dev - cs->var);
+		cs->n_idle++;
+	}
+	*fc = (float)(v - cs->zero);
+	*condp = *fc;
+	return 1;
+}
+
+/* The bearings over a chunk: raw and conditioned values into the ring, health, zero tracking
+ * on the samples that idle[] marks, the lane sum per sample. Two channels go through one loop:
+ * each one's zero tracking is a chain of dependent operations per sample, and two independent
+ * chains side by side take little more time than one. The lane sum adds the channels in their
+ * order, as one at a time would. */
 static void lane_bearing_columns(struct pl_lane *l, const struct pl_src *src, size_t i0, int n,
 				 const uint8_t *idle, double *sum, uint8_t *fl)
 {
 	const size_t ns = (size_t)l->n_slots, ring_n = l->ring_n;
-	const double zero_alpha = l->zero_alpha;
-	const uint64_t zero_n = l->zero_n, stuck_n = l->stuck_n, hold_n = l->fault_hold_n;
-	const int data_ok = src->data_ok;
-	const uint8_t fault_nan = (uint8_t)((data_ok ? PL_S_SENSOR : 0) | PL_S_FAULTY | PL_S_NOT_OK);
+	const struct col_const k = {
+		.zero_alpha = l->zero_alpha,
+		.zero_n = l->zero_n,
+		.stuck_n = l->stuck_n,
+		.hold_n = l->fault_hold_n,
+		.data_ok = src->data_ok,
+		.fault_nan = (uint8_t)((src->data_ok ? PL_S_SENSOR : 0) | PL_S_FAULTY | PL_S_NOT_OK),
+	};
 	float *const raw0 = l->raw, *const cond0 = l->cond;
 	for (int i = 0; i < n; i++)
 		sum[i] = 0;
-	for (int s = 0; s < l->n_bearings; s++) {
-		struct pl_channel *c = l->chp[s];
-		const double range = c->range_kn;
-		double val[PL_CHUNK];
-		src_column(src, s, i0, n, val);
-		double zero = c->zero_kn, var = c->var_kn2;
-		uint64_t n_idle = c->n_idle, same_run = c->same_run, good_run = c->good_run, n_bad = 0;
-		float last = c->last_value;
-		enum wim_channel_status st = c->status;
+	for (int s = 0; s < l->n_bearings; s += 2) {
+		const int pair = s + 1 < l->n_bearings;
+		struct pl_channel *c0 = l->chp[s], *c1 = pair ? l->chp[s + 1] : NULL;
+		const double range0 = c0->range_kn, range1 = pair ? c1->range_kn : 0;
+		double val0[PL_CHUNK], val1[PL_CHUNK];
+		struct col_state cs0, cs1 = { 0 };
+		src_column(src, s, i0, n, val0);
+		col_load(&cs0, c0);
+		if (pair) {
+			src_column(src, s + 1, i0, n, val1);
+			col_load(&cs1, c1);
+		}
 		size_t pos = l->ring_pos;
 		for (int i = 0; i < n;) {
 			/* the samples up to the ring's end are contiguous, a slot row apart */
 			int run = ring_n - pos < (size_t)(n - i) ? (int)(ring_n - pos) : n - i;
 			float *rawp = raw0 + pos * ns + (size_t)s, *condp = cond0 + pos * ns + (size_t)s;
 			pos = pos + (size_t)run == ring_n ? 0 : pos + (size_t)run;
-			for (int end = i + run; i < end; i++, rawp += ns, condp += ns) {
-				double v = val[i];
-				float fv = (float)v;
-				*rawp = fv;
-				/* one comparison for the common case; NaN and saturation are told apart
-				 * after it */
-				int fault = 0;
-				if (!(fabs(v) < range)) {
-					if (!isfinite(v)) {
-						st = data_ok ? WIM_CH_NAN : WIM_CH_MISSING;
-						n_bad++;
-						good_run = 0;
-						*condp = 0;
-						fl[i] |= fault_nan;
-						continue;
-					}
-					st = WIM_CH_SATURATED;
-					n_bad++;
-					fl[i] |= PL_S_SATURATED;
-					fault = 1;
+			float fc0, fc1;
+			if (pair)
+				for (int end = i + run; i < end; i++, rawp += ns, condp += ns) {
+					int ok0 = col_sample(&cs0, &k, range0, val0[i], idle[i], rawp, condp,
+							     &fl[i], &fc0);
+					int ok1 = col_sample(&cs1, &k, range1, val1[i], idle[i], rawp + 1,
+							     condp + 1, &fl[i], &fc1);
+					double acc = sum[i];
+					if (ok0)
+						acc += fc0;
+					if (ok1)
+						acc += fc1;
+					sum[i] = acc;
 				}
-				/* real channels are never constant for seconds: noise alone moves them */
-				if (fv == last) {
-					if (++same_run > stuck_n) {
-						st = fv == 0 ? WIM_CH_DEAD : WIM_CH_STUCK;
-						n_bad++;
-						fault = 1;
-					}
-				} else {
-					same_run = 0;
-					last = fv;
-				}
-				/* a fault ends after PL_FAULT_HOLD_S of clean data (a glitch must not flag
-				 * the lane's records for ever); the events it touched keep their flag. A
-				 * fault has just made the status bad, so a good status means no fault. */
-				if (st != WIM_CH_OK && st != WIM_CH_NOISY) {
-					if (fault)
-						good_run = 0;
-					else if (++good_run >= hold_n)
-						st = WIM_CH_OK;
-					if (st != WIM_CH_OK)
-						fl[i] |=
-							PL_S_NOT_OK |
-							(st == WIM_CH_STUCK || st == WIM_CH_DEAD ? PL_S_FAULTY
-												 : 0);
-				}
-				if (idle[i] && !fault) {
-					double alpha = zero_alpha;
-					double dev = v - zero;
-					if (n_idle < zero_n) {
-						alpha = 1.0 / (double)(n_idle + 1);
-					} else if (dev * dev > PL_ZERO_CLIP2 * (var + PL_ZERO_SD_MIN2)) {
-						/* a spike moves the zero and the noise by a bounded step
-						 * only: one wild sample must not blind the detection for
-						 * minutes */
-						dev = copysign(sqrt(PL_ZERO_CLIP2 * (var + PL_ZERO_SD_MIN2)),
-							       dev);
-					}
-					zero += alpha * dev;
-					var += alpha * (dev * dev - var);
-					n_idle++;
-				}
-				float fc = (float)(v - zero);
-				*condp = fc;
-				sum[i] += fc;
-			}
+			else
+				for (int end = i + run; i < end; i++, rawp += ns, condp += ns)
+					if (col_sample(&cs0, &k, range0, val0[i], idle[i], rawp, condp,
+						       &fl[i], &fc0))
+						sum[i] += fc0;
 		}
-		c->zero_kn = zero;
-		c->var_kn2 = var;
-		c->n_idle = n_idle;
-		c->same_run = same_run;
-		c->good_run = good_run;
-		c->last_value = last;
-		c->status = st;
-		c->bad_samples += n_bad;
+		col_store(&cs0, c0);
+		if (pair)
+			col_store(&cs1, c1);
 	}
 }
 
