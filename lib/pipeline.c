@@ -239,12 +239,6 @@ static inline uint32_t le32(const uint8_t *q)
 	return (uint32_t)q[0] | ((uint32_t)q[1] << 8) | ((uint32_t)q[2] << 16) | ((uint32_t)q[3] << 24);
 }
 
-static void channel_fault(struct pl_channel *c, enum wim_channel_status s)
-{
-	c->status = s;
-	c->bad_samples++;
-}
-
 /* Where a run of a lane's samples comes from: a frame's payload (each slot's column, scale and
  * offset), or nothing (a hole: every value missing). */
 struct pl_src {
@@ -289,44 +283,57 @@ enum {
 };
 #define PL_CHUNK 256 /* samples per chunk; the ring keeps PL_RING_S beyond the longest event */
 
-/* The gap sensor over a chunk: total opening in mm, slowly filtered. */
+/* The gap sensor over a chunk: total opening in mm, slowly filtered (time constant 1 s). Its
+ * state lives in locals over the loop, as the bearings' does (lane_bearing_columns). */
 static void lane_gap_column(struct wim_pipeline *p, struct pl_lane *l, const struct pl_src *src, size_t i0,
 			    int n, uint8_t *fl)
 {
 	const struct wim_processing_cfg *pc = &p->cfg->processing;
-	int gs = l->n_bearings;
-	size_t pos = l->ring_pos, ns = (size_t)l->n_slots;
+	const int gs = l->n_bearings;
+	const size_t ns = (size_t)l->n_slots, ring_n = l->ring_n;
+	const double alpha = l->dt / 1.0, lo = pc->gap_min_mm, hi = pc->gap_max_mm;
 	struct pl_channel *c = l->chp[gs];
+	float *const raw = l->raw + gs, *const cond = l->cond + gs;
+	size_t pos = l->ring_pos;
 	double val[PL_CHUNK];
-	if (c)
-		src_column(src, gs, i0, n, val);
-	for (int i = 0; i < n; i++) {
-		float *raw = l->raw + pos * ns, *cond = l->cond + pos * ns;
-		if (c) {
-			double v = val[i];
-			raw[gs] = (float)v;
-			cond[gs] = (float)v;
-			if (isfinite(v) && v >= pc->gap_min_mm && v <= pc->gap_max_mm) {
-				double alpha = l->dt / 1.0;
-				if (!l->gap_ok) {
-					l->gap_filt_mm = v;
-					l->gap_ok = 1;
-				}
-				l->gap_filt_mm += alpha * (v - l->gap_filt_mm);
-				c->status = WIM_CH_OK;
-			} else {
-				channel_fault(c, isfinite(v) ? WIM_CH_STUCK : WIM_CH_NAN);
-				l->gap_ok = 0;
-			}
-		} else {
-			raw[gs] = cond[gs] = NAN;
-			l->gap_ok = 0;
-		}
-		if (!l->gap_ok)
+	if (!c) {
+		for (int i = 0; i < n; i++) {
+			raw[pos * ns] = cond[pos * ns] = NAN;
 			fl[i] |= PL_S_GAP_BAD;
-		if (++pos == l->ring_n)
+			if (++pos == ring_n)
+				pos = 0;
+		}
+		l->gap_ok = 0;
+		return;
+	}
+	src_column(src, gs, i0, n, val);
+	double filt = l->gap_filt_mm;
+	int ok = l->gap_ok;
+	enum wim_channel_status st = c->status;
+	uint64_t n_bad = 0;
+	for (int i = 0; i < n; i++) {
+		double v = val[i];
+		raw[pos * ns] = cond[pos * ns] = (float)v;
+		if (isfinite(v) && v >= lo && v <= hi) {
+			if (!ok) {
+				filt = v;
+				ok = 1;
+			}
+			filt += alpha * (v - filt);
+			st = WIM_CH_OK;
+		} else {
+			st = isfinite(v) ? WIM_CH_STUCK : WIM_CH_NAN;
+			n_bad++;
+			ok = 0;
+			fl[i] |= PL_S_GAP_BAD;
+		}
+		if (++pos == ring_n)
 			pos = 0;
 	}
+	l->gap_filt_mm = filt;
+	l->gap_ok = ok;
+	c->status = st;
+	c->bad_samples += n_bad;
 }
 
 /* One bearing channel's running state over a chunk, in locals (the build has no strict
@@ -525,8 +532,10 @@ static void lane_rezero(struct pl_lane *l)
 /* Which samples of a chunk, from i on, track the zero if the lane's event state stays. */
 static void idle_mask(const struct pl_lane *l, int i, int n, uint8_t *idle)
 {
+	const int in_event = l->in_event;
+	const int64_t quiet_until = l->ev_quiet_until_k;
 	for (int64_t k = l->k; i < n; i++, k++)
-		idle[i] = !l->in_event && k >= l->ev_quiet_until_k;
+		idle[i] = !in_event && k >= quiet_until;
 }
 
 /* n <= PL_CHUNK samples of a lane, src's samples i0... The channels are processed a column at a
@@ -577,6 +586,40 @@ static void lane_chunk(struct wim_pipeline *p, struct pl_lane *l, const struct p
 			l->k = k;
 			l->ring_pos = rp;
 			if (!opens)
+				break;
+		} else {
+			/* An event's run, likewise in locals: the marks, the event's flags and its
+			 * last loud sample, up to the sample that closes the event (or cuts it),
+			 * which goes on below. */
+			int64_t k = l->k, last = l->ev_last_above_k;
+			const int64_t start = l->ev_start_k, quiet = l->quiet_k, max_k = l->max_event_k;
+			size_t rp = l->ring_pos, rn = l->ring_n;
+			uint8_t *const badp = l->bad;
+			const double thr = l->thr_off_kn;
+			uint32_t evf = l->ev_flags;
+			for (; i < n; i++) {
+				int64_t last_i = fabs(sum[i]) > thr ? k : last;
+				if (k + 1 - last_i > quiet || k + 1 - start > max_k)
+					break;
+				last = last_i;
+				uint8_t f = fl[i];
+				uint8_t bad = (uint8_t)((f & PL_S_SENSOR ? PL_BAD_SENSOR : 0) | gap_bad);
+				badp[rp] = bad;
+				if (f & PL_S_SATURATED)
+					evf |= WIM_FLAG_SATURATED;
+				if (f & (PL_S_SENSOR | PL_S_FAULTY))
+					evf |= WIM_FLAG_SENSOR_FAULT;
+				if (bad & PL_BAD_DATA_GAP)
+					evf |= WIM_FLAG_DATA_GAP;
+				k++;
+				if (++rp == rn)
+					rp = 0;
+			}
+			l->k = k;
+			l->ring_pos = rp;
+			l->ev_last_above_k = last;
+			l->ev_flags = evf;
+			if (i == n)
 				break;
 		}
 		int was_in_event = l->in_event;
