@@ -440,10 +440,11 @@ static inline __attribute__((always_inline)) int col_sample(struct col_state *cs
 }
 
 /* The bearings over a chunk: raw and conditioned values into the ring, health, zero tracking
- * on the samples that idle[] marks, the lane sum per sample. Two channels go through one loop:
- * each one's zero tracking is a chain of dependent operations per sample, and two independent
- * chains side by side take little more time than one. The lane sum adds the channels in their
- * order, as one at a time would. */
+ * on the samples that idle[] marks, the lane sum per sample. A bar's two load cells (slots 2b
+ * and 2b + 1; every bar has both, pipeline set-up) go through one loop: each one's zero tracking
+ * is a chain of dependent operations per sample, and two independent chains side by side take
+ * little more time than one. The lane sum adds the channels in their order, as one at a time
+ * would. */
 static void lane_bearing_columns(struct pl_lane *l, const struct pl_src *src, size_t i0, int n,
 				 const uint8_t *idle, double *sum, uint8_t *fl)
 {
@@ -459,47 +460,37 @@ static void lane_bearing_columns(struct pl_lane *l, const struct pl_src *src, si
 	float *const raw0 = l->raw, *const cond0 = l->cond;
 	for (int i = 0; i < n; i++)
 		sum[i] = 0;
-	for (int s = 0; s < l->n_bearings; s += 2) {
-		const int pair = s + 1 < l->n_bearings;
-		struct pl_channel *c0 = l->chp[s], *c1 = pair ? l->chp[s + 1] : NULL;
-		const double range0 = c0->range_kn, range1 = pair ? c1->range_kn : 0;
+	for (int s = 0; s + 1 < l->n_bearings; s += 2) {
+		struct pl_channel *c0 = l->chp[s], *c1 = l->chp[s + 1];
+		const double range0 = c0->range_kn, range1 = c1->range_kn;
 		double val0[PL_CHUNK], val1[PL_CHUNK];
-		struct col_state cs0, cs1 = { 0 };
+		struct col_state cs0, cs1;
 		src_column(src, s, i0, n, val0);
+		src_column(src, s + 1, i0, n, val1);
 		col_load(&cs0, c0);
-		if (pair) {
-			src_column(src, s + 1, i0, n, val1);
-			col_load(&cs1, c1);
-		}
+		col_load(&cs1, c1);
 		size_t pos = l->ring_pos;
 		for (int i = 0; i < n;) {
 			/* the samples up to the ring's end are contiguous, a slot row apart */
 			int run = ring_n - pos < (size_t)(n - i) ? (int)(ring_n - pos) : n - i;
 			float *rawp = raw0 + pos * ns + (size_t)s, *condp = cond0 + pos * ns + (size_t)s;
 			pos = pos + (size_t)run == ring_n ? 0 : pos + (size_t)run;
-			float fc0, fc1;
-			if (pair)
-				for (int end = i + run; i < end; i++, rawp += ns, condp += ns) {
-					int ok0 = col_sample(&cs0, &k, range0, val0[i], idle[i], rawp, condp,
-							     &fl[i], &fc0);
-					int ok1 = col_sample(&cs1, &k, range1, val1[i], idle[i], rawp + 1,
-							     condp + 1, &fl[i], &fc1);
-					double acc = sum[i];
-					if (ok0)
-						acc += fc0;
-					if (ok1)
-						acc += fc1;
-					sum[i] = acc;
-				}
-			else
-				for (int end = i + run; i < end; i++, rawp += ns, condp += ns)
-					if (col_sample(&cs0, &k, range0, val0[i], idle[i], rawp, condp,
-						       &fl[i], &fc0))
-						sum[i] += fc0;
+			for (int end = i + run; i < end; i++, rawp += ns, condp += ns) {
+				float fc0, fc1;
+				int ok0 = col_sample(&cs0, &k, range0, val0[i], idle[i], rawp, condp, &fl[i],
+						     &fc0);
+				int ok1 = col_sample(&cs1, &k, range1, val1[i], idle[i], rawp + 1, condp + 1,
+						     &fl[i], &fc1);
+				double acc = sum[i];
+				if (ok0)
+					acc += fc0;
+				if (ok1)
+					acc += fc1;
+				sum[i] = acc;
+			}
 		}
 		col_store(&cs0, c0);
-		if (pair)
-			col_store(&cs1, c1);
+		col_store(&cs1, c1);
 	}
 }
 
