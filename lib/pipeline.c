@@ -356,8 +356,15 @@ struct col_const {
 
 static inline void col_load(struct col_state *cs, const struct pl_channel *c)
 {
-	*cs = (struct col_state){ c->zero_kn,  c->var_kn2, c->n_idle,	  c->same_run,
-				  c->good_run, 0,	   c->last_value, c->status };
+	*cs = (struct col_state){
+		.zero = c->zero_kn,
+		.var = c->var_kn2,
+		.n_idle = c->n_idle,
+		.same_run = c->same_run,
+		.good_run = c->good_run,
+		.last = c->last_value,
+		.st = c->status,
+	};
 }
 
 static inline void col_store(const struct col_state *cs, struct pl_channel *c)
