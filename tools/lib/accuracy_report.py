@@ -872,7 +872,9 @@ def cmd_doc(a):
       "`tests/unit/test_accuracy.c`.\n")
     w("- Floor of a group: root-sum-square of its axles' σ (the spectral output has no cross-spectra "
       "between axles, so a group's floor is understated where its axles bounce together).\n")
-    w("- Throughput of `wim-process` on these captures: " + "; ".join(
+    w("- Throughput of `wim-process` on these captures: one wall-clock run each, start-up, `--health` and "
+      "the records included (the throughput benchmark takes CPU time over several runs: "
+      "[performance.md](performance.md)): " + "; ".join(
         throughput(work, r, m) for r in roads for m in methods[:1]) + ".\n\n")
     w("## Reproduce\n\n")
     w(f"```\n{a.command}            # about {t1 - t0} s here; --keep --work DIR keeps the JSON, CSV and "
