@@ -18,6 +18,7 @@
 #define FINE_MARGIN_M 1.5 /* fine stepping from this far before the joint edge */
 #define DONE_MARGIN_M 1.0 /* a passage ends when its last axle is this far beyond the joint */
 #define ENVELOPE_PATCH_M 0.2
+#define CENTROID_MIN_N 1.0 /* the load centroid is followed while the lamellae carry more */
 
 struct tyre {
 	int lane_index; /* segment it rolls on, -1 if none */
@@ -42,6 +43,11 @@ struct active {
 	/* Σ load and Σ load · t (s after the passage's joint time) per lamella, for the moments */
 	double lam_w[WIM_VEH_MAX_AXLES][WIM_MAX_LAMELLAE], lam_t[WIM_VEH_MAX_AXLES][WIM_MAX_LAMELLAE];
 	int n_on[WIM_VEH_MAX_AXLES];
+	/* the applied loads' centroid along the direction of travel at the last step (m, s after
+	 * the passage's joint time), and its passages over the middle lamella's gap centres */
+	double cen_y[WIM_VEH_MAX_AXLES], cen_t[WIM_VEH_MAX_AXLES];
+	double cen_pass[WIM_VEH_MAX_AXLES][2];
+	bool cen_seen[WIM_VEH_MAX_AXLES], cen_found[WIM_VEH_MAX_AXLES][2];
 	int lanes_mask;
 	int parked;
 };
@@ -299,6 +305,42 @@ static int activate(struct wim_rig *r, const struct wim_passage *ps, struct wim_
 	return 0;
 }
 
+/* The applied loads' centroid along the direction of travel, s_j of lamella j as in
+ * moments_speed_kmh, for axle i at time t_s, lam_n its loads per lamella now: each upward
+ * passage over a gap centre of the middle lamella (∓pitch/2), the first of each, interpolated
+ * linearly between steps. */
+static void centroid_step(const struct wim_rig *r, struct active *a, int i, const double *lam_n, double t_s)
+{
+	const struct wim_joint_geometry *g = &r->lanes[0].geom;
+	double pitch = g->lamella_width_m + r->lanes[0].gap_m, tot = 0, mom = 0;
+	for (int j = 0; j < g->n_lamellae; j++) {
+		tot += lam_n[j];
+		mom += g->direction * (j - 0.5 * (g->n_lamellae - 1)) * pitch * lam_n[j];
+	}
+	if (!(tot > CENTROID_MIN_N))
+		return;
+	double y = mom / tot;
+	if (a->cen_seen[i])
+		for (int k = 0; k < 2; k++) {
+			double c = (k - 0.5) * pitch, y0 = a->cen_y[i];
+			if (!a->cen_found[i][k] && y0 < c && y >= c) {
+				a->cen_pass[i][k] = a->cen_t[i] + (c - y0) / (y - y0) * (t_s - a->cen_t[i]);
+				a->cen_found[i][k] = true;
+			}
+		}
+	a->cen_y[i] = y;
+	a->cen_t[i] = t_s;
+	a->cen_seen[i] = true;
+}
+
+/* the load centroid principle's speed (centroid_step's passages), 0 where one is missing */
+static double centroid_speed_kmh(const struct wim_rig *r, const struct active *a, int i)
+{
+	double pitch = r->lanes[0].geom.lamella_width_m + r->lanes[0].gap_m;
+	double dt = a->cen_pass[i][1] - a->cen_pass[i][0];
+	return a->cen_found[i][0] && a->cen_found[i][1] && dt > 0 ? pitch / dt * 3.6 : 0;
+}
+
 /* The correction stage's speed from the applied lamella loads (event.c): lamella j at s_j along
  * the direction of travel, its load shared (1/2 ∓ s_j / L_bar) to the front and rear bearings, the
  * first-moment times of the two sums, v = K / (t̄_rear − t̄_front) (wim_joint_moment_k_m); with
@@ -371,6 +413,7 @@ static void finish_truth(const struct wim_rig *r, const struct active *a, struct
 			}
 			ax->mean_kn = ax->mean_left_kn + ax->mean_right_kn;
 			ax->speed_moments_kmh = moments_speed_kmh(r, a, i);
+			ax->speed_centroid_kmh = centroid_speed_kmh(r, a, i);
 		}
 		t->gvw_kn += ax->static_kn;
 	}
@@ -440,6 +483,7 @@ static int advance_vehicle(struct wim_rig *r, struct active *a, int64_t t_ns)
 		double x = xf - a->pos_m[i];
 		if (!(fabs(x) < half + 0.3) || !touching[i])
 			continue;
+		double lam_n[WIM_MAX_LAMELLAE] = { 0 };
 		for (int side = 0; side < 2; side++) {
 			double f_tyre = a->force[side][i] / a->tps[i];
 			double share = 0;
@@ -455,6 +499,7 @@ static int advance_vehicle(struct wim_rig *r, struct active *a, int64_t t_ns)
 								   f_tyre * pt->share_lamella[j]);
 						ls->loaded = 1;
 						double fj = f_tyre * pt->share_lamella[j];
+						lam_n[j] += fj;
 						a->lam_w[i][j] += fj;
 						a->lam_t[i][j] += fj * tj_s;
 						share += pt->share_lamella[j] / a->tps[i];
@@ -466,6 +511,7 @@ static int advance_vehicle(struct wim_rig *r, struct active *a, int64_t t_ns)
 			a->sum_w[side][i] += share;
 		}
 		a->n_on[i]++;
+		centroid_step(r, a, i, lam_n, tj_s);
 	}
 	return 0;
 }

@@ -11,14 +11,15 @@ char *wim_truth_to_json(const struct wim_truth_vehicle *t)
 	json_t *axles = json_array();
 	for (int i = 0; i < t->n_axles; i++) {
 		const struct wim_truth_axle *a = &t->axles[i];
-		json_t *ax = json_pack("{s:f,s:f,s:I,s:f,s:f,s:f,s:f,s:f,s:i,s:f,s:f,s:f,s:i,s:f}",
+		json_t *ax = json_pack("{s:f,s:f,s:I,s:f,s:f,s:f,s:f,s:f,s:i,s:f,s:f,s:f,s:i,s:f,s:f}",
 				       "position_m", a->position_m, "spacing_m", a->spacing_m, "t_ns",
 				       (json_int_t)a->t_ns, "static_kn", a->static_kn, "static_left_kn",
 				       a->static_left_kn, "static_right_kn", a->static_right_kn, "y_left_m",
 				       a->y_left_m, "y_right_m", a->y_right_m, "tyres_per_side",
 				       a->tyres_per_side, "mean_kn", a->mean_kn, "mean_left_kn",
 				       a->mean_left_kn, "mean_right_kn", a->mean_right_kn, "samples_on_joint",
-				       a->samples_on_joint, "speed_moments_kmh", a->speed_moments_kmh);
+				       a->samples_on_joint, "speed_moments_kmh", a->speed_moments_kmh,
+				       "speed_centroid_kmh", a->speed_centroid_kmh);
 		json_array_append_new(axles, ax);
 	}
 	json_t *lanes = json_array();
@@ -104,6 +105,7 @@ int wim_truth_from_json(const char *line, size_t len, struct wim_truth_vehicle *
 		ax->mean_right_kn = num(a, "mean_right_kn");
 		ax->samples_on_joint = (int)json_integer_value(json_object_get(a, "samples_on_joint"));
 		ax->speed_moments_kmh = num(a, "speed_moments_kmh"); /* absent in older files: 0 */
+		ax->speed_centroid_kmh = num(a, "speed_centroid_kmh"); /* likewise */
 	}
 	r = 0;
 out:

@@ -2,9 +2,10 @@
 """speed_errors.py: where the speed errors of a capture's records lie (docs/correction.md, "tried
 and not kept"): vehicle speeds against the rig's truth per vehicle type, and the axles' own speeds
 (axles of 20 kN or more) per position in their group (single, a group's first, middle and last;
-a group is axles closer than GROUP_M) and per 20 km/h band, beside the principle's speed (the
-truth's `speed_moments_kmh`: the moments of the loads the tyres put on the lamellae, the joint's
-dynamics left out). A record matches a passage of its lane whose first axle is within 50 ms and
+a group is axles closer than GROUP_M) and per 20 km/h band, beside the two principles' speeds
+from the loads the tyres put on the lamellae, the joint's dynamics left out: the moments
+(`speed_moments_kmh`) and the load centroid's passages (`speed_centroid_kmh`, 0 in older truth
+files). A record matches a passage of its lane whose first axle is within 50 ms and
 which has as many axles. Reads any number of TRUTH RECORDS pairs, e.g. the benchmark's work
 directory (`tools/accuracy-bench --keep --work DIR`: DIR/b.truth.jsonl DIR/b-area.jsonl).
 
@@ -69,6 +70,7 @@ def main():
         ap.error("TRUTH and RECORDS come in pairs")
     veh = collections.defaultdict(list)
     ax = collections.defaultdict(list)
+    prin = collections.defaultdict(list)  # the principles' vehicle speed: the mean of its axles'
     n_pass = n_match = 0
     for tf, rf in zip(a.files[0::2], a.files[1::2]):
         truth = load(tf)
@@ -81,28 +83,40 @@ def main():
             e = 100.0 * (r["speed_kmh"] / v - 1)
             veh[t["vehicle"]].append(e)
             veh["all"].append(e)
+            for what, key in (("moments", "speed_moments_kmh"), ("centroid", "speed_centroid_kmh")):
+                s = [x[key] for x in t["axles"] if x.get(key, 0) > 0]
+                if s:
+                    prin[what].append(100.0 * (sum(s) / len(s) / v - 1))
             band = "%3d-%3d" % (v // 20 * 20, v // 20 * 20 + 20)
             for i, (ta, ra) in enumerate(zip(t["axles"], r["axles"])):
                 if ta["static_kn"] < 20:
                     continue
                 pos = position(t["axles"], i)
                 ax[(band, pos, "measured")].append(100.0 * (ra["speed_kmh"] / v - 1))
-                ax[(band, pos, "principle")].append(100.0 * (ta["speed_moments_kmh"] / v - 1))
+                ax[(band, pos, "moments")].append(100.0 * (ta["speed_moments_kmh"] / v - 1))
+                if ta.get("speed_centroid_kmh", 0) > 0:
+                    ax[(band, pos, "centroid")].append(100.0 * (ta["speed_centroid_kmh"] / v - 1))
     print("passages at %g-%g km/h: %d, matched with as many axles: %d" % (a.min_kmh, min(a.max_kmh, 999), n_pass,
                                                                          n_match))
     if not n_match:
         return
     print("\nvehicle speed error by type (%):")
-    print("  %-14s %5s %7s %6s %9s" % ("type", "n", "mean", "sd", "within 1"))
+    print("  %-20s %5s %7s %6s %9s" % ("type", "n", "mean", "sd", "within 1"))
     for k in sorted(veh, key=lambda k: (k == "all", k)):
-        print("  %-14s %5d %+7.2f %6.2f %8.1f%%" % ((k,) + stats(veh[k])))
+        print("  %-20s %5d %+7.2f %6.2f %8.1f%%" % ((k,) + stats(veh[k])))
+    for what in ("moments", "centroid"):
+        if prin[what]:
+            print("  %-20s %5d %+7.2f %6.2f %8.1f%%" % (("principle: " + what,) + stats(prin[what])))
     print("\naxle speed error (axles >= 20 kN) by band and position in the group (%):")
-    print("  %-8s %-7s %5s  %-22s %-22s" % ("km/h", "axle", "n", "measured mean / sd", "principle mean / sd"))
+    print("  %-8s %-7s %5s  %-15s %-15s %s" % ("km/h", "axle", "n", "measured", "moments", "centroid"))
+    print("  %-8s %-7s %5s  %-15s %-15s %s" % ("", "", "", "mean / sd", "mean / sd", "mean / sd"))
     order = {"single": 0, "first": 1, "middle": 2, "last": 3}
     for band, pos in sorted({(b, p) for b, p, _ in ax}, key=lambda k: (k[0], order[k[1]])):
-        n, m, sd, _ = stats(ax[(band, pos, "measured")])
-        _, pm, psd, _ = stats(ax[(band, pos, "principle")])
-        print("  %-8s %-7s %5d  %+6.2f / %-13.2f %+6.2f / %.2f" % (band, pos, n, m, sd, pm, psd))
+        cols = []
+        for what in ("measured", "moments", "centroid"):
+            xs = ax.get((band, pos, what))
+            cols.append("%+6.2f / %-6.2f" % stats(xs)[1:3] if xs else "%-15s" % "-")
+        print("  %-8s %-7s %5d  %s %s %s" % ((band, pos, len(ax[(band, pos, "measured")])) + tuple(cols)))
 
 
 if __name__ == "__main__":

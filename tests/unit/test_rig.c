@@ -157,6 +157,11 @@ static void amplification(const char *vehicle, double v_kmh, double *ret_peak, d
 		assert_true(fabs(e) < (v_kmh < 60 ? 0.01 : 0.03));
 		if (v_kmh >= 90)
 			assert_true(e < -0.005);
+		/* the load centroid principle on the same loads: the tyre force cancels in it, so it
+		 * holds at every speed (exact here: the patch keeps its length on this quiet road) */
+		printf("# %s %.0f km/h axle %d: speed from the applied loads' centroid %.3f km/h\n", vehicle,
+		       v_kmh, a, ax->speed_centroid_kmh);
+		assert_true(fabs(ax->speed_centroid_kmh / v_kmh - 1) < 0.002);
 	}
 	*ret_peak = sum_pk / t->n_axles;
 	*ret_resid = sum_res / t->n_axles;

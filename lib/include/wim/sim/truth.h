@@ -27,6 +27,11 @@ struct wim_truth_axle {
 	 * to the front and rear bearings by the lever rule (docs/correction.md); it differs from
 	 * speed_kmh by how the tyre force varies over the crossing. 0 when not on the joint. */
 	double speed_moments_kmh;
+	/* the speed of the load centroid principle with the joint's dynamics removed exactly: the
+	 * centroid of the applied lamella loads along the direction of travel passes the two gap
+	 * centres of the middle lamella pitch / v apart; the tyre force cancels in the centroid.
+	 * 0 when a passage is missing. */
+	double speed_centroid_kmh;
 };
 
 struct wim_truth_vehicle {
