@@ -1023,6 +1023,7 @@ const char *wim_acc_quantity_name(enum wim_acc_quantity q)
 		"ideal_single_static",
 		"ideal_axle_of_group_static",
 		"moments_speed",
+		"centroid_speed",
 	};
 	return (unsigned)q < WIM_ACC_N_QUANTITIES ? n[q] : "?";
 }
@@ -1094,6 +1095,7 @@ static double tolerance_of(const struct wim_acc_options *o, int q)
 		return 100 * o->within_load_rel;
 	case WIM_ACC_SPEED:
 	case WIM_ACC_MOMENTS_SPEED:
+	case WIM_ACC_CENTROID_SPEED:
 		return 100 * o->within_speed_rel;
 	case WIM_ACC_SPACING:
 		return 100 * o->within_spacing_rel;
@@ -1430,14 +1432,22 @@ int wim_acc_evaluate(const struct wim_truth_vehicle *truth, int nt, const struct
 			continue;
 		if ((e = add_sample(&v, WIM_ACC_SPEED, b, rel_pct(rec[j].speed_kmh, t->speed_kmh), NAN)))
 			goto free_match;
-		double mw = 0, mv = 0;
-		for (int a = 0; a < t->n_axles; a++)
+		double mw = 0, mv = 0, cw = 0, cv = 0;
+		for (int a = 0; a < t->n_axles; a++) {
 			if (t->axles[a].speed_moments_kmh > 0) {
 				mw += t->axles[a].static_kn;
 				mv += t->axles[a].static_kn * t->axles[a].speed_moments_kmh;
 			}
+			if (t->axles[a].speed_centroid_kmh > 0) {
+				cw += t->axles[a].static_kn;
+				cv += t->axles[a].static_kn * t->axles[a].speed_centroid_kmh;
+			}
+		}
 		if (mw > 0 &&
 		    (e = add_sample(&v, WIM_ACC_MOMENTS_SPEED, b, rel_pct(mv / mw, t->speed_kmh), NAN)))
+			goto free_match;
+		if (cw > 0 &&
+		    (e = add_sample(&v, WIM_ACC_CENTROID_SPEED, b, rel_pct(cv / cw, t->speed_kmh), NAN)))
 			goto free_match;
 		if (rec[j].n_axles == t->n_axles && m.truth_status[i] != WIM_ACC_T_MERGED &&
 		    (e = vehicle_errors(t, &rec[j], b, o, fl, sink, &v, &c->offset_skipped)))

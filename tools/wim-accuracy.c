@@ -313,6 +313,11 @@ static void print_kinematics(const struct dataset *ds, int n_ds)
 		  "principle with the joint's dynamics removed exactly, uncalibrated: the truth's "
 		  "speed_moments_kmh; %, within ±1 %)",
 		  2 },
+		{ WIM_ACC_CENTROID_SPEED,
+		  "Speed from the centroid of the loads the tyres apply to the lamellae (its passages over "
+		  "the gap centres, the joint's dynamics removed exactly: the truth's speed_centroid_kmh; "
+		  "%, within ±1 %)",
+		  2 },
 		{ WIM_ACC_SPACING, "Axle spacing error (%, within ±2 %)", 2 },
 		{ WIM_ACC_OFFSET,
 		  "Lateral offset error per axle (m, against the centroid of the tyre forces; within ±0.05 "
@@ -320,8 +325,9 @@ static void print_kinematics(const struct dataset *ds, int n_ds)
 		  3 },
 	};
 	for (size_t i = 0; i < WIM_ARRAY_SIZE(t); i++) {
-		if (t[i].q == WIM_ACC_MOMENTS_SPEED && ds[0].rep->overall.q[t[i].q].n == 0)
-			continue; /* a truth file without speed_moments_kmh */
+		if ((t[i].q == WIM_ACC_MOMENTS_SPEED || t[i].q == WIM_ACC_CENTROID_SPEED) &&
+		    ds[0].rep->overall.q[t[i].q].n == 0)
+			continue; /* a truth file without speed_moments_kmh or speed_centroid_kmh */
 		printf("\n%s\n", t[i].title);
 		const char *cols = "     n    mean      sd  p95|e| within";
 		print_header(ds, n_ds, cols, (int)strlen(cols));

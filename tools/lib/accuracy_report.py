@@ -568,15 +568,17 @@ def counts_table(reps, methods):
 
 def kin_table(rep):
     header = ["band (km/h)", "speed n", "speed mean ± sd (%)", "p95 \\|e\\| (%)", "within ±1 %",
-              "principle mean ± sd (%)", "spacing n", "spacing mean ± sd (%)", "within ±2 %", "offset n",
+              "moments principle mean ± sd (%)", "centroid principle mean ± sd, within ±1 %", "spacing n", "spacing mean ± sd (%)", "within ±2 %", "offset n",
               "offset mean ± sd (m)", "p95 \\|e\\| (m)", "within ±5 cm"]
     rows = []
     for b in bands_of(rep):
         s, p, o = b["q"]["speed"], b["q"]["spacing"], b["q"]["offset"]
         m = b["q"].get("moments_speed") or {"n": 0}
         mom = f"{f(m['mean'])} ± {f(m['sd'])}" if m["n"] else "–"
+        c = b["q"].get("centroid_speed") or {"n": 0}
+        cen = f"{f(c['mean'])} ± {f(c['sd'])}, {fp(c['within'])}" if c["n"] else "–"
         rows.append([band_label(b), s["n"], f"{f(s['mean'])} ± {f(s['sd'])}", f(s["p95_abs"]), fp(s["within"]),
-                     mom, p["n"], f"{f(p['mean'])} ± {f(p['sd'])}", fp(p["within"]), o["n"],
+                     mom, cen, p["n"], f"{f(p['mean'])} ± {f(p['sd'])}", fp(p["within"]), o["n"],
                      f"{f(o['mean'], 3)} ± {f(o['sd'], 3)}", f(o["p95_abs"], 3), fp(o["within"])])
     return table(header, rows)
 
@@ -832,12 +834,15 @@ def cmd_doc(a):
         w(problems_table(work, r, default, reps[r][default]))
         w(f"\n### Speed, axle spacing and lateral offset (`{default}`)\n\n")
         w("Offset: per axle, the record's `lateral_offset_m` against the centroid of the true "
-          "instantaneous wheel forces, for records on the passage's own lane. Principle: the speed "
-          "that the first moments of the loads the tyres apply to the lamellae give (the truth's "
-          "`speed_moments_kmh`, load-weighted over the axles, uncalibrated): the measuring principle "
+          "instantaneous wheel forces, for records on the passage's own lane. Moments principle: the "
+          "speed that the first moments of the loads the tyres apply to the lamellae give (the "
+          "truth's `speed_moments_kmh`, load-weighted over the axles, uncalibrated): the moments "
           "with the joint's dynamics removed exactly. Its mean is the joint's bias, which the speed "
           "factor removes; its sd is what the tyre force's variation over the crossing leaves, "
-          "which no removal of the joint's dynamics can.\n\n")
+          "which no removal of the joint's dynamics from the moments can. Centroid principle: the "
+          "same loads' centroid passing the gap centres (`speed_centroid_kmh`, likewise), in which "
+          "the tyre force cancels: what the load centroid could reach with the joint's dynamics "
+          "removed from it (docs/correction.md).\n\n")
         w(kin_table(reps[r][default]))
         if any(reps[r][m]["overall"]["q"]["speed"]["mean"] != reps[r][default]["overall"]["q"]["speed"]["mean"]
                for m in methods):

@@ -229,7 +229,11 @@ enum wim_acc_quantity {
 	 * vehicles as WIM_ACC_SPEED; %, uncalibrated (its mean is the joint's bias the speed factor
 	 * removes, its sd what no removal of the joint's dynamics can) */
 	WIM_ACC_MOMENTS_SPEED = 15,
-	WIM_ACC_N_QUANTITIES = 16,
+	/* the load centroid principle on the same loads (the truth's speed_centroid_kmh, likewise
+	 * weighted): the tyre force cancels in it, so its sd is what removing the joint's dynamics
+	 * from the centroid could reach */
+	WIM_ACC_CENTROID_SPEED = 16,
+	WIM_ACC_N_QUANTITIES = 17,
 };
 
 struct wim_acc_stat {
