@@ -58,6 +58,8 @@ test('accuracy-regression', find_program('regression/accuracy.sh'),
 bench_joint = executable('bench_joint', 'bench/bench_joint.c', dependencies : [wim_dep])
 # the dynamic-load floor per vehicle type and the spectral/time-domain agreement matrix
 spectral_table = executable('spectral_table', 'bench/spectral_table.c', dependencies : [wim_dep])
+# how well a linear model driven by the applied lamella loads explains the bearing sums
+joint_model_fit = executable('joint_model_fit', 'bench/joint_model_fit.c', dependencies : [wim_dep, lapacke_dep])
 
 clang_format = find_program('clang-format', required : false)
 if clang_format.found()

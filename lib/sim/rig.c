@@ -70,6 +70,7 @@ struct lane_state {
 	struct wim_rng noise;
 	float *frame;
 	double scale[CH_PER_LANE_MAX];
+	double lamella_n[WIM_MAX_LAMELLAE]; /* the loads applied this sample (wim_rig_sink.loads) */
 };
 
 struct wim_rig {
@@ -500,6 +501,7 @@ static int advance_vehicle(struct wim_rig *r, struct active *a, int64_t t_ns)
 						ls->loaded = 1;
 						double fj = f_tyre * pt->share_lamella[j];
 						lam_n[j] += fj;
+						ls->lamella_n[j] += fj;
 						a->lam_w[i][j] += fj;
 						a->lam_t[i][j] += fj * tj_s;
 						share += pt->share_lamella[j] / a->tps[i];
@@ -639,6 +641,7 @@ int wim_rig_run(struct wim_rig *r, int64_t t_end_ns, const struct wim_rig_sink *
 		for (int l = 0; l < r->n_lanes; l++) {
 			wim_joint_clear_loads(r->lanes[l].joint);
 			r->lanes[l].loaded = 0;
+			memset(r->lanes[l].lamella_n, 0, sizeof(r->lanes[l].lamella_n));
 		}
 		for (int i = 0; i < r->n_active;) {
 			struct active *a = &r->active[i];
@@ -679,6 +682,15 @@ int wim_rig_run(struct wim_rig *r, int64_t t_end_ns, const struct wim_rig_sink *
 				r->stats.joint_steps++;
 			} else {
 				memcpy(ls->bearing_n, ls->preload_n, sizeof(double) * (size_t)ls->n_bearings);
+			}
+			if (sink && sink->loads) {
+				double b[WIM_JOINT_MAX_BEARINGS];
+				for (int c = 0; c < ls->n_bearings; c++)
+					b[c] = ls->bearing_n[c] - ls->preload_n[c];
+				int e = sink->loads(sink->ctx, ls->lane, r->k, ls->lamella_n,
+						    ls->geom.n_lamellae, b, ls->n_bearings);
+				if (e)
+					return e;
 			}
 			float *row = ls->frame + (size_t)r->in_frame * ls->n_ch;
 			for (int c = 0; c < ls->n_bearings; c++)
