@@ -7,10 +7,11 @@
  * plus one second-order section per mode (poles fixed: the joint model's own modes, or the
  * --modes given, e.g. a site's identified ones), numerators by least squares, driven either by
  * the lever-rule front and rear sums of the applied loads (2 inputs) or by the three lamella
- * loads (3 inputs). Fitted on the axles slower than 90 km/h (their crossing and 80 ms after),
- * it prints the residual over the signal (rms) on those and on the faster ones.
+ * loads (3 inputs). Fitted on the axles slower than 90 km/h (their crossing and 80 ms after;
+ * --train-all: on every axle), it prints the residual over the signal (rms) on the axles below
+ * and above 90 km/h.
  *
- * usage: joint_model_fit SCENARIO [DURATION_S] [--modes F:ZETA,F:ZETA,...] */
+ * usage: joint_model_fit SCENARIO [DURATION_S] [--modes F:ZETA,F:ZETA,...] [--train-all] */
 #include <lapacke.h>
 #include <math.h>
 #include <stdio.h>
@@ -27,6 +28,7 @@
 #define MAX_AXLES 20000
 #define AFTER 400 /* samples after an axle's crossing in the fit */
 #define BEFORE 20
+static bool train_all; /* --train-all: fit on every axle, not only the slow ones */
 
 struct lane_data {
 	int lane;
@@ -116,7 +118,7 @@ static void fit(const struct lane_data *d, int per_lamella, const struct wim_mod
 	double slow_len = 0.84 / (90 / 3.6) * rate_hz;
 	size_t rows = 0;
 	for (int a = 0; a < na; a++)
-		if ((double)(a1[a] - a0[a]) >= slow_len && a0[a] > BEFORE && a1[a] + AFTER < n)
+		if ((train_all || (double)(a1[a] - a0[a]) >= slow_len) && a0[a] > BEFORE && a1[a] + AFTER < n)
 			rows += a1[a] + AFTER - (a0[a] - BEFORE);
 	if (rows < (size_t)np) {
 		printf("lane %d: too few slow axles\n", d->lane);
@@ -126,7 +128,7 @@ static void fit(const struct lane_data *d, int per_lamella, const struct wim_mod
 	double *sv = malloc((size_t)np * sizeof(double));
 	size_t r = 0;
 	for (int a = 0; a < na; a++)
-		if ((double)(a1[a] - a0[a]) >= slow_len && a0[a] > BEFORE && a1[a] + AFTER < n)
+		if ((train_all || (double)(a1[a] - a0[a]) >= slow_len) && a0[a] > BEFORE && a1[a] + AFTER < n)
 			for (size_t i = a0[a] - BEFORE; i < a1[a] + AFTER; i++, r++) {
 				for (int p = 0; p < np; p++)
 					A[r * (size_t)np + (size_t)p] = x[p][i];
@@ -135,8 +137,9 @@ static void fit(const struct lane_data *d, int per_lamella, const struct wim_mod
 			}
 	lapack_int rank = 0;
 	LAPACKE_dgelsd(LAPACK_ROW_MAJOR, (lapack_int)rows, np, 2, A, np, B, 2, sv, 1e-10, &rank);
-	printf("lane %d, %s, %s poles (%d): %zu rows, %d parameters, rank %d\n", d->lane,
-	       per_lamella ? "the lamella loads" : "the lever sums", poles, nm, rows, np, (int)rank);
+	printf("lane %d, %s, %s poles (%d), fitted on %s: %zu rows, %d parameters, rank %d\n", d->lane,
+	       per_lamella ? "the lamella loads" : "the lever sums", poles, nm,
+	       train_all ? "every axle" : "the axles below 90 km/h", rows, np, (int)rank);
 	for (int o = 0; o < 2; o++) {
 		double rs[2] = { 0 }, ps[2] = { 0 };
 		int cnt[2] = { 0 };
@@ -168,14 +171,17 @@ out:
 int main(int argc, char **argv)
 {
 	if (argc < 2) {
-		fprintf(stderr, "usage: joint_model_fit SCENARIO [DURATION_S] [--modes F:ZETA,...]\n");
+		fprintf(stderr,
+			"usage: joint_model_fit SCENARIO [DURATION_S] [--modes F:ZETA,...] [--train-all]\n");
 		return 2;
 	}
 	double duration_s = 400;
 	struct wim_mode given[MAX_MODES];
 	int n_given = 0;
 	for (int i = 2; i < argc; i++) {
-		if (!strcmp(argv[i], "--modes") && i + 1 < argc) {
+		if (!strcmp(argv[i], "--train-all")) {
+			train_all = true;
+		} else if (!strcmp(argv[i], "--modes") && i + 1 < argc) {
 			for (char *t = strtok(argv[++i], ","); t && n_given < MAX_MODES;
 			     t = strtok(NULL, ",")) {
 				memset(&given[n_given], 0, sizeof(given[0]));
