@@ -70,7 +70,8 @@ struct lane_state {
 	struct wim_rng noise;
 	float *frame;
 	double scale[CH_PER_LANE_MAX];
-	double lamella_n[WIM_MAX_LAMELLAE]; /* the loads applied this sample (wim_rig_sink.loads) */
+	/* the loads applied this sample by the left and the right wheels (wim_rig_sink.loads) */
+	double lamella_n[2 * WIM_MAX_LAMELLAE];
 };
 
 struct wim_rig {
@@ -501,7 +502,7 @@ static int advance_vehicle(struct wim_rig *r, struct active *a, int64_t t_ns)
 						ls->loaded = 1;
 						double fj = f_tyre * pt->share_lamella[j];
 						lam_n[j] += fj;
-						ls->lamella_n[j] += fj;
+						ls->lamella_n[side * ls->geom.n_lamellae + j] += fj;
 						a->lam_w[i][j] += fj;
 						a->lam_t[i][j] += fj * tj_s;
 						share += pt->share_lamella[j] / a->tps[i];

@@ -6,12 +6,14 @@
  * bearing forces without sensor noise (wim_rig_sink.loads). Models: each sum as a static gain
  * plus one second-order section per mode (poles fixed: the joint model's own modes, or the
  * --modes given, e.g. a site's identified ones), numerators by least squares, driven either by
- * the lever-rule front and rear sums of the applied loads (2 inputs) or by the three lamella
- * loads (3 inputs). Fitted on the axles slower than 90 km/h (their crossing and 80 ms after;
+ * the lever-rule front and rear sums of the applied loads (2 inputs), by the three lamella
+ * loads (3 inputs) or by each wheel's loads on them (6). Fitted on the axles slower than 90 km/h (their
+ * crossing and 80 ms after;
  * --train-all: on every axle), it prints the residual over the signal (rms) on the axles below
  * and above 90 km/h.
  *
- * usage: joint_model_fit SCENARIO [DURATION_S] [--modes F:ZETA,F:ZETA,...] [--train-all] */
+ * usage: joint_model_fit SCENARIO [DURATION_S] [--modes F:ZETA,F:ZETA,...] [--train-all]
+ *        [--runs P/M] */
 #include <lapacke.h>
 #include <math.h>
 #include <stdio.h>
@@ -29,12 +31,16 @@
 #define AFTER 400 /* samples after an axle's crossing in the fit */
 #define BEFORE 20
 static bool train_all; /* --train-all: fit on every axle, not only the slow ones */
+/* --runs P/M: only every M-th run of load from the P-th (0-based): with one vehicle type of two
+ * axles and gaps between the vehicles, its front (0/2) or rear (1/2) axles alone */
+static int runs_p, runs_m = 1;
 
 struct lane_data {
 	int lane;
 	size_t n, cap;
 	double *y[2]; /* front, rear bearing sums, N */
 	double *u[WIM_MAX_LAMELLAE]; /* applied lamella loads, N */
+	double *w[2 * WIM_MAX_LAMELLAE]; /* the same of the left wheels, then of the right ones */
 	double *q[2]; /* their lever-rule front and rear sums */
 	double lever[WIM_MAX_LAMELLAE]; /* the rear bearings' share of lamella j's load */
 	int n_lam;
@@ -61,7 +67,9 @@ static int on_loads(void *ctx, int lane, uint64_t k, const double *lam, int n_la
 			    !(d->q[i] = realloc(d->q[i], cap * sizeof(double))))
 				return -1;
 		for (int j = 0; j < n_lam; j++)
-			if (!(d->u[j] = realloc(d->u[j], cap * sizeof(double))))
+			if (!(d->u[j] = realloc(d->u[j], cap * sizeof(double))) ||
+			    !(d->w[j] = realloc(d->w[j], cap * sizeof(double))) ||
+			    !(d->w[n_lam + j] = realloc(d->w[n_lam + j], cap * sizeof(double))))
 				return -1;
 		d->cap = cap;
 	}
@@ -71,26 +79,29 @@ static int on_loads(void *ctx, int lane, uint64_t k, const double *lam, int n_la
 	for (int i = 0; i < n_b; i++)
 		d->y[i & 1][d->n] += b[i];
 	for (int j = 0; j < n_lam; j++) {
-		d->u[j][d->n] = lam[j];
-		d->q[0][d->n] += (1 - d->lever[j]) * lam[j];
-		d->q[1][d->n] += d->lever[j] * lam[j];
+		double both = lam[j] + lam[n_lam + j];
+		d->w[j][d->n] = lam[j];
+		d->w[n_lam + j][d->n] = lam[n_lam + j];
+		d->u[j][d->n] = both;
+		d->q[0][d->n] += (1 - d->lever[j]) * both;
+		d->q[1][d->n] += d->lever[j] * both;
 	}
 	d->n++;
 	return 0;
 }
 
-/* The least-squares model of a lane's two sums from n_in inputs (the first two lever sums or
- * the lamella loads); prints the residual ratios. */
-static void fit(const struct lane_data *d, int per_lamella, const struct wim_mode *md, int nm, double rate_hz,
+/* The least-squares model of a lane's two sums from its inputs (kind 0: the two lever sums, 1:
+ * the lamella loads, 2: the lamella loads of each wheel); prints the residual ratios. */
+static void fit(const struct lane_data *d, int kind, const struct wim_mode *md, int nm, double rate_hz,
 		const char *poles)
 {
-	int ni = per_lamella ? d->n_lam : 2, per = 1 + 2 * nm, np = ni * per;
+	int ni = kind == 0 ? 2 : kind == 1 ? d->n_lam : 2 * d->n_lam, per = 1 + 2 * nm, np = ni * per;
 	size_t n = d->n;
 	double **x = calloc((size_t)np, sizeof(double *));
 	for (int p = 0; p < np; p++)
 		x[p] = calloc(n, sizeof(double));
 	for (int in = 0; in < ni; in++) {
-		const double *u = per_lamella ? d->u[in] : d->q[in];
+		const double *u = kind == 0 ? d->q[in] : kind == 1 ? d->u[in] : d->w[in];
 		memcpy(x[in * per], u, n * sizeof(double));
 		for (int k = 0; k < nm; k++) {
 			double w = 2 * M_PI * md[k].f_hz, s = md[k].zeta * w,
@@ -106,12 +117,12 @@ static void fit(const struct lane_data *d, int per_lamella, const struct wim_mod
 	}
 	/* axles: runs of the applied load above 1 N; slow ones for the fit */
 	static size_t a0[MAX_AXLES], a1[MAX_AXLES];
-	int na = 0;
+	int na = 0, n_runs = 0;
 	for (size_t i = 1; i < n && na < MAX_AXLES; i++) {
 		bool on = d->q[0][i] + d->q[1][i] > 1, was = d->q[0][i - 1] + d->q[1][i - 1] > 1;
 		if (on && !was)
 			a0[na] = i;
-		if (!on && was)
+		if (!on && was && n_runs++ % runs_m == runs_p)
 			a1[na++] = i;
 	}
 	/* crossing (total width + patch) at 90 km/h */
@@ -138,8 +149,10 @@ static void fit(const struct lane_data *d, int per_lamella, const struct wim_mod
 	lapack_int rank = 0;
 	LAPACKE_dgelsd(LAPACK_ROW_MAJOR, (lapack_int)rows, np, 2, A, np, B, 2, sv, 1e-10, &rank);
 	printf("lane %d, %s, %s poles (%d), fitted on %s: %zu rows, %d parameters, rank %d\n", d->lane,
-	       per_lamella ? "the lamella loads" : "the lever sums", poles, nm,
-	       train_all ? "every axle" : "the axles below 90 km/h", rows, np, (int)rank);
+	       kind == 0   ? "the lever sums"
+	       : kind == 1 ? "the lamella loads"
+			   : "each wheel's lamella loads",
+	       poles, nm, train_all ? "every axle" : "the axles below 90 km/h", rows, np, (int)rank);
 	for (int o = 0; o < 2; o++) {
 		double rs[2] = { 0 }, ps[2] = { 0 };
 		int cnt[2] = { 0 };
@@ -156,8 +169,10 @@ static void fit(const struct lane_data *d, int per_lamella, const struct wim_mod
 				ps[fast] += d->y[o][i] * d->y[o][i];
 			}
 		}
-		printf("  %s sum: residual / signal (rms) %.4f on %d axles below 90 km/h, %.4f on %d above\n",
-		       o ? "rear " : "front", sqrt(rs[0] / ps[0]), cnt[0], sqrt(rs[1] / ps[1]), cnt[1]);
+		printf("  %s sum: residual / signal (rms) %.3f %% on %d axles below 90 km/h, %.3f %% on %d "
+		       "above\n",
+		       o ? "rear " : "front", 100 * sqrt(rs[0] / ps[0]), cnt[0], 100 * sqrt(rs[1] / ps[1]),
+		       cnt[1]);
 	}
 	free(A);
 	free(B);
@@ -171,8 +186,8 @@ out:
 int main(int argc, char **argv)
 {
 	if (argc < 2) {
-		fprintf(stderr,
-			"usage: joint_model_fit SCENARIO [DURATION_S] [--modes F:ZETA,...] [--train-all]\n");
+		fprintf(stderr, "usage: joint_model_fit SCENARIO [DURATION_S] [--modes F:ZETA,...] "
+				"[--train-all] [--runs P/M]\n");
 		return 2;
 	}
 	double duration_s = 400;
@@ -181,6 +196,12 @@ int main(int argc, char **argv)
 	for (int i = 2; i < argc; i++) {
 		if (!strcmp(argv[i], "--train-all")) {
 			train_all = true;
+		} else if (!strcmp(argv[i], "--runs") && i + 1 < argc) {
+			if (sscanf(argv[++i], "%d/%d", &runs_p, &runs_m) != 2 || runs_m < 1 || runs_p < 0 ||
+			    runs_p >= runs_m) {
+				fprintf(stderr, "joint_model_fit: --runs P/M with 0 <= P < M\n");
+				return 2;
+			}
 		} else if (!strcmp(argv[i], "--modes") && i + 1 < argc) {
 			for (char *t = strtok(argv[++i], ","); t && n_given < MAX_MODES;
 			     t = strtok(NULL, ",")) {
@@ -232,10 +253,10 @@ int main(int argc, char **argv)
 			return 1;
 		}
 		wim_joint_free(j);
-		for (int per_lamella = 0; per_lamella < 2; per_lamella++) {
-			fit(&c->d[i], per_lamella, md, nm, s->sample_rate_hz, "the joint model's");
+		for (int kind = 0; kind < 3; kind++) {
+			fit(&c->d[i], kind, md, nm, s->sample_rate_hz, "the joint model's");
 			if (n_given)
-				fit(&c->d[i], per_lamella, given, n_given, s->sample_rate_hz, "the given");
+				fit(&c->d[i], kind, given, n_given, s->sample_rate_hz, "the given");
 		}
 	}
 	wim_rig_free(rig);
@@ -248,6 +269,8 @@ int main(int argc, char **argv)
 		}
 		for (int k = 0; k < WIM_MAX_LAMELLAE; k++)
 			free(c->d[i].u[k]);
+		for (int k = 0; k < 2 * WIM_MAX_LAMELLAE; k++)
+			free(c->d[i].w[k]);
 	}
 	free(c);
 	return 0;

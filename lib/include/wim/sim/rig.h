@@ -17,10 +17,11 @@ struct wim_rig_sink {
 	int (*frame)(void *ctx, const struct wim_frame_header *h, const float *samples);
 	/* a passage is complete (called in order of completion) */
 	int (*truth)(void *ctx, const struct wim_truth_vehicle *t);
-	/* optional, per lane and sample k (from 0): the loads the tyres apply to each lamella now
-	 * (N, lamella 0 first in the direction of travel) and the joint's bearing forces less
-	 * their preload (N, bearing 2·bar + end, front 0), without the sensors' noise: for studies
-	 * of the joint's response (tests/bench/joint_model_fit.c) */
+	/* optional, per lane and sample k (from 0): the loads the tyres apply to each lamella now,
+	 * N, the left wheels' n_lamellae first, then the right wheels' (lamella 0 first in the
+	 * direction of travel), and the joint's bearing forces less their preload (N, bearing
+	 * 2·bar + end, front 0), without the sensors' noise: for studies of the joint's response
+	 * (tests/bench/joint_model_fit.c) */
 	int (*loads)(void *ctx, int lane, uint64_t k, const double *lamella_n, int n_lamellae,
 		     const double *bearing_n, int n_bearings);
 };
