@@ -12,8 +12,11 @@
  * --train-all: on every axle), it prints the residual over the signal (rms) on the axles below
  * and above 90 km/h.
  *
+ * With --invert the lever-sum model is also inverted over each fast axle's window and the load
+ * centroid's speed taken from the result (invert_model).
+ *
  * usage: joint_model_fit SCENARIO [DURATION_S] [--modes F:ZETA,F:ZETA,...] [--train-all]
- *        [--runs P/M] */
+ *        [--runs P/M] [--invert LAMBDA NOISE_N] */
 #include <lapacke.h>
 #include <math.h>
 #include <stdio.h>
@@ -22,6 +25,7 @@
 
 #include "wim/common.h"
 #include "wim/sim/joint.h"
+#include "wim/sim/rng.h"
 #include "wim/sim/rig.h"
 #include "wim/sim/scenario.h"
 
@@ -34,6 +38,12 @@ static bool train_all; /* --train-all: fit on every axle, not only the slow ones
 /* --runs P/M: only every M-th run of load from the P-th (0-based): with one vehicle type of two
  * axles and gaps between the vehicles, its front (0/2) or rear (1/2) axles alone */
 static int runs_p, runs_m = 1;
+/* --invert LAMBDA NOISE_N: the lever-sum model inverted over each fast axle's window (the
+ * two sums with white noise of NOISE_N added, regularised least squares on the second
+ * differences, weight LAMBDA), and the centroid's passages on the result against those of the
+ * exact quasi-static sums */
+static bool invert;
+static double inv_lambda = 1, inv_noise_n = 35;
 
 struct lane_data {
 	int lane;
@@ -43,6 +53,7 @@ struct lane_data {
 	double *w[2 * WIM_MAX_LAMELLAE]; /* the same of the left wheels, then of the right ones */
 	double *q[2]; /* their lever-rule front and rear sums */
 	double lever[WIM_MAX_LAMELLAE]; /* the rear bearings' share of lamella j's load */
+	double pitch_m, l_bar_m;
 	int n_lam;
 };
 
@@ -88,6 +99,107 @@ static int on_loads(void *ctx, int lane, uint64_t k, const double *lam, int n_la
 	}
 	d->n++;
 	return 0;
+}
+
+/* The first upward passages of the centroid s = L·(R/(F + R) − 1/2) of the sums F, R over m
+ * samples across ∓pitch/2, where F + R exceeds min_n; 0 if one is missing. */
+static int passages(const double *F, const double *R, int m, double pitch, double l_bar, double min_n,
+		    double *t)
+{
+	for (int c = 0; c < 2; c++) {
+		double target = (c - 0.5) * pitch, prev = NAN;
+		t[c] = NAN;
+		for (int j = 0; j < m && isnan(t[c]); j++) {
+			double tot = F[j] + R[j];
+			if (!(tot > min_n)) {
+				prev = NAN;
+				continue;
+			}
+			double s = l_bar * (R[j] / tot - 0.5);
+			if (!isnan(prev) && prev < target && s >= target)
+				t[c] = j - 1 + (target - prev) / (s - prev);
+			prev = s;
+		}
+		if (isnan(t[c]))
+			return 0;
+	}
+	return 1;
+}
+
+/* --invert: the fitted lever-sum model (coefficients B, column o for output o; regressor
+ * layout as in fit()) inverted over each fast axle's window. */
+static void invert_model(const struct lane_data *d, const double *B, const struct wim_mode *md, int nm,
+			 double rate_hz, const size_t *a0, const size_t *a1, int na, double slow_len)
+{
+	int per = 1 + 2 * nm, n_ok = 0, n_in = 0, n_fast = 0;
+	double se2 = 0;
+	struct wim_rng rng;
+	wim_rng_seed(&rng, 7);
+	for (int a = 0; a < na; a++) {
+		if ((double)(a1[a] - a0[a]) >= slow_len || a0[a] < 40 || a1[a] + 250 > d->n)
+			continue;
+		n_fast++;
+		size_t s0 = a0[a] - 40;
+		int m = (int)(a1[a] + 10 - s0), r = (int)(a1[a] + 250 - s0), nu = 2 * m,
+		    ne = 2 * r + 2 * (m - 2);
+		/* the model's impulse response from input in to output o */
+		double *h = calloc((size_t)(4 * r), sizeof(double)), *w = calloc((size_t)r, sizeof(double));
+		double *M = calloc((size_t)ne * (size_t)nu, sizeof(double)),
+		       *rhs = calloc((size_t)ne, sizeof(double));
+		for (int k = 0; k < nm; k++) {
+			double wn = 2 * M_PI * md[k].f_hz, sg = md[k].zeta * wn,
+			       wd = wn * sqrt(1 - md[k].zeta * md[k].zeta);
+			double rr = exp(-sg / rate_hz), a1k = -2 * rr * cos(wd / rate_hz), a2k = rr * rr;
+			for (int i = 0; i < r; i++)
+				w[i] = 1e-3 * (i == 0) - a1k * (i > 0 ? w[i - 1] : 0) -
+				       a2k * (i > 1 ? w[i - 2] : 0);
+			for (int o = 0; o < 2; o++)
+				for (int in = 0; in < 2; in++)
+					for (int i = 0; i < r; i++)
+						h[(2 * o + in) * r + i] +=
+							B[2 * (in * per + 1 + 2 * k) + o] * w[i] +
+							(i > 0 ? B[2 * (in * per + 2 + 2 * k) + o] * w[i - 1]
+							       : 0);
+		}
+		for (int o = 0; o < 2; o++)
+			for (int in = 0; in < 2; in++)
+				h[(2 * o + in) * r] += B[2 * (in * per) + o];
+		for (int o = 0; o < 2; o++)
+			for (int i = 0; i < r; i++) {
+				for (int in = 0; in < 2; in++)
+					for (int j = 0; j < m && j <= i; j++)
+						M[(size_t)(o * r + i) * (size_t)nu + (size_t)(in * m + j)] =
+							h[(2 * o + in) * r + i - j];
+				rhs[o * r + i] = d->y[o][s0 + (size_t)i] + inv_noise_n * wim_rng_normal(&rng);
+			}
+		double wl = sqrt(inv_lambda);
+		for (int in = 0; in < 2; in++)
+			for (int j = 1; j + 1 < m; j++) {
+				size_t row = (size_t)(2 * r + in * (m - 2) + j - 1) * (size_t)nu +
+					     (size_t)(in * m);
+				M[row + (size_t)j - 1] = wl;
+				M[row + (size_t)j] = -2 * wl;
+				M[row + (size_t)j + 1] = wl;
+			}
+		LAPACKE_dgels(LAPACK_ROW_MAJOR, 'N', ne, nu, 1, M, nu, rhs, 1);
+		size_t mid = a0[a] + (a1[a] - a0[a]) / 2;
+		double t_exact[2], t_inv[2];
+		if (passages(d->q[0] + s0, d->q[1] + s0, m, d->pitch_m, d->l_bar_m, 1.0, t_exact) &&
+		    passages(rhs, rhs + m, m, d->pitch_m, d->l_bar_m, 0.15 * (d->q[0][mid] + d->q[1][mid]),
+			     t_inv)) {
+			double e = (t_exact[1] - t_exact[0]) / (t_inv[1] - t_inv[0]) - 1;
+			n_ok++;
+			n_in += fabs(e) < 0.01;
+			se2 += e * e;
+		}
+		free(h);
+		free(w);
+		free(M);
+		free(rhs);
+	}
+	printf("  inverted (lambda %g, noise %g N per sum): %d of %d axles above 90 km/h with both passages, "
+	       "%d within 1 %% of the exact centroid's speed, rms %.2f %%\n",
+	       inv_lambda, inv_noise_n, n_ok, n_fast, n_in, n_ok ? 100 * sqrt(se2 / n_ok) : 0.0);
 }
 
 /* The least-squares model of a lane's two sums from its inputs (kind 0: the two lever sums, 1:
@@ -174,6 +286,8 @@ static void fit(const struct lane_data *d, int kind, const struct wim_mode *md, 
 		       o ? "rear " : "front", 100 * sqrt(rs[0] / ps[0]), cnt[0], 100 * sqrt(rs[1] / ps[1]),
 		       cnt[1]);
 	}
+	if (invert && kind == 0)
+		invert_model(d, B, md, nm, rate_hz, a0, a1, na, slow_len);
 	free(A);
 	free(B);
 	free(sv);
@@ -187,7 +301,7 @@ int main(int argc, char **argv)
 {
 	if (argc < 2) {
 		fprintf(stderr, "usage: joint_model_fit SCENARIO [DURATION_S] [--modes F:ZETA,...] "
-				"[--train-all] [--runs P/M]\n");
+				"[--train-all] [--runs P/M] [--invert LAMBDA NOISE_N]\n");
 		return 2;
 	}
 	double duration_s = 400;
@@ -196,6 +310,10 @@ int main(int argc, char **argv)
 	for (int i = 2; i < argc; i++) {
 		if (!strcmp(argv[i], "--train-all")) {
 			train_all = true;
+		} else if (!strcmp(argv[i], "--invert") && i + 2 < argc) {
+			invert = true;
+			inv_lambda = atof(argv[++i]);
+			inv_noise_n = atof(argv[++i]);
 		} else if (!strcmp(argv[i], "--runs") && i + 1 < argc) {
 			if (sscanf(argv[++i], "%d/%d", &runs_p, &runs_m) != 2 || runs_m < 1 || runs_p < 0 ||
 			    runs_p >= runs_m) {
@@ -233,6 +351,8 @@ int main(int argc, char **argv)
 		double gap = g->gap_nominal_m, l_bar = 2 * wim_joint_bearing_x_m(g, gap, WIM_END_REAR);
 		double pitch = g->lamella_width_m + gap;
 		c->d[i].lane = s->lanes[i].lane;
+		c->d[i].pitch_m = pitch;
+		c->d[i].l_bar_m = l_bar;
 		for (int j = 0; j < g->n_lamellae && j < WIM_MAX_LAMELLAE; j++)
 			c->d[i].lever[j] =
 				0.5 + g->direction * (j - 0.5 * (g->n_lamellae - 1)) * pitch / l_bar;
