@@ -70,8 +70,9 @@ struct lane_state {
 	struct wim_rng noise;
 	float *frame;
 	double scale[CH_PER_LANE_MAX];
-	/* the loads applied this sample by the left and the right wheels (wim_rig_sink.loads) */
-	double lamella_n[2 * WIM_MAX_LAMELLAE];
+	/* the loads applied this sample by the left and the right wheels, and Σ load · place
+	 * across the segment per side (wim_rig_sink.loads) */
+	double lamella_n[2][WIM_MAX_LAMELLAE], side_ny[2];
 };
 
 struct wim_rig {
@@ -502,7 +503,8 @@ static int advance_vehicle(struct wim_rig *r, struct active *a, int64_t t_ns)
 						ls->loaded = 1;
 						double fj = f_tyre * pt->share_lamella[j];
 						lam_n[j] += fj;
-						ls->lamella_n[side * ls->geom.n_lamellae + j] += fj;
+						ls->lamella_n[side][j] += fj;
+						ls->side_ny[side] += fj * ty->y_local_m;
 						a->lam_w[i][j] += fj;
 						a->lam_t[i][j] += fj * tj_s;
 						share += pt->share_lamella[j] / a->tps[i];
@@ -643,6 +645,7 @@ int wim_rig_run(struct wim_rig *r, int64_t t_end_ns, const struct wim_rig_sink *
 			wim_joint_clear_loads(r->lanes[l].joint);
 			r->lanes[l].loaded = 0;
 			memset(r->lanes[l].lamella_n, 0, sizeof(r->lanes[l].lamella_n));
+			memset(r->lanes[l].side_ny, 0, sizeof(r->lanes[l].side_ny));
 		}
 		for (int i = 0; i < r->n_active;) {
 			struct active *a = &r->active[i];
@@ -685,11 +688,20 @@ int wim_rig_run(struct wim_rig *r, int64_t t_end_ns, const struct wim_rig_sink *
 				memcpy(ls->bearing_n, ls->preload_n, sizeof(double) * (size_t)ls->n_bearings);
 			}
 			if (sink && sink->loads) {
-				double b[WIM_JOINT_MAX_BEARINGS];
+				struct wim_rig_loads ld = { .lane = ls->lane,
+							    .k = r->k,
+							    .n_lamellae = ls->geom.n_lamellae,
+							    .n_bearings = ls->n_bearings };
+				memcpy(ld.lamella_n, ls->lamella_n, sizeof(ld.lamella_n));
+				for (int side = 0; side < 2; side++) {
+					double f = 0;
+					for (int j = 0; j < ld.n_lamellae; j++)
+						f += ld.lamella_n[side][j];
+					ld.wheel_y_m[side] = f > 0 ? ls->side_ny[side] / f : NAN;
+				}
 				for (int c = 0; c < ls->n_bearings; c++)
-					b[c] = ls->bearing_n[c] - ls->preload_n[c];
-				int e = sink->loads(sink->ctx, ls->lane, r->k, ls->lamella_n,
-						    ls->geom.n_lamellae, b, ls->n_bearings);
+					ld.bearing_n[c] = ls->bearing_n[c] - ls->preload_n[c];
+				int e = sink->loads(sink->ctx, &ld);
 				if (e)
 					return e;
 			}

@@ -7,16 +7,17 @@
  * plus one second-order section per mode (poles fixed: the joint model's own modes, or the
  * --modes given, e.g. a site's identified ones), numerators by least squares, driven either by
  * the lever-rule front and rear sums of the applied loads (2 inputs), by the three lamella
- * loads (3 inputs) or by each wheel's loads on them (6). Fitted on the axles slower than 90 km/h (their
- * crossing and 80 ms after;
+ * loads (3 inputs), by each wheel's loads on them (6), or by each side's lever sums times 1, y
+ * and y² of its place across the segment (12: numerators quadratic in the wheels' places). Fitted on the
+ * axles slower than 90 km/h (their crossing and 80 ms after;
  * --train-all: on every axle), it prints the residual over the signal (rms) on the axles below
  * and above 90 km/h.
  *
- * With --invert the lever-sum model is also inverted over each fast axle's window and the load
- * centroid's speed taken from the result (invert_model).
+ * With --invert the lever-sum models (kinds 0 and 3) are also inverted over each fast axle's
+ * window and the load centroid's speed taken from the result (invert_model).
  *
  * usage: joint_model_fit SCENARIO [DURATION_S] [--modes F:ZETA,F:ZETA,...] [--train-all]
- *        [--runs P/M] [--invert LAMBDA NOISE_N] */
+ *        [--runs P/M] [--invert LAMBDA NOISE_N] [--kind K] */
 #include <lapacke.h>
 #include <math.h>
 #include <stdio.h>
@@ -43,6 +44,7 @@ static int runs_p, runs_m = 1;
  * differences, weight LAMBDA), and the centroid's passages on the result against those of the
  * exact quasi-static sums */
 static bool invert;
+static int only_kind = -1; /* --kind K: that model's inputs only (fit()'s kinds 0-3) */
 static double inv_lambda = 1, inv_noise_n = 35;
 
 struct lane_data {
@@ -52,8 +54,11 @@ struct lane_data {
 	double *u[WIM_MAX_LAMELLAE]; /* applied lamella loads, N */
 	double *w[2 * WIM_MAX_LAMELLAE]; /* the same of the left wheels, then of the right ones */
 	double *q[2]; /* their lever-rule front and rear sums */
+	/* each side's lever sums times 1, y and y² of its place y across the segment (from its
+	 * middle, m): the inputs of a model whose numerators are quadratic in the wheels' places */
+	double *p[2 * 2 * 3];
 	double lever[WIM_MAX_LAMELLAE]; /* the rear bearings' share of lamella j's load */
-	double pitch_m, l_bar_m;
+	double pitch_m, l_bar_m, y_mid_m;
 	int n_lam;
 };
 
@@ -62,12 +67,13 @@ struct collect {
 	struct lane_data d[MAX_LANES];
 };
 
-static int on_loads(void *ctx, int lane, uint64_t k, const double *lam, int n_lam, const double *b, int n_b)
+static int on_loads(void *ctx, const struct wim_rig_loads *ld)
 {
 	struct collect *c = ctx;
 	struct lane_data *d = NULL;
+	const int n_lam = ld->n_lamellae;
 	for (int i = 0; i < c->n_lanes; i++)
-		if (c->d[i].lane == lane)
+		if (c->d[i].lane == ld->lane)
 			d = &c->d[i];
 	if (!d || n_lam > WIM_MAX_LAMELLAE)
 		return 0;
@@ -77,6 +83,9 @@ static int on_loads(void *ctx, int lane, uint64_t k, const double *lam, int n_la
 			if (!(d->y[i] = realloc(d->y[i], cap * sizeof(double))) ||
 			    !(d->q[i] = realloc(d->q[i], cap * sizeof(double))))
 				return -1;
+		for (int i = 0; i < 12; i++)
+			if (!(d->p[i] = realloc(d->p[i], cap * sizeof(double))))
+				return -1;
 		for (int j = 0; j < n_lam; j++)
 			if (!(d->u[j] = realloc(d->u[j], cap * sizeof(double))) ||
 			    !(d->w[j] = realloc(d->w[j], cap * sizeof(double))) ||
@@ -84,15 +93,28 @@ static int on_loads(void *ctx, int lane, uint64_t k, const double *lam, int n_la
 				return -1;
 		d->cap = cap;
 	}
-	(void)k;
 	d->n_lam = n_lam;
 	d->y[0][d->n] = d->y[1][d->n] = d->q[0][d->n] = d->q[1][d->n] = 0;
-	for (int i = 0; i < n_b; i++)
-		d->y[i & 1][d->n] += b[i];
+	for (int i = 0; i < ld->n_bearings; i++)
+		d->y[i & 1][d->n] += ld->bearing_n[i];
+	for (int side = 0; side < 2; side++) {
+		double qf = 0, qr = 0,
+		       y = isfinite(ld->wheel_y_m[side]) ? ld->wheel_y_m[side] - d->y_mid_m : 0;
+		for (int j = 0; j < n_lam; j++) {
+			qf += (1 - d->lever[j]) * ld->lamella_n[side][j];
+			qr += d->lever[j] * ld->lamella_n[side][j];
+		}
+		for (int e = 0; e < 3; e++) {
+			double f = e == 0 ? 1 : e == 1 ? y : y * y;
+			d->p[side * 6 + e][d->n] = qf * f;
+			d->p[side * 6 + 3 + e][d->n] = qr * f;
+		}
+	}
+	const double *lam = ld->lamella_n[0];
 	for (int j = 0; j < n_lam; j++) {
-		double both = lam[j] + lam[n_lam + j];
+		double both = ld->lamella_n[0][j] + ld->lamella_n[1][j];
 		d->w[j][d->n] = lam[j];
-		d->w[n_lam + j][d->n] = lam[n_lam + j];
+		d->w[n_lam + j][d->n] = ld->lamella_n[1][j];
 		d->u[j][d->n] = both;
 		d->q[0][d->n] += (1 - d->lever[j]) * both;
 		d->q[1][d->n] += d->lever[j] * both;
@@ -126,12 +148,15 @@ static int passages(const double *F, const double *R, int m, double pitch, doubl
 	return 1;
 }
 
-/* --invert: the fitted lever-sum model (coefficients B, column o for output o; regressor
- * layout as in fit()) inverted over each fast axle's window. */
-static void invert_model(const struct lane_data *d, const double *B, const struct wim_mode *md, int nm,
-			 double rate_hz, const size_t *a0, const size_t *a1, int na, double slow_len)
+/* --invert: a fitted model (coefficients B, column o for output o; regressor layout as in fit())
+ * inverted over each fast axle's window for the front and rear lever sums. Kind 0 has them as
+ * its inputs; kind 3 has each side's, times 1, y and y² of the side's place: its response to
+ * the sums is taken with those places at the axle's middle and the load shared equally by the
+ * loaded sides (the planar vehicles' wheels carry equal loads; the others' nearly). */
+static void invert_model(const struct lane_data *d, int kind, const double *B, const struct wim_mode *md,
+			 int nm, double rate_hz, const size_t *a0, const size_t *a1, int na, double slow_len)
 {
-	int per = 1 + 2 * nm, n_ok = 0, n_in = 0, n_fast = 0;
+	int per = 1 + 2 * nm, ni = kind == 0 ? 2 : 12, n_ok = 0, n_in = 0, n_fast = 0;
 	double se2 = 0;
 	struct wim_rng rng;
 	wim_rng_seed(&rng, 7);
@@ -142,8 +167,11 @@ static void invert_model(const struct lane_data *d, const double *B, const struc
 		size_t s0 = a0[a] - 40;
 		int m = (int)(a1[a] + 10 - s0), r = (int)(a1[a] + 250 - s0), nu = 2 * m,
 		    ne = 2 * r + 2 * (m - 2);
-		/* the model's impulse response from input in to output o */
-		double *h = calloc((size_t)(4 * r), sizeof(double)), *w = calloc((size_t)r, sizeof(double));
+		/* the model's impulse response from each input to output o (hin), then from the front
+		 * and rear lever sums to it (h) */
+		double *hin = calloc((size_t)(2 * ni * r), sizeof(double)),
+		       *h = calloc((size_t)(4 * r), sizeof(double));
+		double *w = calloc((size_t)r, sizeof(double));
 		double *M = calloc((size_t)ne * (size_t)nu, sizeof(double)),
 		       *rhs = calloc((size_t)ne, sizeof(double));
 		for (int k = 0; k < nm; k++) {
@@ -154,16 +182,51 @@ static void invert_model(const struct lane_data *d, const double *B, const struc
 				w[i] = 1e-3 * (i == 0) - a1k * (i > 0 ? w[i - 1] : 0) -
 				       a2k * (i > 1 ? w[i - 2] : 0);
 			for (int o = 0; o < 2; o++)
-				for (int in = 0; in < 2; in++)
+				for (int in = 0; in < ni; in++)
 					for (int i = 0; i < r; i++)
-						h[(2 * o + in) * r + i] +=
+						hin[(ni * o + in) * r + i] +=
 							B[2 * (in * per + 1 + 2 * k) + o] * w[i] +
 							(i > 0 ? B[2 * (in * per + 2 + 2 * k) + o] * w[i - 1]
 							       : 0);
 		}
 		for (int o = 0; o < 2; o++)
-			for (int in = 0; in < 2; in++)
-				h[(2 * o + in) * r] += B[2 * (in * per) + o];
+			for (int in = 0; in < ni; in++)
+				hin[(ni * o + in) * r] += B[2 * (in * per) + o];
+		size_t mid = a0[a] + (a1[a] - a0[a]) / 2;
+		for (int o = 0; o < 2; o++)
+			for (int lev = 0; lev < 2; lev++) {
+				if (kind == 0) {
+					memcpy(h + (2 * o + lev) * r, hin + (ni * o + lev) * r,
+					       sizeof(double) * (size_t)r);
+					continue;
+				}
+				/* the sides that carry load at the axle's middle, their places */
+				double ys[2], n_sides = 0;
+				bool on[2];
+				for (int side = 0; side < 2; side++) {
+					double q0 = d->p[side * 6][mid] + d->p[side * 6 + 3][mid];
+					on[side] = q0 > 1;
+					ys[side] = on[side] ? (d->p[side * 6 + 1][mid] +
+							       d->p[side * 6 + 4][mid]) /
+								      q0
+							    : 0;
+					n_sides += on[side];
+				}
+				for (int side = 0; side < 2; side++) {
+					if (!on[side])
+						continue;
+					for (int e = 0; e < 3; e++) {
+						double f = (e == 0   ? 1
+							    : e == 1 ? ys[side]
+								     : ys[side] * ys[side]) /
+							   n_sides;
+						const double *src =
+							hin + (ni * o + side * 6 + 3 * lev + e) * r;
+						for (int i = 0; i < r; i++)
+							h[(2 * o + lev) * r + i] += f * src[i];
+					}
+				}
+			}
 		for (int o = 0; o < 2; o++)
 			for (int i = 0; i < r; i++) {
 				for (int in = 0; in < 2; in++)
@@ -182,7 +245,6 @@ static void invert_model(const struct lane_data *d, const double *B, const struc
 				M[row + (size_t)j + 1] = wl;
 			}
 		LAPACKE_dgels(LAPACK_ROW_MAJOR, 'N', ne, nu, 1, M, nu, rhs, 1);
-		size_t mid = a0[a] + (a1[a] - a0[a]) / 2;
 		double t_exact[2], t_inv[2];
 		if (passages(d->q[0] + s0, d->q[1] + s0, m, d->pitch_m, d->l_bar_m, 1.0, t_exact) &&
 		    passages(rhs, rhs + m, m, d->pitch_m, d->l_bar_m, 0.15 * (d->q[0][mid] + d->q[1][mid]),
@@ -192,6 +254,7 @@ static void invert_model(const struct lane_data *d, const double *B, const struc
 			n_in += fabs(e) < 0.01;
 			se2 += e * e;
 		}
+		free(hin);
 		free(h);
 		free(w);
 		free(M);
@@ -203,17 +266,25 @@ static void invert_model(const struct lane_data *d, const double *B, const struc
 }
 
 /* The least-squares model of a lane's two sums from its inputs (kind 0: the two lever sums, 1:
- * the lamella loads, 2: the lamella loads of each wheel); prints the residual ratios. */
+ * the lamella loads, 2: the lamella loads of each wheel, 3: each side's lever sums times 1, y
+ * and y² of its place); prints the residual ratios. */
 static void fit(const struct lane_data *d, int kind, const struct wim_mode *md, int nm, double rate_hz,
 		const char *poles)
 {
-	int ni = kind == 0 ? 2 : kind == 1 ? d->n_lam : 2 * d->n_lam, per = 1 + 2 * nm, np = ni * per;
+	int ni = kind == 0   ? 2
+		 : kind == 1 ? d->n_lam
+		 : kind == 2 ? 2 * d->n_lam
+			     : 12,
+	    per = 1 + 2 * nm, np = ni * per;
 	size_t n = d->n;
 	double **x = calloc((size_t)np, sizeof(double *));
 	for (int p = 0; p < np; p++)
 		x[p] = calloc(n, sizeof(double));
 	for (int in = 0; in < ni; in++) {
-		const double *u = kind == 0 ? d->q[in] : kind == 1 ? d->u[in] : d->w[in];
+		const double *u = kind == 0   ? d->q[in]
+				  : kind == 1 ? d->u[in]
+				  : kind == 2 ? d->w[in]
+					      : d->p[in];
 		memcpy(x[in * per], u, n * sizeof(double));
 		for (int k = 0; k < nm; k++) {
 			double w = 2 * M_PI * md[k].f_hz, s = md[k].zeta * w,
@@ -263,7 +334,8 @@ static void fit(const struct lane_data *d, int kind, const struct wim_mode *md, 
 	printf("lane %d, %s, %s poles (%d), fitted on %s: %zu rows, %d parameters, rank %d\n", d->lane,
 	       kind == 0   ? "the lever sums"
 	       : kind == 1 ? "the lamella loads"
-			   : "each wheel's lamella loads",
+	       : kind == 2 ? "each wheel's lamella loads"
+			   : "each side's lever sums over its place (quadratic)",
 	       poles, nm, train_all ? "every axle" : "the axles below 90 km/h", rows, np, (int)rank);
 	for (int o = 0; o < 2; o++) {
 		double rs[2] = { 0 }, ps[2] = { 0 };
@@ -286,8 +358,8 @@ static void fit(const struct lane_data *d, int kind, const struct wim_mode *md, 
 		       o ? "rear " : "front", 100 * sqrt(rs[0] / ps[0]), cnt[0], 100 * sqrt(rs[1] / ps[1]),
 		       cnt[1]);
 	}
-	if (invert && kind == 0)
-		invert_model(d, B, md, nm, rate_hz, a0, a1, na, slow_len);
+	if (invert && (kind == 0 || kind == 3))
+		invert_model(d, kind, B, md, nm, rate_hz, a0, a1, na, slow_len);
 	free(A);
 	free(B);
 	free(sv);
@@ -301,7 +373,7 @@ int main(int argc, char **argv)
 {
 	if (argc < 2) {
 		fprintf(stderr, "usage: joint_model_fit SCENARIO [DURATION_S] [--modes F:ZETA,...] "
-				"[--train-all] [--runs P/M] [--invert LAMBDA NOISE_N]\n");
+				"[--train-all] [--runs P/M] [--invert LAMBDA NOISE_N] [--kind K]\n");
 		return 2;
 	}
 	double duration_s = 400;
@@ -310,6 +382,8 @@ int main(int argc, char **argv)
 	for (int i = 2; i < argc; i++) {
 		if (!strcmp(argv[i], "--train-all")) {
 			train_all = true;
+		} else if (!strcmp(argv[i], "--kind") && i + 1 < argc) {
+			only_kind = atoi(argv[++i]);
 		} else if (!strcmp(argv[i], "--invert") && i + 2 < argc) {
 			invert = true;
 			inv_lambda = atof(argv[++i]);
@@ -352,6 +426,7 @@ int main(int argc, char **argv)
 		double pitch = g->lamella_width_m + gap;
 		c->d[i].lane = s->lanes[i].lane;
 		c->d[i].pitch_m = pitch;
+		c->d[i].y_mid_m = 0.5 * g->segment_length_m;
 		c->d[i].l_bar_m = l_bar;
 		for (int j = 0; j < g->n_lamellae && j < WIM_MAX_LAMELLAE; j++)
 			c->d[i].lever[j] =
@@ -373,7 +448,9 @@ int main(int argc, char **argv)
 			return 1;
 		}
 		wim_joint_free(j);
-		for (int kind = 0; kind < 3; kind++) {
+		for (int kind = 0; kind < 4; kind++) {
+			if (only_kind >= 0 && kind != only_kind)
+				continue;
 			fit(&c->d[i], kind, md, nm, s->sample_rate_hz, "the joint model's");
 			if (n_given)
 				fit(&c->d[i], kind, given, n_given, s->sample_rate_hz, "the given");
@@ -391,6 +468,8 @@ int main(int argc, char **argv)
 			free(c->d[i].u[k]);
 		for (int k = 0; k < 2 * WIM_MAX_LAMELLAE; k++)
 			free(c->d[i].w[k]);
+		for (int k = 0; k < 12; k++)
+			free(c->d[i].p[k]);
 	}
 	free(c);
 	return 0;

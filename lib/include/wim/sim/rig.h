@@ -7,9 +7,24 @@
 #define WIM_SIM_RIG_H
 
 #include "wim/meta.h"
+#include "wim/sim/joint.h"
 #include "wim/sim/scenario.h"
 #include "wim/sim/truth.h"
 #include "wim/stream.h"
+
+/* One lane segment's sample as the joint sees it, without the sensors: the loads the tyres
+ * apply to each lamella now (N; side 0 the left wheels, 1 the right ones; lamella 0 first in
+ * the direction of travel), where across the segment each side's load acts (the load-weighted
+ * mean of its tyres' places, segment coordinates, m; NAN without load), and the bearing forces
+ * less their preload (N, bearing 2·bar + end, front 0). */
+struct wim_rig_loads {
+	int lane;
+	uint64_t k; /* sample, from 0 */
+	int n_lamellae, n_bearings;
+	double lamella_n[2][WIM_MAX_LAMELLAE];
+	double wheel_y_m[2];
+	double bearing_n[WIM_JOINT_MAX_BEARINGS];
+};
 
 struct wim_rig_sink {
 	void *ctx;
@@ -17,13 +32,9 @@ struct wim_rig_sink {
 	int (*frame)(void *ctx, const struct wim_frame_header *h, const float *samples);
 	/* a passage is complete (called in order of completion) */
 	int (*truth)(void *ctx, const struct wim_truth_vehicle *t);
-	/* optional, per lane and sample k (from 0): the loads the tyres apply to each lamella now,
-	 * N, the left wheels' n_lamellae first, then the right wheels' (lamella 0 first in the
-	 * direction of travel), and the joint's bearing forces less their preload (N, bearing
-	 * 2·bar + end, front 0), without the sensors' noise: for studies of the joint's response
-	 * (tests/bench/joint_model_fit.c) */
-	int (*loads)(void *ctx, int lane, uint64_t k, const double *lamella_n, int n_lamellae,
-		     const double *bearing_n, int n_bearings);
+	/* optional, per lane segment and sample: what the joint sees (struct wim_rig_loads), for
+	 * studies of its response (tests/bench/joint_model_fit.c) */
+	int (*loads)(void *ctx, const struct wim_rig_loads *l);
 };
 
 struct wim_rig;
