@@ -1083,6 +1083,21 @@ static double percentile_sorted(const double *v, int n, double p)
 	return v[i] + (h - i) * (v[i + 1] - v[i]);
 }
 
+/* A passage's speed by one of the truth's principles (the moments', or the load centroid's),
+ * weighted over its axles by their static loads; 0 where no axle has one. */
+static double principle_speed_kmh(const struct wim_truth_vehicle *t, bool centroid)
+{
+	double w = 0, wv = 0;
+	for (int a = 0; a < t->n_axles; a++) {
+		double v = centroid ? t->axles[a].speed_centroid_kmh : t->axles[a].speed_moments_kmh;
+		if (v > 0) {
+			w += t->axles[a].static_kn;
+			wv += t->axles[a].static_kn * v;
+		}
+	}
+	return w > 0 ? wv / w : 0;
+}
+
 static double tolerance_of(const struct wim_acc_options *o, int q)
 {
 	switch (q) {
@@ -1432,23 +1447,13 @@ int wim_acc_evaluate(const struct wim_truth_vehicle *truth, int nt, const struct
 			continue;
 		if ((e = add_sample(&v, WIM_ACC_SPEED, b, rel_pct(rec[j].speed_kmh, t->speed_kmh), NAN)))
 			goto free_match;
-		double mw = 0, mv = 0, cw = 0, cv = 0;
-		for (int a = 0; a < t->n_axles; a++) {
-			if (t->axles[a].speed_moments_kmh > 0) {
-				mw += t->axles[a].static_kn;
-				mv += t->axles[a].static_kn * t->axles[a].speed_moments_kmh;
-			}
-			if (t->axles[a].speed_centroid_kmh > 0) {
-				cw += t->axles[a].static_kn;
-				cv += t->axles[a].static_kn * t->axles[a].speed_centroid_kmh;
-			}
+		for (int centroid = 0; centroid < 2; centroid++) {
+			double vp = principle_speed_kmh(t, centroid);
+			if (vp > 0 &&
+			    (e = add_sample(&v, centroid ? WIM_ACC_CENTROID_SPEED : WIM_ACC_MOMENTS_SPEED, b,
+					    rel_pct(vp, t->speed_kmh), NAN)))
+				goto free_match;
 		}
-		if (mw > 0 &&
-		    (e = add_sample(&v, WIM_ACC_MOMENTS_SPEED, b, rel_pct(mv / mw, t->speed_kmh), NAN)))
-			goto free_match;
-		if (cw > 0 &&
-		    (e = add_sample(&v, WIM_ACC_CENTROID_SPEED, b, rel_pct(cv / cw, t->speed_kmh), NAN)))
-			goto free_match;
 		if (rec[j].n_axles == t->n_axles && m.truth_status[i] != WIM_ACC_T_MERGED &&
 		    (e = vehicle_errors(t, &rec[j], b, o, fl, sink, &v, &c->offset_skipped)))
 			goto free_match;

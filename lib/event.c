@@ -529,8 +529,6 @@ static double level_fit_sd_rel(double v_kmh)
 	return 0.005 + 0.001 * fmax(v_kmh - 75.0, 0.0);
 }
 
-/* x smoothed in place by moving averages of one period of each of the lane's first LEVEL_MODES
- * modes (centred), with tmp as scratch */
 /* the samples in one period of the lane's mode m, 0 where it has none */
 static int mode_box(const struct pl_lane *l, int m)
 {
@@ -538,6 +536,8 @@ static int mode_box(const struct pl_lane *l, int m)
 	return m < lc->n_modes && lc->modes[m].f_hz > 0 ? (int)lround(l->rate_hz / lc->modes[m].f_hz) : 0;
 }
 
+/* x smoothed in place by moving averages of one period of each of the lane's modes m0..m1-1
+ * (centred), with tmp as scratch */
 static void smooth_modes(const struct pl_lane *l, double *x, double *tmp, int n, int m0, int m1)
 {
 	for (int m = m0; m < m1 && m < l->cfg->n_modes; m++) {

@@ -39,8 +39,8 @@ static bool train_all; /* --train-all: fit on every axle, not only the slow ones
 /* --runs P/M: only every M-th run of load from the P-th (0-based): with one vehicle type of two
  * axles and gaps between the vehicles, its front (0/2) or rear (1/2) axles alone */
 static int runs_p, runs_m = 1;
-/* --invert LAMBDA NOISE_N: the lever-sum model inverted over each fast axle's window (the
- * two sums with white noise of NOISE_N added, regularised least squares on the second
+/* --invert LAMBDA NOISE_N: the lever-sum models (kinds 0 and 3) inverted over each fast axle's
+ * window (the two sums with white noise of NOISE_N added, regularised least squares on the second
  * differences, weight LAMBDA), and the centroid's passages on the result against those of the
  * exact quasi-static sums */
 static bool invert;
@@ -110,10 +110,9 @@ static int on_loads(void *ctx, const struct wim_rig_loads *ld)
 			d->p[side * 6 + 3 + e][d->n] = qr * f;
 		}
 	}
-	const double *lam = ld->lamella_n[0];
 	for (int j = 0; j < n_lam; j++) {
 		double both = ld->lamella_n[0][j] + ld->lamella_n[1][j];
-		d->w[j][d->n] = lam[j];
+		d->w[j][d->n] = ld->lamella_n[0][j];
 		d->w[n_lam + j][d->n] = ld->lamella_n[1][j];
 		d->u[j][d->n] = both;
 		d->q[0][d->n] += (1 - d->lever[j]) * both;

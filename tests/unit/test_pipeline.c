@@ -827,11 +827,13 @@ static int teardown(void **state)
 /* The vehicles of 360 s of the bench's class B traffic through the benchmark's site
  * (tests/regression/site-area.yaml: modes, speed and centroid factors) at lo..hi km/h (heavy ones
  * only where heavy, gross weight 35 kN or more), processed twice: as configured (run 0) and with
- * `alt` added to the configuration (run 1); the sum of their |speed errors| and how many are within
- * 1 % per run */
+ * `alt` added to the configuration (run 1). Run 0 must do better: over the same eight or more
+ * vehicles, a mean |speed error| below max_ratio times run 1's, and at least as many within 1 %. */
 static void speed_two_ways(const char *alt, double lo_kmh, double hi_kmh, bool heavy, const char *what0,
-			   const char *what1, double *sum_err, int *within, int *n)
+			   const char *what1, double max_ratio)
 {
+	double sum_err[2];
+	int within[2], n[2];
 	struct frames *fr = calloc(1, sizeof(*fr));
 	rig_frames("bench-class-b.yaml", 360, fr);
 	for (int run = 0; run < 2; run++) {
@@ -864,6 +866,9 @@ static void speed_two_ways(const char *alt, double lo_kmh, double hi_kmh, bool h
 	       lo_kmh, hi_kmh, heavy ? ", heavy vehicles" : "", 100 * sum_err[0] / fmax(n[0], 1), what0,
 	       100 * sum_err[1] / fmax(n[1], 1), what1, within[0], within[1], n[0]);
 	frames_free(fr);
+	assert_true(n[0] >= 8 && n[1] == n[0]);
+	assert_true(sum_err[0] < max_ratio * sum_err[1]);
+	assert_true(within[0] >= within[1]);
 }
 
 /* Traffic at 72-100 km/h on a class B road: the centroid's and the moments' speeds together (the
@@ -875,13 +880,7 @@ static void level_blend_rough(void **state)
 	(void)state;
 	if (!WIM_SLOW_TESTS)
 		skip();
-	double sum_err[2];
-	int within[2], n[2];
-	speed_two_ways("processing: {level_blend_max_kmh: 70}\n", 72, 100, false, "blend", "moments", sum_err,
-		       within, n);
-	assert_true(n[0] >= 8 && n[1] == n[0]);
-	assert_true(sum_err[0] < 0.75 * sum_err[1]);
-	assert_true(within[0] >= within[1]);
+	speed_two_ways("processing: {level_blend_max_kmh: 70}\n", 72, 100, false, "blend", "moments", 0.75);
 }
 
 /* Heavy vehicles at 60-95 km/h on a class B road: the fitted centroid (from level_fit_min_kmh,
@@ -892,13 +891,7 @@ static void level_fit_heavy(void **state)
 	(void)state;
 	if (!WIM_SLOW_TESTS)
 		skip();
-	double sum_err[2];
-	int within[2], n[2];
-	speed_two_ways("processing: {level_fit_min_kmh: 300}\n", 60, 95, true, "fit", "passages", sum_err,
-		       within, n);
-	assert_true(n[0] >= 8 && n[1] == n[0]);
-	assert_true(sum_err[0] < 0.8 * sum_err[1]);
-	assert_true(within[0] >= within[1]);
+	speed_two_ways("processing: {level_fit_min_kmh: 300}\n", 60, 95, true, "fit", "passages", 0.8);
 }
 
 /* lane 1 as busy as a lane gets (one vehicle a second, heavy vehicles and vans: no cars and
