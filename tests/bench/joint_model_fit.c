@@ -16,8 +16,12 @@
  * With --invert the lever-sum models (kinds 0 and 3) are also inverted over each fast axle's
  * window and the load centroid's speed taken from the result (invert_model).
  *
+ * With --passage-fit the kind 3 model estimates each fast axle's ringing instead: a patch crossing
+ * the lamellae with a free force is fitted through it, its ringing taken out of the sums and the
+ * centroid's passages taken; beside it the applied loads' own ringing taken out (passage_fit).
+ *
  * usage: joint_model_fit SCENARIO [DURATION_S] [--modes F:ZETA,F:ZETA,...] [--train-all]
- *        [--runs P/M] [--invert LAMBDA NOISE_N] [--kind K] */
+ *        [--runs P/M] [--invert LAMBDA NOISE_N] [--kind K] [--passage-fit NOISE_N KNOTS] */
 #include <lapacke.h>
 #include <math.h>
 #include <stdio.h>
@@ -25,6 +29,8 @@
 #include <string.h>
 
 #include "wim/common.h"
+#include "wim/linalg.h"
+#include "wim/meta.h"
 #include "wim/sim/joint.h"
 #include "wim/sim/rng.h"
 #include "wim/sim/rig.h"
@@ -46,6 +52,11 @@ static int runs_p, runs_m = 1;
 static bool invert;
 static int only_kind = -1; /* --kind K: that model's inputs only (fit()'s kinds 0-3) */
 static double inv_lambda = 1, inv_noise_n = 35;
+/* --passage-fit NOISE_N KNOTS: kind 3's model used to estimate each fast axle's ringing through a
+ * fitted patch crossing (passage_fit) */
+static bool passage_fit_on;
+static double pf_noise_n = 35;
+static int pf_knots = 6;
 
 struct lane_data {
 	int lane;
@@ -58,7 +69,7 @@ struct lane_data {
 	 * middle, m): the inputs of a model whose numerators are quadratic in the wheels' places */
 	double *p[2 * 2 * 3];
 	double lever[WIM_MAX_LAMELLAE]; /* the rear bearings' share of lamella j's load */
-	double pitch_m, l_bar_m, y_mid_m;
+	double pitch_m, l_bar_m, y_mid_m, lam_w_m, total_w_m;
 	int n_lam;
 };
 
@@ -264,6 +275,394 @@ static void invert_model(const struct lane_data *d, int kind, const double *B, c
 	       inv_lambda, inv_noise_n, n_ok, n_fast, n_in, n_ok ? 100 * sqrt(se2 / n_ok) : 0.0);
 }
 
+/* ---- --passage-fit: the ringing estimated through the model, for the centroid's passages ---- */
+
+/* the cumulative pressure 1 − u⁴ of the patch over u ∈ [−1, 1], unnormalised (as lib/event.c) */
+static double patch_cum(double u)
+{
+	u = u < -1.0 ? -1.0 : u > 1.0 ? 1.0 : u;
+	double u2 = u * u;
+	return u - u * u2 * u2 / 5;
+}
+
+/* The fitted model's response (B, column o for output o; fit()'s kind 3 layout) to its 12 input
+ * sequences in (NULL: zero) over L samples, from rest, into out[0], out[1]. */
+static void model_response(const double *B, const struct wim_mode *md, int nm, double rate_hz,
+			   double *const *in, int L, double *const *out)
+{
+	int per = 1 + 2 * nm;
+	for (int o = 0; o < 2; o++)
+		memset(out[o], 0, sizeof(double) * (size_t)L);
+	for (int q = 0; q < 12; q++) {
+		if (!in[q])
+			continue;
+		const double *u = in[q];
+		for (int o = 0; o < 2; o++)
+			for (int i = 0; i < L; i++)
+				out[o][i] += B[2 * (q * per) + o] * u[i];
+		for (int k = 0; k < nm; k++) {
+			double w = 2 * M_PI * md[k].f_hz, s = md[k].zeta * w,
+			       wd = w * sqrt(1 - md[k].zeta * md[k].zeta);
+			double r = exp(-s / rate_hz), a1 = -2 * r * cos(wd / rate_hz), a2 = r * r;
+			const double *b0 = B + 2 * (q * per + 1 + 2 * k), *b1 = B + 2 * (q * per + 2 + 2 * k);
+			double xm1 = 0, xm2 = 0;
+			for (int i = 0; i < L; i++) {
+				double x0 = 1e-3 * u[i] - a1 * xm1 - a2 * xm2;
+				out[0][i] += b0[0] * x0 + b1[0] * xm1;
+				out[1][i] += b0[1] * x0 + b1[1] * xm1;
+				xm2 = xm1;
+				xm1 = x0;
+			}
+		}
+	}
+}
+
+#define PF_MAX_BASIS 60
+
+/* One fast axle's window for the passage fit: the two measured sums (the previous axles'
+ * response removed), the loaded sides, their places and shares of the load. */
+struct pf_axle {
+	const struct lane_data *d;
+	const double *B;
+	const struct wim_mode *md;
+	int nm, L, n_basis, knots, order; /* order: +1 where lamella 0 is crossed first */
+	double rate_hz, y_side[2], share[2];
+	bool on[2];
+	double *meas[2];
+	double *in[12], *resp[PF_MAX_BASIS][2], *lever[PF_MAX_BASIS][2];
+	double coef[PF_MAX_BASIS];
+	bool no_joint; /* fit the exact lever sums with the patch alone (no joint model) */
+};
+
+/* The misfit after the linear least squares for the force at speed p[0] (m/s), the patch centre
+ * at the middle lamella at sample p[1] and patch length p[2]: the force is piecewise linear in
+ * time (knots every pf->knots samples, centred on p[1]), shared by the sides as measured, on the
+ * patch of lib/event.c's level_model (the rig's geometry and pressure, gaps bridged); resp and
+ * lever hold each force basis's model response and lever sums, coef the force. */
+static double pf_misfit(struct pf_axle *pf, const double *p, double *res)
+{
+	const struct lane_data *d = pf->d;
+	int nl = d->n_lam, L = pf->L;
+	double v = p[0], t0 = p[1], k = 2 / p[2], dt = 1 / pf->rate_hz;
+	double half = 0.5 * d->total_w_m, hw = 0.5 * d->lam_w_m, g1 = patch_cum(1.0);
+	double xl[WIM_MAX_LAMELLAE];
+	for (int j = 0; j < nl; j++)
+		xl[j] = pf->order * (j - 0.5 * (nl - 1)) * d->pitch_m;
+	double *qf = malloc(sizeof(double) * (size_t)L), *qr = malloc(sizeof(double) * (size_t)L);
+	int first = -1, last = -1;
+	for (int i = 0; i < L; i++) {
+		double x = v * (i - t0) * dt, sh[WIM_MAX_LAMELLAE], lam = 0;
+		double sup = (patch_cum(k * (-half - x)) + g1) + (g1 - patch_cum(k * (half - x)));
+		for (int j = 0; j < nl; j++) {
+			sh[j] = patch_cum(k * (xl[j] + hw - x)) - patch_cum(k * (xl[j] - hw - x));
+			lam += sh[j];
+		}
+		qf[i] = qr[i] = 0;
+		if (!(lam > 1e-9))
+			continue;
+		first = first < 0 ? i : first;
+		last = i;
+		for (int j = 0; j < nl; j++) {
+			qf[i] += (1 - d->lever[j]) * sh[j] / (sup + lam);
+			qr[i] += d->lever[j] * sh[j] / (sup + lam);
+		}
+	}
+	if (!pf->n_basis) {
+		pf->n_basis = 2 * (int)ceil(0.5 * (last - first) / pf->knots) + 3;
+		pf->n_basis = pf->n_basis < PF_MAX_BASIS ? pf->n_basis : PF_MAX_BASIS - 1;
+	}
+	int nb = pf->n_basis;
+	for (int b = 0; b < nb; b++) {
+		for (int q = 0; q < 12; q++)
+			memset(pf->in[q], 0, sizeof(double) * (size_t)L);
+		for (int i = 0; i < L; i++) {
+			double u = (i - t0) / pf->knots - (b - 0.5 * (nb - 1));
+			double f = fabs(u) < 1 ? 1 - fabs(u) : 0;
+			pf->lever[b][0][i] = f * qf[i];
+			pf->lever[b][1][i] = f * qr[i];
+			for (int side = 0; side < 2; side++)
+				for (int e = 0; e < 3 && pf->on[side]; e++) {
+					double g = pf->share[side] *
+						   (e == 0   ? 1
+						    : e == 1 ? pf->y_side[side]
+							     : pf->y_side[side] * pf->y_side[side]);
+					pf->in[side * 6 + e][i] = f * qf[i] * g;
+					pf->in[side * 6 + 3 + e][i] = f * qr[i] * g;
+				}
+		}
+		if (pf->no_joint)
+			for (int o = 0; o < 2; o++)
+				memcpy(pf->resp[b][o], pf->lever[b][o], sizeof(double) * (size_t)L);
+		else
+			model_response(pf->B, pf->md, pf->nm, pf->rate_hz, pf->in, L, pf->resp[b]);
+	}
+	free(qf);
+	free(qr);
+	/* the force by least squares (a small ridge for the knots the patch does not reach) */
+	double A[PF_MAX_BASIS * PF_MAX_BASIS] = { 0 }, rhs[PF_MAX_BASIS] = { 0 }, dmax = 0;
+	for (int o = 0; o < 2; o++)
+		for (int i = 0; i < L; i++)
+			for (int a = 0; a < nb; a++) {
+				rhs[a] += pf->resp[a][o][i] * pf->meas[o][i];
+				for (int b = 0; b < nb; b++)
+					A[a * nb + b] += pf->resp[a][o][i] * pf->resp[b][o][i];
+			}
+	for (int a = 0; a < nb; a++)
+		dmax = fmax(dmax, A[a * nb + a]);
+	for (int a = 0; a < nb; a++)
+		A[a * nb + a] += 1e-7 * dmax;
+	if (wim_la_solve(nb, 1, A, rhs, pf->coef))
+		return INFINITY;
+	double cost = 0;
+	for (int o = 0; o < 2; o++)
+		for (int i = 0; i < L; i++) {
+			double m = 0;
+			for (int a = 0; a < nb; a++)
+				m += pf->coef[a] * pf->resp[a][o][i];
+			if (res)
+				res[o * L + i] = pf->meas[o][i] - m;
+			cost += (pf->meas[o][i] - m) * (pf->meas[o][i] - m);
+		}
+	return cost;
+}
+
+/* Levenberg–Marquardt on pf_misfit over speed, time and patch length from p (numerical Jacobian;
+ * the force is solved inside each misfit: variable projection) */
+static void pf_solve(struct pf_axle *pf, double *p)
+{
+	int n = 2 * pf->L;
+	double *r0 = malloc(sizeof(double) * (size_t)n), *J[3];
+	for (int a = 0; a < 3; a++)
+		J[a] = malloc(sizeof(double) * (size_t)n);
+	double lambda = 1e-2, cost = pf_misfit(pf, p, r0);
+	for (int it = 0; it < 40; it++) {
+		const double h[3] = { 1e-4 * p[0], 0.02, 1e-3 };
+		for (int a = 0; a < 3; a++) {
+			double q[3] = { p[0], p[1], p[2] };
+			q[a] += h[a];
+			pf_misfit(pf, q, J[a]);
+			for (int i = 0; i < n; i++)
+				J[a][i] = (r0[i] - J[a][i]) / h[a];
+		}
+		double JtJ[9] = { 0 }, Jtr[3] = { 0 };
+		for (int i = 0; i < n; i++)
+			for (int a = 0; a < 3; a++) {
+				Jtr[a] += J[a][i] * r0[i];
+				for (int b = 0; b < 3; b++)
+					JtJ[3 * a + b] += J[a][i] * J[b][i];
+			}
+		bool improved = false;
+		for (int tries = 0; tries < 10 && !improved; tries++) {
+			double A[9], dp[3];
+			memcpy(A, JtJ, sizeof(A));
+			for (int a = 0; a < 3; a++)
+				A[4 * a] *= 1 + lambda;
+			if (wim_la_solve(3, 1, A, Jtr, dp))
+				break;
+			double q[3] = { p[0] + dp[0], p[1] + dp[1], fmin(fmax(p[2] + dp[2], 0.05), 0.45) };
+			double c1 = pf_misfit(pf, q, NULL);
+			if (c1 < cost) {
+				memcpy(p, q, sizeof(q));
+				cost = pf_misfit(pf, p, r0);
+				lambda *= 0.3;
+				improved = true;
+			} else {
+				lambda *= 10;
+			}
+		}
+		if (!improved)
+			break;
+	}
+	free(r0);
+	for (int a = 0; a < 3; a++)
+		free(J[a]);
+}
+
+struct pf_tally {
+	int n;
+	double e[MAX_AXLES];
+};
+
+static void pf_count(struct pf_tally *t, double e)
+{
+	if (t->n < MAX_AXLES)
+		t->e[t->n++] = fabs(e);
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+	return (x > y) - (x < y);
+}
+
+/* the count within 1 %, the median and the 95th percentile of |error| */
+static void pf_print(const char *what, struct pf_tally *t)
+{
+	int within = 0;
+	for (int i = 0; i < t->n; i++)
+		within += t->e[i] < 0.01;
+	qsort(t->e, (size_t)t->n, sizeof(double), cmp_double);
+	printf("    %-44s %3d axles, %3d within 1 %%, median |e| %.2f %%, p95 %.2f %%\n", what, t->n, within,
+	       t->n ? 100 * t->e[t->n / 2] : 0.0, t->n ? 100 * t->e[(int)(0.95 * (t->n - 1))] : 0.0);
+}
+
+/* the centroid's speed (m/s) from the passages of the sums F, R over m samples, 0 if one is
+ * missing */
+static double passage_speed(const struct lane_data *d, const double *F, const double *R, int m, double min_n,
+			    double rate_hz)
+{
+	double t[2];
+	return passages(F, R, m, d->pitch_m, d->l_bar_m, min_n, t) ? d->pitch_m / ((t[1] - t[0]) / rate_hz)
+								   : 0;
+}
+
+/* --passage-fit: for each fast axle, the patch crossing the lamellae fitted through the kind 3
+ * model B to its window of the two sums (with white noise of NOISE_N added, the previous axles'
+ * response removed as a tracking stage would), against the exact centroid's speed (the passages
+ * of the applied loads' lever sums). Printed: the fit's own speed; the passages of the sums with
+ * the fitted input's ringing (its model response minus its lever sums) taken out; the same with
+ * the applied loads' ringing taken out (what a perfect estimate of the input gives with this
+ * model); and the fit of the patch alone to the exact lever sums (no joint: the patch model's
+ * own error). The fit starts 2 % fast, about where the moments' speed lies. */
+static void passage_fit(const struct lane_data *d, const double *B, const struct wim_mode *md, int nm,
+			double rate_hz, const size_t *a0, const size_t *a1, int na, double slow_len)
+{
+	enum { HIST = 3000 };
+	struct wim_rng rng;
+	wim_rng_seed(&rng, 11);
+	static struct pf_tally fitted, ringing_fit, ringing_true, patch_only;
+	fitted.n = ringing_fit.n = ringing_true.n = patch_only.n = 0;
+	int n_fast = 0, order = 1;
+	/* which lamella the wheels cross first: the one whose load comes first on the first axle */
+	if (na > 0) {
+		double t_first = 0, w_first = 0, t_last = 0, w_last = 0;
+		for (size_t i = a0[0]; i < a1[0]; i++) {
+			t_first += (double)i * d->u[0][i];
+			w_first += d->u[0][i];
+			t_last += (double)i * d->u[d->n_lam - 1][i];
+			w_last += d->u[d->n_lam - 1][i];
+		}
+		order = t_first / w_first < t_last / w_last ? 1 : -1;
+	}
+	for (int a = 0; a < na; a++) {
+		if ((double)(a1[a] - a0[a]) >= slow_len || a0[a] < HIST + 40 || a1[a] + 250 > d->n)
+			continue;
+		n_fast++;
+		size_t s0 = a0[a] - 40, mid = a0[a] + (a1[a] - a0[a]) / 2;
+		int L = (int)(a1[a] + 250 - s0), m = (int)(a1[a] + 10 - s0), LH = HIST + L;
+		double min_n = 0.15 * (d->q[0][mid] + d->q[1][mid]);
+		double v_true = passage_speed(d, d->q[0] + s0, d->q[1] + s0, m, 1.0, rate_hz);
+		if (!(v_true > 0))
+			continue;
+		/* the model's response to the applied loads: before the window alone (the previous
+		 * axles), and all of them (for the true ringing) */
+		double *past[12], *all[12], *r_past[2], *r_all[2];
+		for (int q = 0; q < 12; q++) {
+			past[q] = calloc((size_t)LH, sizeof(double));
+			all[q] = calloc((size_t)LH, sizeof(double));
+			for (int i = 0; i < LH; i++)
+				all[q][i] = d->p[q][s0 - HIST + (size_t)i];
+			memcpy(past[q], all[q], sizeof(double) * HIST);
+		}
+		for (int o = 0; o < 2; o++) {
+			r_past[o] = malloc(sizeof(double) * (size_t)LH);
+			r_all[o] = malloc(sizeof(double) * (size_t)LH);
+		}
+		model_response(B, md, nm, rate_hz, past, LH, r_past);
+		model_response(B, md, nm, rate_hz, all, LH, r_all);
+		struct pf_axle pf = { .d = d,
+				      .B = B,
+				      .md = md,
+				      .nm = nm,
+				      .L = L,
+				      .knots = pf_knots,
+				      .order = order,
+				      .rate_hz = rate_hz };
+		double q0[2], qsum = 0;
+		for (int side = 0; side < 2; side++) {
+			q0[side] = d->p[side * 6][mid] + d->p[side * 6 + 3][mid];
+			pf.on[side] = q0[side] > 1;
+			pf.y_side[side] =
+				pf.on[side] ? (d->p[side * 6 + 1][mid] + d->p[side * 6 + 4][mid]) / q0[side]
+					    : 0;
+			qsum += pf.on[side] ? q0[side] : 0;
+		}
+		for (int side = 0; side < 2; side++)
+			pf.share[side] = pf.on[side] ? q0[side] / qsum : 0;
+		double *noisy[2], *out[2];
+		for (int o = 0; o < 2; o++) {
+			noisy[o] = malloc(sizeof(double) * (size_t)L);
+			out[o] = malloc(sizeof(double) * (size_t)L);
+			for (int i = 0; i < L; i++)
+				noisy[o][i] = d->y[o][s0 + (size_t)i] + pf_noise_n * wim_rng_normal(&rng) -
+					      r_past[o][HIST + i];
+		}
+		for (int q = 0; q < 12; q++)
+			pf.in[q] = malloc(sizeof(double) * (size_t)L);
+		for (int b = 0; b < PF_MAX_BASIS; b++)
+			for (int o = 0; o < 2; o++) {
+				pf.resp[b][o] = malloc(sizeof(double) * (size_t)L);
+				pf.lever[b][o] = malloc(sizeof(double) * (size_t)L);
+			}
+		/* the fit through the model, its speed and its ringing taken out */
+		double p[3] = { 1.02 * v_true, 0.5 * (a0[a] + a1[a]) - (double)s0, 0.2 };
+		pf.meas[0] = noisy[0];
+		pf.meas[1] = noisy[1];
+		pf_solve(&pf, p);
+		pf_count(&fitted, p[0] / v_true - 1);
+		pf_misfit(&pf, p, NULL);
+		for (int o = 0; o < 2; o++)
+			for (int i = 0; i < L; i++) {
+				double ring = 0;
+				for (int b = 0; b < pf.n_basis; b++)
+					ring += pf.coef[b] * (pf.resp[b][o][i] - pf.lever[b][o][i]);
+				out[o][i] = noisy[o][i] - ring;
+			}
+		double v = passage_speed(d, out[0], out[1], m, min_n, rate_hz);
+		if (v > 0)
+			pf_count(&ringing_fit, v / v_true - 1);
+		/* the applied loads' ringing taken out */
+		for (int o = 0; o < 2; o++)
+			for (int i = 0; i < L; i++)
+				out[o][i] = noisy[o][i] + r_past[o][HIST + i] -
+					    (r_all[o][HIST + i] - d->q[o][s0 + (size_t)i]);
+		v = passage_speed(d, out[0], out[1], m, min_n, rate_hz);
+		if (v > 0)
+			pf_count(&ringing_true, v / v_true - 1);
+		/* the patch alone on the exact lever sums */
+		double pp[3] = { 1.02 * v_true, 0.5 * (a0[a] + a1[a]) - (double)s0, 0.2 };
+		pf.meas[0] = d->q[0] + s0;
+		pf.meas[1] = d->q[1] + s0;
+		pf.no_joint = true;
+		pf.n_basis = 0;
+		pf_solve(&pf, pp);
+		pf_count(&patch_only, pp[0] / v_true - 1);
+		for (int q = 0; q < 12; q++) {
+			free(past[q]);
+			free(all[q]);
+			free(pf.in[q]);
+		}
+		for (int o = 0; o < 2; o++) {
+			free(r_past[o]);
+			free(r_all[o]);
+			free(noisy[o]);
+			free(out[o]);
+		}
+		for (int b = 0; b < PF_MAX_BASIS; b++)
+			for (int o = 0; o < 2; o++) {
+				free(pf.resp[b][o]);
+				free(pf.lever[b][o]);
+			}
+	}
+	printf("  passage fit (noise %g N per sum, force knots every %d samples), %d axles above 90 km/h, "
+	       "speed against the exact centroid's:\n",
+	       pf_noise_n, pf_knots, n_fast);
+	pf_print("fitted through the model", &fitted);
+	pf_print("passages, the fitted input's ringing out", &ringing_fit);
+	pf_print("passages, the applied loads' ringing out", &ringing_true);
+	pf_print("the patch alone on the exact lever sums", &patch_only);
+}
+
 /* The least-squares model of a lane's two sums from its inputs (kind 0: the two lever sums, 1:
  * the lamella loads, 2: the lamella loads of each wheel, 3: each side's lever sums times 1, y
  * and y² of its place); prints the residual ratios. */
@@ -357,6 +756,8 @@ static void fit(const struct lane_data *d, int kind, const struct wim_mode *md, 
 		       o ? "rear " : "front", 100 * sqrt(rs[0] / ps[0]), cnt[0], 100 * sqrt(rs[1] / ps[1]),
 		       cnt[1]);
 	}
+	if (passage_fit_on && kind == 3)
+		passage_fit(d, B, md, nm, rate_hz, a0, a1, na, slow_len);
 	if (invert && (kind == 0 || kind == 3))
 		invert_model(d, kind, B, md, nm, rate_hz, a0, a1, na, slow_len);
 	free(A);
@@ -372,7 +773,8 @@ int main(int argc, char **argv)
 {
 	if (argc < 2) {
 		fprintf(stderr, "usage: joint_model_fit SCENARIO [DURATION_S] [--modes F:ZETA,...] "
-				"[--train-all] [--runs P/M] [--invert LAMBDA NOISE_N] [--kind K]\n");
+				"[--train-all] [--runs P/M] [--invert LAMBDA NOISE_N] [--kind K]\n"
+				"       [--passage-fit NOISE_N KNOTS]\n");
 		return 2;
 	}
 	double duration_s = 400;
@@ -387,6 +789,15 @@ int main(int argc, char **argv)
 			invert = true;
 			inv_lambda = atof(argv[++i]);
 			inv_noise_n = atof(argv[++i]);
+		} else if (!strcmp(argv[i], "--passage-fit") && i + 2 < argc) {
+			passage_fit_on = true;
+			pf_noise_n = atof(argv[++i]);
+			pf_knots = atoi(argv[++i]);
+			if (pf_knots < 1) {
+				fprintf(stderr,
+					"joint_model_fit: --passage-fit NOISE_N KNOTS with KNOTS >= 1\n");
+				return 2;
+			}
 		} else if (!strcmp(argv[i], "--runs") && i + 1 < argc) {
 			if (sscanf(argv[++i], "%d/%d", &runs_p, &runs_m) != 2 || runs_m < 1 || runs_p < 0 ||
 			    runs_p >= runs_m) {
@@ -425,6 +836,8 @@ int main(int argc, char **argv)
 		double pitch = g->lamella_width_m + gap;
 		c->d[i].lane = s->lanes[i].lane;
 		c->d[i].pitch_m = pitch;
+		c->d[i].lam_w_m = g->lamella_width_m;
+		c->d[i].total_w_m = wim_joint_total_width_m(g, gap);
 		c->d[i].y_mid_m = 0.5 * g->segment_length_m;
 		c->d[i].l_bar_m = l_bar;
 		for (int j = 0; j < g->n_lamellae && j < WIM_MAX_LAMELLAE; j++)
