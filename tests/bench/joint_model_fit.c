@@ -19,9 +19,12 @@
  * With --passage-fit the kind 3 model estimates each fast axle's ringing instead: a patch crossing
  * the lamellae with a free force is fitted through it, its ringing taken out of the sums and the
  * centroid's passages taken; beside it the applied loads' own ringing taken out (passage_fit).
+ * With --ringing-modes the kind 0 model tells which modes the fast axles' ringing is made of
+ * (ringing_modes).
  *
  * usage: joint_model_fit SCENARIO [DURATION_S] [--modes F:ZETA,F:ZETA,...] [--train-all]
- *        [--runs P/M] [--invert LAMBDA NOISE_N] [--kind K] [--passage-fit NOISE_N KNOTS] */
+ *        [--runs P/M] [--invert LAMBDA NOISE_N] [--kind K] [--passage-fit NOISE_N KNOTS]
+ *        [--ringing-modes] */
 #include <lapacke.h>
 #include <math.h>
 #include <stdio.h>
@@ -57,6 +60,7 @@ static double inv_lambda = 1, inv_noise_n = 35;
 static bool passage_fit_on;
 static double pf_noise_n = 35;
 static int pf_knots = 6;
+static bool ringing_modes_on; /* --ringing-modes: ringing_modes() on kind 0 */
 
 struct lane_data {
 	int lane;
@@ -663,6 +667,116 @@ static void passage_fit(const struct lane_data *d, const double *B, const struct
 	pf_print("the patch alone on the exact lever sums", &patch_only);
 }
 
+/* --ringing-modes: where a fitted kind 0 model puts the ringing of the fast axles (the measured
+ * sums less the exact lever sums), in the lane sum S = F + R and the difference D = R − F: each
+ * mode's response less its static part, modes within 2 % of each other's frequency taken as
+ * one group (the lamellae's nearly equal modes are not told apart), the groups in order of their
+ * energy and the rms of what is left of S's and D's ringing once the first ones are taken out. */
+static void ringing_modes(const struct lane_data *d, const double *B, const struct wim_mode *md, int nm,
+			  double rate_hz, double *const *x, const size_t *a0, const size_t *a1, int na,
+			  double slow_len)
+{
+	int per = 1 + 2 * nm, group[MAX_MODES], ng = 0, by_f[MAX_MODES];
+	for (int k = 0; k < nm; k++)
+		by_f[k] = k;
+	for (int i = 0; i < nm; i++)
+		for (int j = i + 1; j < nm; j++)
+			if (md[by_f[j]].f_hz < md[by_f[i]].f_hz) {
+				int t = by_f[i];
+				by_f[i] = by_f[j];
+				by_f[j] = t;
+			}
+	for (int i = 0; i < nm; i++) {
+		if (i > 0 && md[by_f[i]].f_hz > 1.02 * md[by_f[i - 1]].f_hz)
+			ng++;
+		group[by_f[i]] = ng;
+	}
+	ng++;
+	/* each mode's static gain from input in to output o */
+	double G[MAX_MODES][2][2];
+	for (int k = 0; k < nm; k++) {
+		double w = 2 * M_PI * md[k].f_hz, sg = md[k].zeta * w,
+		       wd = w * sqrt(1 - md[k].zeta * md[k].zeta);
+		double r = exp(-sg / rate_hz), a1k = -2 * r * cos(wd / rate_hz), a2k = r * r;
+		for (int in = 0; in < 2; in++)
+			for (int o = 0; o < 2; o++)
+				G[k][in][o] = 1e-3 *
+					      (B[2 * (in * per + 1 + 2 * k) + o] +
+					       B[2 * (in * per + 2 + 2 * k) + o]) /
+					      (1 + a1k + a2k);
+	}
+	double e_ring[2] = { 0 }, e_own[MAX_MODES][2] = { { 0 } }, e_left[MAX_MODES + 1][2] = { { 0 } };
+	double f_lo[MAX_MODES], f_hi[MAX_MODES];
+	int order[MAX_MODES], n_fast = 0;
+	for (int g = 0; g < ng; g++) {
+		order[g] = g;
+		f_lo[g] = INFINITY;
+		f_hi[g] = 0;
+	}
+	for (int k = 0; k < nm; k++) {
+		f_lo[group[k]] = fmin(f_lo[group[k]], md[k].f_hz);
+		f_hi[group[k]] = fmax(f_hi[group[k]], md[k].f_hz);
+	}
+	for (int pass = 0; pass < 2; pass++) {
+		if (pass == 1)
+			for (int i = 0; i < ng; i++)
+				for (int j = i + 1; j < ng; j++)
+					if (e_own[order[j]][0] + e_own[order[j]][1] >
+					    e_own[order[i]][0] + e_own[order[i]][1]) {
+						int t = order[i];
+						order[i] = order[j];
+						order[j] = t;
+					}
+		for (int a = 0; a < na; a++) {
+			if ((double)(a1[a] - a0[a]) >= slow_len || a0[a] <= BEFORE || a1[a] + AFTER >= d->n)
+				continue;
+			n_fast += pass == 0;
+			for (size_t i = a0[a] - BEFORE; i < a1[a] + AFTER; i++) {
+				double yf = d->y[0][i], yr = d->y[1][i], qf = d->q[0][i], qr = d->q[1][i];
+				double ring[2] = { (yf + yr) - (qf + qr), (yr - yf) - (qr - qf) };
+				double gr[MAX_MODES][2] = { { 0 } };
+				for (int k = 0; k < nm; k++) {
+					double c[2] = { 0, 0 };
+					for (int o = 0; o < 2; o++)
+						for (int in = 0; in < 2; in++)
+							c[o] += B[2 * (in * per + 1 + 2 * k) + o] *
+									x[in * per + 1 + 2 * k][i] +
+								B[2 * (in * per + 2 + 2 * k) + o] *
+									x[in * per + 2 + 2 * k][i] -
+								G[k][in][o] * d->q[in][i];
+					gr[group[k]][0] += c[0] + c[1];
+					gr[group[k]][1] += c[1] - c[0];
+				}
+				for (int o = 0; o < 2; o++) {
+					if (pass == 0) {
+						e_ring[o] += ring[o] * ring[o];
+						for (int g = 0; g < ng; g++)
+							e_own[g][o] += gr[g][o] * gr[g][o];
+						continue;
+					}
+					double left = ring[o];
+					e_left[0][o] += left * left;
+					for (int m = 0; m < ng; m++) {
+						left -= gr[order[m]][o];
+						e_left[m + 1][o] += left * left;
+					}
+				}
+			}
+		}
+	}
+	printf("  the ringing of %d axles above 90 km/h (the sums less the exact lever sums) by groups of "
+	       "modes, "
+	       "in order of energy: its own rms and what is left once it and those before are out, over "
+	       "the ringing's rms\n",
+	       n_fast);
+	for (int m = 0; m < ng; m++)
+		printf("    %6.1f-%6.1f Hz: own S %6.1f %% D %6.1f %%, left S %5.1f %% D %5.1f %%\n",
+		       f_lo[order[m]], f_hi[order[m]], 100 * sqrt(e_own[order[m]][0] / e_ring[0]),
+		       100 * sqrt(e_own[order[m]][1] / e_ring[1]),
+		       100 * sqrt(e_left[m + 1][0] / e_left[0][0]),
+		       100 * sqrt(e_left[m + 1][1] / e_left[0][1]));
+}
+
 /* The least-squares model of a lane's two sums from its inputs (kind 0: the two lever sums, 1:
  * the lamella loads, 2: the lamella loads of each wheel, 3: each side's lever sums times 1, y
  * and y² of its place); prints the residual ratios. */
@@ -756,6 +870,8 @@ static void fit(const struct lane_data *d, int kind, const struct wim_mode *md, 
 		       o ? "rear " : "front", 100 * sqrt(rs[0] / ps[0]), cnt[0], 100 * sqrt(rs[1] / ps[1]),
 		       cnt[1]);
 	}
+	if (ringing_modes_on && kind == 0)
+		ringing_modes(d, B, md, nm, rate_hz, x, a0, a1, na, slow_len);
 	if (passage_fit_on && kind == 3)
 		passage_fit(d, B, md, nm, rate_hz, a0, a1, na, slow_len);
 	if (invert && (kind == 0 || kind == 3))
@@ -774,7 +890,7 @@ int main(int argc, char **argv)
 	if (argc < 2) {
 		fprintf(stderr, "usage: joint_model_fit SCENARIO [DURATION_S] [--modes F:ZETA,...] "
 				"[--train-all] [--runs P/M] [--invert LAMBDA NOISE_N] [--kind K]\n"
-				"       [--passage-fit NOISE_N KNOTS]\n");
+				"       [--passage-fit NOISE_N KNOTS] [--ringing-modes]\n");
 		return 2;
 	}
 	double duration_s = 400;
@@ -798,6 +914,8 @@ int main(int argc, char **argv)
 					"joint_model_fit: --passage-fit NOISE_N KNOTS with KNOTS >= 1\n");
 				return 2;
 			}
+		} else if (!strcmp(argv[i], "--ringing-modes")) {
+			ringing_modes_on = true;
 		} else if (!strcmp(argv[i], "--runs") && i + 1 < argc) {
 			if (sscanf(argv[++i], "%d/%d", &runs_p, &runs_m) != 2 || runs_m < 1 || runs_p < 0 ||
 			    runs_p >= runs_m) {
