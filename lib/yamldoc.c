@@ -1,5 +1,6 @@
 /* yamldoc.c: build a node tree from libyaml events, keeping positions, and the typed,
- * range-checked getters used by every YAML reader of the project. */
+ * range-checked getters used by every YAML reader of the project. Aliases share their node; an
+ * alias inside the node it names (a cycle) and aliases expanding past MAX_EXPANDED are errors. */
 #include "wim/yamldoc.h"
 
 #include <limits.h>
@@ -12,6 +13,9 @@
 
 #define MAX_DEPTH 64
 #define MAX_ANCHORS 256
+/* nodes the document holds with every alias expanded: aliases share their node, but whoever
+ * walks the tree visits it once per alias, so nested aliases ("billion laughs") are bounded */
+#define MAX_EXPANDED 1000000
 
 struct wim_ydoc {
 	char name[256];
@@ -61,6 +65,8 @@ struct building {
 	struct wim_ynode **keys, **items;
 	size_t n, cap;
 	struct wim_ynode *pending_key; /* maps: key waiting for its value */
+	char *anchor; /* its anchor, registered once the collection is complete */
+	size_t expanded; /* nodes in it with its aliases expanded, itself included */
 };
 
 static int add_child(struct building *b, struct wim_ynode *child)
@@ -118,6 +124,7 @@ static int finish(struct wim_ydoc *d, struct building *b)
 struct anchor {
 	char *name;
 	struct wim_ynode *node;
+	size_t expanded;
 };
 
 static int parse(struct wim_ydoc *d, yaml_parser_t *p, struct wim_diag *diag)
@@ -140,7 +147,11 @@ static int parse(struct wim_ydoc *d, yaml_parser_t *p, struct wim_diag *diag)
 		}
 		int line = (int)ev.start_mark.line + 1, col = (int)ev.start_mark.column + 1;
 		struct wim_ynode *node = NULL;
-		const char *anchor = NULL;
+		/* anchor: a scalar's (registered now); complete_anchor: a collection's, registered at its
+		 * end, so that an alias inside it cannot reach it */
+		const char *anchor = NULL, *open_anchor = NULL;
+		char *complete_anchor = NULL;
+		size_t expanded = 1;
 		switch (ev.type) {
 		case YAML_STREAM_END_EVENT:
 			done = true;
@@ -183,34 +194,52 @@ static int parse(struct wim_ydoc *d, yaml_parser_t *p, struct wim_diag *diag)
 			node->type = ev.type == YAML_SEQUENCE_START_EVENT ? WIM_Y_SEQ : WIM_Y_MAP;
 			node->line = line;
 			node->column = col;
-			anchor = (const char *)(ev.type == YAML_SEQUENCE_START_EVENT
-							? ev.data.sequence_start.anchor
-							: ev.data.mapping_start.anchor);
+			open_anchor = (const char *)(ev.type == YAML_SEQUENCE_START_EVENT
+							     ? ev.data.sequence_start.anchor
+							     : ev.data.mapping_start.anchor);
 			break;
-		case YAML_ALIAS_EVENT:
-			for (int i = 0; i < n_anchors; i++)
-				if (!strcmp(anchors[i].name, (const char *)ev.data.alias.anchor))
+		case YAML_ALIAS_EVENT: {
+			const char *name = (const char *)ev.data.alias.anchor;
+			/* an alias inside the collection it names would make the tree a cycle */
+			for (int i = 0; i < depth && !r; i++)
+				if (stack[i].anchor && !strcmp(stack[i].anchor, name))
+					r = wim_diag_set(diag, -EINVAL, d->name, line, col,
+							 "alias *%s inside the node it names (a cycle)",
+							 name);
+			for (int i = 0; i < n_anchors && !r; i++)
+				if (!strcmp(anchors[i].name, name)) {
 					node = anchors[i].node;
-			if (!node) {
+					expanded = anchors[i].expanded;
+				}
+			if (!node && !r)
 				r = wim_diag_set(diag, -EINVAL, d->name, line, col, "unknown alias *%s",
-						 (const char *)ev.data.alias.anchor);
+						 name);
+			if (r) {
+				node = NULL;
 				done = true;
 			}
 			break;
+		}
 		case YAML_SEQUENCE_END_EVENT:
 		case YAML_MAPPING_END_EVENT: {
 			struct building *b = &stack[--depth];
 			if ((r = finish(d, b)))
 				break;
 			node = b->node; /* now complete: attach to the parent below */
+			complete_anchor = b->anchor;
+			expanded = b->expanded;
 			memset(b, 0, sizeof(*b));
 			break;
 		}
 		default:
 			break;
 		}
+		if (complete_anchor)
+			anchor = complete_anchor;
 		if (node && anchor && n_anchors < MAX_ANCHORS) {
-			anchors[n_anchors].name = doc_strdup(d, anchor, strlen(anchor));
+			anchors[n_anchors].name =
+				complete_anchor ? complete_anchor : doc_strdup(d, anchor, strlen(anchor));
+			anchors[n_anchors].expanded = expanded;
 			anchors[n_anchors++].node = node;
 		}
 		bool opened =
@@ -229,10 +258,21 @@ static int parse(struct wim_ydoc *d, yaml_parser_t *p, struct wim_diag *diag)
 							 "mapping keys must be scalars");
 				else if (e)
 					r = e;
+				stack[depth - 1].expanded += expanded;
+				if (!r && stack[depth - 1].expanded > MAX_EXPANDED)
+					r = wim_diag_set(diag, -EINVAL, d->name, line, col,
+							 "aliases expand the document beyond %d nodes",
+							 MAX_EXPANDED);
 			}
 		}
-		if (opened)
-			stack[depth++] = (struct building){ .node = node };
+		if (opened) {
+			stack[depth++] = (struct building){
+				.node = node,
+				.anchor =
+					open_anchor ? doc_strdup(d, open_anchor, strlen(open_anchor)) : NULL,
+				.expanded = 1,
+			};
+		}
 		yaml_event_delete(&ev);
 		if (r)
 			break;

@@ -100,12 +100,55 @@ static void empty_and_multi(void **state)
 	assert_int_equal(diag.line, 2);
 }
 
+/* aliases share their node: one inside the node it names would make the tree a cycle (the
+ * first input hung every reader of it, found by the fuzzer), and nested aliases are bounded by
+ * the size they expand to */
+static void aliases_bounded(void **state)
+{
+	struct wim_ydoc *d;
+	struct wim_diag diag = { 0 };
+	const char *map_cycle = "a:: &x {es, e: *x, e: *x}\n";
+	assert_int_equal(wim_ydoc_load_string("c.yaml", map_cycle, strlen(map_cycle), &d, &diag), -EINVAL);
+	assert_int_equal(diag.line, 1);
+	assert_int_equal(diag.column, 16);
+	assert_non_null(strstr(diag.msg, "alias *x inside the node it names"));
+	const char *seq_cycle = "a: &s [1, [2, *s]]\n";
+	assert_int_equal(wim_ydoc_load_string("s.yaml", seq_cycle, strlen(seq_cycle), &d, &diag), -EINVAL);
+	assert_non_null(strstr(diag.msg, "cycle"));
+
+	/* nine levels of ten aliases each: 10^9 nodes expanded */
+	char laughs[2048];
+	int len = snprintf(laughs, sizeof(laughs), "l0: &a0 [x, x, x, x, x, x, x, x, x, x]\n");
+	for (int i = 1; i < 9; i++) {
+		len += snprintf(laughs + len, sizeof(laughs) - (size_t)len, "l%d: &a%d [", i, i);
+		for (int k = 0; k < 10; k++)
+			len += snprintf(laughs + len, sizeof(laughs) - (size_t)len, "%s*a%d", k ? ", " : "",
+					i - 1);
+		len += snprintf(laughs + len, sizeof(laughs) - (size_t)len, "]\n");
+	}
+	assert_int_equal(wim_ydoc_load_string("l.yaml", laughs, (size_t)len, &d, &diag), -EINVAL);
+	assert_non_null(strstr(diag.msg, "aliases expand the document beyond"));
+
+	/* aliases to complete nodes, also inside other anchored nodes, stay shared */
+	const char *shared = "a: &x [1, 2]\nb: *x\nc: &y {k: *x}\nd: *y\n";
+	assert_int_equal(wim_ydoc_load_string("ok.yaml", shared, strlen(shared), &d, &diag), 0);
+	struct wim_yctx c;
+	wim_yctx_init(&c, d, &diag);
+	const struct wim_ynode *dn = wim_y_map(&c, wim_ydoc_root(d), "d", true);
+	double k[4];
+	assert_int_equal(wim_y_num_array(&c, dn, "k", true, k, 2, 4, 0, 10), 2);
+	assert_true(k[1] == 2.0);
+	assert_int_equal(c.err, 0);
+	wim_ydoc_free(d);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(getters),
 		cmocka_unit_test(errors_have_positions),
 		cmocka_unit_test(empty_and_multi),
+		cmocka_unit_test(aliases_bounded),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
