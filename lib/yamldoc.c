@@ -147,10 +147,10 @@ static int parse(struct wim_ydoc *d, yaml_parser_t *p, struct wim_diag *diag)
 		}
 		int line = (int)ev.start_mark.line + 1, col = (int)ev.start_mark.column + 1;
 		struct wim_ynode *node = NULL;
-		/* anchor: a scalar's (registered now); complete_anchor: a collection's, registered at its
-		 * end, so that an alias inside it cannot reach it */
-		const char *anchor = NULL, *open_anchor = NULL;
-		char *complete_anchor = NULL;
+		/* anchor: the name under which node is registered, a scalar's now, a collection's at
+		 * its end (so that an alias inside it cannot reach it); open_anchor: the name of the
+		 * collection opened here */
+		char *anchor = NULL, *open_anchor = NULL;
 		size_t expanded = 1;
 		switch (ev.type) {
 		case YAML_STREAM_END_EVENT:
@@ -174,7 +174,9 @@ static int parse(struct wim_ydoc *d, yaml_parser_t *p, struct wim_diag *diag)
 				if (!node->value)
 					node = NULL;
 			}
-			anchor = (const char *)ev.data.scalar.anchor;
+			if (node && ev.data.scalar.anchor)
+				anchor = doc_strdup(d, (const char *)ev.data.scalar.anchor,
+						    strlen((const char *)ev.data.scalar.anchor));
 			if (!node)
 				r = -ENOMEM;
 			break;
@@ -194,9 +196,10 @@ static int parse(struct wim_ydoc *d, yaml_parser_t *p, struct wim_diag *diag)
 			node->type = ev.type == YAML_SEQUENCE_START_EVENT ? WIM_Y_SEQ : WIM_Y_MAP;
 			node->line = line;
 			node->column = col;
-			open_anchor = (const char *)(ev.type == YAML_SEQUENCE_START_EVENT
-							     ? ev.data.sequence_start.anchor
-							     : ev.data.mapping_start.anchor);
+			const char *a = (const char *)(ev.type == YAML_SEQUENCE_START_EVENT
+							       ? ev.data.sequence_start.anchor
+							       : ev.data.mapping_start.anchor);
+			open_anchor = a ? doc_strdup(d, a, strlen(a)) : NULL;
 			break;
 		case YAML_ALIAS_EVENT: {
 			const char *name = (const char *)ev.data.alias.anchor;
@@ -226,7 +229,7 @@ static int parse(struct wim_ydoc *d, yaml_parser_t *p, struct wim_diag *diag)
 			if ((r = finish(d, b)))
 				break;
 			node = b->node; /* now complete: attach to the parent below */
-			complete_anchor = b->anchor;
+			anchor = b->anchor;
 			expanded = b->expanded;
 			memset(b, 0, sizeof(*b));
 			break;
@@ -234,14 +237,8 @@ static int parse(struct wim_ydoc *d, yaml_parser_t *p, struct wim_diag *diag)
 		default:
 			break;
 		}
-		if (complete_anchor)
-			anchor = complete_anchor;
-		if (node && anchor && n_anchors < MAX_ANCHORS) {
-			anchors[n_anchors].name =
-				complete_anchor ? complete_anchor : doc_strdup(d, anchor, strlen(anchor));
-			anchors[n_anchors].expanded = expanded;
-			anchors[n_anchors++].node = node;
-		}
+		if (node && anchor && n_anchors < MAX_ANCHORS)
+			anchors[n_anchors++] = (struct anchor){ anchor, node, expanded };
 		bool opened =
 			node && (ev.type == YAML_SEQUENCE_START_EVENT || ev.type == YAML_MAPPING_START_EVENT);
 		if (node && ev.type == YAML_SCALAR_EVENT) {
@@ -266,12 +263,8 @@ static int parse(struct wim_ydoc *d, yaml_parser_t *p, struct wim_diag *diag)
 			}
 		}
 		if (opened) {
-			stack[depth++] = (struct building){
-				.node = node,
-				.anchor =
-					open_anchor ? doc_strdup(d, open_anchor, strlen(open_anchor)) : NULL,
-				.expanded = 1,
-			};
+			stack[depth++] =
+				(struct building){ .node = node, .anchor = open_anchor, .expanded = 1 };
 		}
 		yaml_event_delete(&ev);
 		if (r)

@@ -137,6 +137,16 @@ static int on_loads(void *ctx, const struct wim_rig_loads *ld)
 	return 0;
 }
 
+/* The denominator 1 + a1 z⁻¹ + a2 z⁻² of mode m's second-order section at rate_hz: the discrete
+ * poles of a mode of frequency f and damping ratio zeta (every model below shares it). */
+static void section_poles(const struct wim_mode *m, double rate_hz, double *ret_a1, double *ret_a2)
+{
+	double w = 2 * M_PI * m->f_hz, s = m->zeta * w, wd = w * sqrt(1 - m->zeta * m->zeta);
+	double r = exp(-s / rate_hz);
+	*ret_a1 = -2 * r * cos(wd / rate_hz);
+	*ret_a2 = r * r;
+}
+
 /* The first upward passages of the centroid s = L·(R/(F + R) − 1/2) of the sums F, R over m
  * samples across ∓pitch/2, where F + R exceeds min_n; 0 if one is missing. */
 static int passages(const double *F, const double *R, int m, double pitch, double l_bar, double min_n,
@@ -189,9 +199,8 @@ static void invert_model(const struct lane_data *d, int kind, const double *B, c
 		double *M = calloc((size_t)ne * (size_t)nu, sizeof(double)),
 		       *rhs = calloc((size_t)ne, sizeof(double));
 		for (int k = 0; k < nm; k++) {
-			double wn = 2 * M_PI * md[k].f_hz, sg = md[k].zeta * wn,
-			       wd = wn * sqrt(1 - md[k].zeta * md[k].zeta);
-			double rr = exp(-sg / rate_hz), a1k = -2 * rr * cos(wd / rate_hz), a2k = rr * rr;
+			double a1k, a2k;
+			section_poles(&md[k], rate_hz, &a1k, &a2k);
 			for (int i = 0; i < r; i++)
 				w[i] = 1e-3 * (i == 0) - a1k * (i > 0 ? w[i - 1] : 0) -
 				       a2k * (i > 1 ? w[i - 2] : 0);
@@ -305,9 +314,8 @@ static void model_response(const double *B, const struct wim_mode *md, int nm, d
 			for (int i = 0; i < L; i++)
 				out[o][i] += B[2 * (q * per) + o] * u[i];
 		for (int k = 0; k < nm; k++) {
-			double w = 2 * M_PI * md[k].f_hz, s = md[k].zeta * w,
-			       wd = w * sqrt(1 - md[k].zeta * md[k].zeta);
-			double r = exp(-s / rate_hz), a1 = -2 * r * cos(wd / rate_hz), a2 = r * r;
+			double a1, a2;
+			section_poles(&md[k], rate_hz, &a1, &a2);
 			const double *b0 = B + 2 * (q * per + 1 + 2 * k), *b1 = B + 2 * (q * per + 2 + 2 * k);
 			double xm1 = 0, xm2 = 0;
 			for (int i = 0; i < L; i++) {
@@ -695,9 +703,8 @@ static void ringing_modes(const struct lane_data *d, const double *B, const stru
 	/* each mode's static gain from input in to output o */
 	double G[MAX_MODES][2][2];
 	for (int k = 0; k < nm; k++) {
-		double w = 2 * M_PI * md[k].f_hz, sg = md[k].zeta * w,
-		       wd = w * sqrt(1 - md[k].zeta * md[k].zeta);
-		double r = exp(-sg / rate_hz), a1k = -2 * r * cos(wd / rate_hz), a2k = r * r;
+		double a1k, a2k;
+		section_poles(&md[k], rate_hz, &a1k, &a2k);
 		for (int in = 0; in < 2; in++)
 			for (int o = 0; o < 2; o++)
 				G[k][in][o] = 1e-3 *
@@ -799,9 +806,8 @@ static void fit(const struct lane_data *d, int kind, const struct wim_mode *md, 
 					      : d->p[in];
 		memcpy(x[in * per], u, n * sizeof(double));
 		for (int k = 0; k < nm; k++) {
-			double w = 2 * M_PI * md[k].f_hz, s = md[k].zeta * w,
-			       wd = w * sqrt(1 - md[k].zeta * md[k].zeta);
-			double r = exp(-s / rate_hz), a1 = -2 * r * cos(wd / rate_hz), a2 = r * r;
+			double a1, a2;
+			section_poles(&md[k], rate_hz, &a1, &a2);
 			double *x0 = x[in * per + 1 + 2 * k], *x1 = x[in * per + 2 + 2 * k];
 			for (size_t i = 0; i < n; i++) {
 				x0[i] = 1e-3 * u[i] - a1 * (i > 0 ? x0[i - 1] : 0) -
