@@ -72,7 +72,7 @@ struct lane_state {
 	double scale[CH_PER_LANE_MAX];
 	/* the loads applied this sample by the left and the right wheels, and Σ load · place
 	 * across the segment per side (wim_rig_sink.loads) */
-	double lamella_n[2][WIM_MAX_LAMELLAE], side_ny[2];
+	double lamella_n[2][WIM_MAX_LAMELLAE], side_ny[2], lamella_s_n[WIM_MAX_LAMELLAE][5];
 };
 
 struct wim_rig {
@@ -505,6 +505,10 @@ static int advance_vehicle(struct wim_rig *r, struct active *a, int64_t t_ns)
 						lam_n[j] += fj;
 						ls->lamella_n[side][j] += fj;
 						ls->side_ny[side] += fj * ty->y_local_m;
+						double sp = ty->y_local_m / ls->geom.segment_length_m - 0.5,
+						       sk = 1;
+						for (int e = 0; e < 5; e++, sk *= sp)
+							ls->lamella_s_n[j][e] += fj * sk;
 						a->lam_w[i][j] += fj;
 						a->lam_t[i][j] += fj * tj_s;
 						share += pt->share_lamella[j] / a->tps[i];
@@ -646,6 +650,7 @@ int wim_rig_run(struct wim_rig *r, int64_t t_end_ns, const struct wim_rig_sink *
 			r->lanes[l].loaded = 0;
 			memset(r->lanes[l].lamella_n, 0, sizeof(r->lanes[l].lamella_n));
 			memset(r->lanes[l].side_ny, 0, sizeof(r->lanes[l].side_ny));
+			memset(r->lanes[l].lamella_s_n, 0, sizeof(r->lanes[l].lamella_s_n));
 		}
 		for (int i = 0; i < r->n_active;) {
 			struct active *a = &r->active[i];
@@ -693,6 +698,7 @@ int wim_rig_run(struct wim_rig *r, int64_t t_end_ns, const struct wim_rig_sink *
 							    .n_lamellae = ls->geom.n_lamellae,
 							    .n_bearings = ls->n_bearings };
 				memcpy(ld.lamella_n, ls->lamella_n, sizeof(ld.lamella_n));
+				memcpy(ld.lamella_s_n, ls->lamella_s_n, sizeof(ld.lamella_s_n));
 				for (int side = 0; side < 2; side++) {
 					double f = 0;
 					for (int j = 0; j < ld.n_lamellae; j++)

@@ -7,24 +7,29 @@
  * plus one second-order section per mode (poles fixed: the joint model's own modes, or the
  * --modes given, e.g. a site's identified ones), numerators by least squares, driven either by
  * the lever-rule front and rear sums of the applied loads (2 inputs), by the three lamella
- * loads (3 inputs), by each wheel's loads on them (6), or by each side's lever sums times 1, y
- * and y² of its place across the segment (12: numerators quadratic in the wheels' places). Fitted on the
+ * loads (3 inputs), by each wheel's loads on them (6), by each side's lever sums times 1, y
+ * and y² of its place across the segment (12: numerators quadratic in the wheels' places), or
+ * by each lamella's tyre loads times s⁰..s⁴ of their places (15: the rig joint's own structure,
+ * its load shapes being quartic; kind 4 for the two sums, kind 5 for each of the six bearings
+ * as outputs). Fitted on the
  * axles slower than 90 km/h (their crossing and 80 ms after;
  * --train-all: on every axle), it prints the residual over the signal (rms) on the axles below
  * and above 90 km/h.
  *
  * With --invert the lever-sum models (kinds 0 and 3) are also inverted over each fast axle's
- * window and the load centroid's speed taken from the result (invert_model).
+ * window and the load centroid's speed taken from the result (invert_model); kinds 4 and 5 are
+ * inverted for the three lamella loads (invert4), the tyres' places given by --inv-places.
  *
- * With --passage-fit the kind 3 model estimates each fast axle's ringing instead: a patch crossing
- * the lamellae with a free force is fitted through it, its ringing taken out of the sums and the
- * centroid's passages taken; beside it the applied loads' own ringing taken out (passage_fit).
+ * With --passage-fit the kind 3 or 4 model estimates each fast axle's ringing instead: a patch
+ * crossing the lamellae with a free force is fitted through it, its ringing taken out of the sums
+ * and the centroid's passages taken; beside it the applied loads' own ringing taken out
+ * (passage_fit).
  * With --ringing-modes the kind 0 model tells which modes the fast axles' ringing is made of
  * (ringing_modes).
  *
  * usage: joint_model_fit SCENARIO [DURATION_S] [--modes F:ZETA,F:ZETA,...] [--train-all]
- *        [--runs P/M] [--invert LAMBDA NOISE_N] [--kind K] [--passage-fit NOISE_N KNOTS]
- *        [--ringing-modes] */
+ *        [--runs P/M] [--invert LAMBDA NOISE_N] [--inv-places 0-3] [--kind K]
+ *        [--passage-fit NOISE_N KNOTS] [--ringing-modes] */
 #include <lapacke.h>
 #include <math.h>
 #include <stdio.h>
@@ -53,6 +58,7 @@ static int runs_p, runs_m = 1;
  * differences, weight LAMBDA), and the centroid's passages on the result against those of the
  * exact quasi-static sums */
 static bool invert;
+static int inv_places; /* --inv-places K: invert4's tyre places (0: the truth's) */
 static int only_kind = -1; /* --kind K: that model's inputs only (fit()'s kinds 0-3) */
 static double inv_lambda = 1, inv_noise_n = 35;
 /* --passage-fit NOISE_N KNOTS: kind 3's model used to estimate each fast axle's ringing through a
@@ -66,12 +72,17 @@ struct lane_data {
 	int lane;
 	size_t n, cap;
 	double *y[2]; /* front, rear bearing sums, N */
+	double *yb[WIM_JOINT_MAX_BEARINGS]; /* each bearing, N (bar b: front 2b, rear 2b + 1) */
+	int n_bear;
 	double *u[WIM_MAX_LAMELLAE]; /* applied lamella loads, N */
 	double *w[2 * WIM_MAX_LAMELLAE]; /* the same of the left wheels, then of the right ones */
 	double *q[2]; /* their lever-rule front and rear sums */
 	/* each side's lever sums times 1, y and y² of its place y across the segment (from its
 	 * middle, m): the inputs of a model whose numerators are quadratic in the wheels' places */
 	double *p[2 * 2 * 3];
+	/* per lamella, its tyres' loads times s⁰..s⁴ of their places (struct wim_rig_loads): the
+	 * inputs of the model with the rig joint's own structure (kind 4) */
+	double *e[WIM_MAX_LAMELLAE * 5];
 	double lever[WIM_MAX_LAMELLAE]; /* the rear bearings' share of lamella j's load */
 	double pitch_m, l_bar_m, y_mid_m, lam_w_m, total_w_m;
 	int n_lam;
@@ -101,6 +112,13 @@ static int on_loads(void *ctx, const struct wim_rig_loads *ld)
 		for (int i = 0; i < 12; i++)
 			if (!(d->p[i] = realloc(d->p[i], cap * sizeof(double))))
 				return -1;
+		for (int i = 0; i < ld->n_bearings && i < WIM_JOINT_MAX_BEARINGS; i++)
+			if (!(d->yb[i] = realloc(d->yb[i], cap * sizeof(double))))
+				return -1;
+		for (int j = 0; j < n_lam; j++)
+			for (int e = 0; e < 5; e++)
+				if (!(d->e[j * 5 + e] = realloc(d->e[j * 5 + e], cap * sizeof(double))))
+					return -1;
 		for (int j = 0; j < n_lam; j++)
 			if (!(d->u[j] = realloc(d->u[j], cap * sizeof(double))) ||
 			    !(d->w[j] = realloc(d->w[j], cap * sizeof(double))) ||
@@ -112,6 +130,9 @@ static int on_loads(void *ctx, const struct wim_rig_loads *ld)
 	d->y[0][d->n] = d->y[1][d->n] = d->q[0][d->n] = d->q[1][d->n] = 0;
 	for (int i = 0; i < ld->n_bearings; i++)
 		d->y[i & 1][d->n] += ld->bearing_n[i];
+	d->n_bear = ld->n_bearings < WIM_JOINT_MAX_BEARINGS ? ld->n_bearings : WIM_JOINT_MAX_BEARINGS;
+	for (int i = 0; i < d->n_bear; i++)
+		d->yb[i][d->n] = ld->bearing_n[i];
 	for (int side = 0; side < 2; side++) {
 		double qf = 0, qr = 0,
 		       y = isfinite(ld->wheel_y_m[side]) ? ld->wheel_y_m[side] - d->y_mid_m : 0;
@@ -125,6 +146,9 @@ static int on_loads(void *ctx, const struct wim_rig_loads *ld)
 			d->p[side * 6 + 3 + e][d->n] = qr * f;
 		}
 	}
+	for (int j = 0; j < n_lam; j++)
+		for (int e = 0; e < 5; e++)
+			d->e[j * 5 + e][d->n] = ld->lamella_s_n[j][e];
 	for (int j = 0; j < n_lam; j++) {
 		double both = ld->lamella_n[0][j] + ld->lamella_n[1][j];
 		d->w[j][d->n] = ld->lamella_n[0][j];
@@ -172,6 +196,60 @@ static int passages(const double *F, const double *R, int m, double pitch, doubl
 	return 1;
 }
 
+/* The fitted model's impulse responses over r samples from each of its ni inputs to each of
+ * its no outputs (B, column o for output o; fit()'s layout) into hin[(ni·o + in)·r + i]. */
+static void model_impulses(const double *B, int no, int ni, const struct wim_mode *md, int nm, double rate_hz,
+			   int r, double *hin)
+{
+	int per = 1 + 2 * nm;
+	double *w = malloc(sizeof(double) * (size_t)r);
+	memset(hin, 0, sizeof(double) * (size_t)(no * ni * r));
+	for (int k = 0; k < nm; k++) {
+		double a1k, a2k;
+		section_poles(&md[k], rate_hz, &a1k, &a2k);
+		for (int i = 0; i < r; i++)
+			w[i] = 1e-3 * (i == 0) - a1k * (i > 0 ? w[i - 1] : 0) - a2k * (i > 1 ? w[i - 2] : 0);
+		for (int o = 0; o < no; o++)
+			for (int in = 0; in < ni; in++)
+				for (int i = 0; i < r; i++)
+					hin[(ni * o + in) * r + i] +=
+						B[no * (in * per + 1 + 2 * k) + o] * w[i] +
+						(i > 0 ? B[no * (in * per + 2 + 2 * k) + o] * w[i - 1] : 0);
+	}
+	for (int o = 0; o < no; o++)
+		for (int in = 0; in < ni; in++)
+			hin[(ni * o + in) * r] += B[no * (in * per) + o];
+	free(w);
+}
+
+/* Rows row0.. of the row-major matrix M (nu columns): weight wl times the second differences of
+ * n_series series of m unknowns each, series j in columns j·m.. */
+static void second_difference_rows(double *M, int nu, int row0, int n_series, int m, double wl)
+{
+	for (int j = 0; j < n_series; j++)
+		for (int k = 1; k + 1 < m; k++) {
+			size_t row = (size_t)(row0 + j * (m - 2) + k - 1) * (size_t)nu + (size_t)(j * m);
+			M[row + (size_t)k - 1] = wl;
+			M[row + (size_t)k] = -2 * wl;
+			M[row + (size_t)k + 1] = wl;
+		}
+}
+
+/* The inverted front and rear sums F, R (m samples from s0) against the exact lever sums: the
+ * centroid's speed error counted where both have their two passages. */
+static void invert_tally(const struct lane_data *d, size_t s0, size_t mid, int m, const double *F,
+			 const double *R, int *n_ok, int *n_in, double *se2)
+{
+	double t_exact[2], t_inv[2];
+	if (passages(d->q[0] + s0, d->q[1] + s0, m, d->pitch_m, d->l_bar_m, 1.0, t_exact) &&
+	    passages(F, R, m, d->pitch_m, d->l_bar_m, 0.15 * (d->q[0][mid] + d->q[1][mid]), t_inv)) {
+		double e = (t_exact[1] - t_exact[0]) / (t_inv[1] - t_inv[0]) - 1;
+		(*n_ok)++;
+		*n_in += fabs(e) < 0.01;
+		*se2 += e * e;
+	}
+}
+
 /* --invert: a fitted model (coefficients B, column o for output o; regressor layout as in fit())
  * inverted over each fast axle's window for the front and rear lever sums. Kind 0 has them as
  * its inputs; kind 3 has each side's, times 1, y and y² of the side's place: its response to
@@ -180,7 +258,7 @@ static int passages(const double *F, const double *R, int m, double pitch, doubl
 static void invert_model(const struct lane_data *d, int kind, const double *B, const struct wim_mode *md,
 			 int nm, double rate_hz, const size_t *a0, const size_t *a1, int na, double slow_len)
 {
-	int per = 1 + 2 * nm, ni = kind == 0 ? 2 : 12, n_ok = 0, n_in = 0, n_fast = 0;
+	int ni = kind == 0 ? 2 : 12, n_ok = 0, n_in = 0, n_fast = 0;
 	double se2 = 0;
 	struct wim_rng rng;
 	wim_rng_seed(&rng, 7);
@@ -193,28 +271,11 @@ static void invert_model(const struct lane_data *d, int kind, const double *B, c
 		    ne = 2 * r + 2 * (m - 2);
 		/* the model's impulse response from each input to output o (hin), then from the front
 		 * and rear lever sums to it (h) */
-		double *hin = calloc((size_t)(2 * ni * r), sizeof(double)),
+		double *hin = malloc(sizeof(double) * (size_t)(2 * ni * r)),
 		       *h = calloc((size_t)(4 * r), sizeof(double));
-		double *w = calloc((size_t)r, sizeof(double));
 		double *M = calloc((size_t)ne * (size_t)nu, sizeof(double)),
 		       *rhs = calloc((size_t)ne, sizeof(double));
-		for (int k = 0; k < nm; k++) {
-			double a1k, a2k;
-			section_poles(&md[k], rate_hz, &a1k, &a2k);
-			for (int i = 0; i < r; i++)
-				w[i] = 1e-3 * (i == 0) - a1k * (i > 0 ? w[i - 1] : 0) -
-				       a2k * (i > 1 ? w[i - 2] : 0);
-			for (int o = 0; o < 2; o++)
-				for (int in = 0; in < ni; in++)
-					for (int i = 0; i < r; i++)
-						hin[(ni * o + in) * r + i] +=
-							B[2 * (in * per + 1 + 2 * k) + o] * w[i] +
-							(i > 0 ? B[2 * (in * per + 2 + 2 * k) + o] * w[i - 1]
-							       : 0);
-		}
-		for (int o = 0; o < 2; o++)
-			for (int in = 0; in < ni; in++)
-				hin[(ni * o + in) * r] += B[2 * (in * per) + o];
+		model_impulses(B, 2, ni, md, nm, rate_hz, r, hin);
 		size_t mid = a0[a] + (a1[a] - a0[a]) / 2;
 		for (int o = 0; o < 2; o++)
 			for (int lev = 0; lev < 2; lev++) {
@@ -258,34 +319,162 @@ static void invert_model(const struct lane_data *d, int kind, const double *B, c
 							h[(2 * o + in) * r + i - j];
 				rhs[o * r + i] = d->y[o][s0 + (size_t)i] + inv_noise_n * wim_rng_normal(&rng);
 			}
-		double wl = sqrt(inv_lambda);
-		for (int in = 0; in < 2; in++)
-			for (int j = 1; j + 1 < m; j++) {
-				size_t row = (size_t)(2 * r + in * (m - 2) + j - 1) * (size_t)nu +
-					     (size_t)(in * m);
-				M[row + (size_t)j - 1] = wl;
-				M[row + (size_t)j] = -2 * wl;
-				M[row + (size_t)j + 1] = wl;
-			}
+		second_difference_rows(M, nu, 2 * r, 2, m, sqrt(inv_lambda));
 		LAPACKE_dgels(LAPACK_ROW_MAJOR, 'N', ne, nu, 1, M, nu, rhs, 1);
-		double t_exact[2], t_inv[2];
-		if (passages(d->q[0] + s0, d->q[1] + s0, m, d->pitch_m, d->l_bar_m, 1.0, t_exact) &&
-		    passages(rhs, rhs + m, m, d->pitch_m, d->l_bar_m, 0.15 * (d->q[0][mid] + d->q[1][mid]),
-			     t_inv)) {
-			double e = (t_exact[1] - t_exact[0]) / (t_inv[1] - t_inv[0]) - 1;
-			n_ok++;
-			n_in += fabs(e) < 0.01;
-			se2 += e * e;
-		}
+		invert_tally(d, s0, mid, m, rhs, rhs + m, &n_ok, &n_in, &se2);
 		free(hin);
 		free(h);
-		free(w);
 		free(M);
 		free(rhs);
 	}
 	printf("  inverted (lambda %g, noise %g N per sum): %d of %d axles above 90 km/h with both passages, "
 	       "%d within 1 %% of the exact centroid's speed, rms %.2f %%\n",
 	       inv_lambda, inv_noise_n, n_ok, n_fast, n_in, n_ok ? 100 * sqrt(se2 / n_ok) : 0.0);
+}
+
+static void model_response_n(const double *B, int no, const struct wim_mode *md, int nm, double rate_hz,
+			     double *const *in, int ni, int L, double *const *out);
+
+/* --invert with kind 4 (the rig joint's own structure, exact): the three lamella loads of each
+ * fast axle solved from the two sums (white noise of NOISE_N added; regularised least squares on
+ * their second differences, weight LAMBDA), each lamella's tyres taken at their places at the
+ * axle's middle (the truth's load-weighted moments of s), and the centroid's passages of the
+ * solved loads' lever sums against those of the exact ones. */
+static void invert4(const struct lane_data *d, int no, const double *B, const struct wim_mode *md, int nm,
+		    double rate_hz, const size_t *a0, const size_t *a1, int na, double slow_len)
+{
+	int nl = d->n_lam, ni = 5 * nl, n_ok = 0, n_in = 0, n_fast = 0;
+	double *const *Y = no == 2 ? d->y : d->yb, noise_n = inv_noise_n / sqrt(no / 2.0);
+	double se2 = 0;
+	struct wim_rng rng;
+	wim_rng_seed(&rng, 7);
+	enum { HIST = 3000 };
+	for (int a = 0; a < na; a++) {
+		if ((double)(a1[a] - a0[a]) >= slow_len || a0[a] < HIST + 40 || a1[a] + 250 > d->n)
+			continue;
+		n_fast++;
+		size_t s0 = a0[a] - 40, mid = a0[a] + (a1[a] - a0[a]) / 2;
+		int m = (int)(a1[a] + 10 - s0), r = (int)(a1[a] + 250 - s0), nu = nl * m,
+		    ne = no * r + nl * (m - 2);
+		/* the previous axles' response over the window (a tracking stage's job) */
+		double *past[WIM_MAX_LAMELLAE * 5], *r_past[WIM_JOINT_MAX_BEARINGS];
+		for (int q = 0; q < ni; q++) {
+			past[q] = calloc((size_t)(HIST + r), sizeof(double));
+			memcpy(past[q], d->e[q] + s0 - HIST, sizeof(double) * HIST);
+		}
+		for (int o = 0; o < no; o++)
+			r_past[o] = malloc(sizeof(double) * (size_t)(HIST + r));
+		model_response_n(B, no, md, nm, rate_hz, past, ni, HIST + r, r_past);
+		double *hin = malloc(sizeof(double) * (size_t)(no * ni * r)),
+		       *h = calloc((size_t)(no * nl * r), sizeof(double));
+		double *M = calloc((size_t)ne * (size_t)nu, sizeof(double)),
+		       *rhs = calloc((size_t)ne, sizeof(double));
+		model_impulses(B, no, ni, md, nm, rate_hz, r, hin);
+		/* each lamella's tyres' load-weighted moments of s at the middle (--inv-places 0), or
+		 * of single tyres at each side's mean place (1), or at the axle's mean place ± a
+		 * nominal half track (2), or ± the half track of 1.5-2.2 m that leaves the least
+		 * misfit (3); the sides loaded equally */
+		double ys0[2], yl = 0, ql = 0, seg = 2 * d->y_mid_m;
+		int n_on = 0;
+		for (int side = 0; side < 2; side++) {
+			double q0 = d->p[side * 6][mid] + d->p[side * 6 + 3][mid];
+			ys0[side] = q0 > 1 ? (d->p[side * 6 + 1][mid] + d->p[side * 6 + 4][mid]) / q0 : NAN;
+			if (q0 > 1) {
+				yl += ys0[side] * q0;
+				ql += q0;
+				n_on++;
+			}
+		}
+		yl /= ql;
+		double *noise = malloc(sizeof(double) * (size_t)(no * r)),
+		       *best = malloc(sizeof(double) * (size_t)nu);
+		for (int i = 0; i < no * r; i++)
+			noise[i] = noise_n * wim_rng_normal(&rng);
+		int n_cand = inv_places == 3 ? 15 : 1;
+		double best_cost = INFINITY;
+		for (int cand = 0; cand < n_cand; cand++) {
+			double ys[2] = { ys0[0], ys0[1] },
+			       half_track = inv_places == 3 ? 0.75 + 0.025 * cand : 0.95;
+			if (inv_places >= 2)
+				for (int side = 0; side < 2; side++)
+					ys[side] = isnan(ys[side]) ? NAN
+								   : yl + (side ? half_track : -half_track);
+			memset(h, 0, sizeof(double) * (size_t)(no * nl * r));
+			memset(M, 0, sizeof(double) * (size_t)ne * (size_t)nu);
+			for (int j = 0; j < nl; j++) {
+				double w0 = d->e[j * 5][mid], mom[5];
+				if (inv_places) {
+					for (int e = 0; e < 5; e++) {
+						mom[e] = 0;
+						for (int side = 0; side < 2; side++)
+							if (!isnan(ys[side]))
+								mom[e] += pow(ys[side] / seg, e) / n_on;
+					}
+				} else if (!(w0 > 1)) { /* not loaded at the middle: the axle's moments */
+					w0 = 0;
+					for (int jj = 0; jj < nl; jj++)
+						w0 += d->e[jj * 5][mid];
+					for (int e = 0; e < 5; e++) {
+						mom[e] = 0;
+						for (int jj = 0; jj < nl; jj++)
+							mom[e] += d->e[jj * 5 + e][mid] / w0;
+					}
+				} else {
+					for (int e = 0; e < 5; e++)
+						mom[e] = d->e[j * 5 + e][mid] / w0;
+				}
+				for (int o = 0; o < no; o++)
+					for (int e = 0; e < 5; e++)
+						for (int i = 0; i < r; i++)
+							h[(nl * o + j) * r + i] +=
+								mom[e] * hin[(ni * o + j * 5 + e) * r + i];
+			}
+			for (int o = 0; o < no; o++)
+				for (int i = 0; i < r; i++) {
+					for (int j = 0; j < nl; j++)
+						for (int k = 0; k < m && k <= i; k++)
+							M[(size_t)(o * r + i) * (size_t)nu +
+							  (size_t)(j * m + k)] = h[(nl * o + j) * r + i - k];
+					rhs[o * r + i] =
+						Y[o][s0 + (size_t)i] - r_past[o][HIST + i] + noise[o * r + i];
+				}
+			for (int i = no * r; i < ne; i++)
+				rhs[i] = 0;
+			second_difference_rows(M, nu, no * r, nl, m, sqrt(inv_lambda));
+			LAPACKE_dgels(LAPACK_ROW_MAJOR, 'N', ne, nu, 1, M, nu, rhs, 1);
+			double cost = 0;
+			for (int i = nu; i < ne; i++)
+				cost += rhs[i] * rhs[i];
+			if (cost < best_cost) {
+				best_cost = cost;
+				memcpy(best, rhs, sizeof(double) * (size_t)nu);
+			}
+		}
+		memcpy(rhs, best, sizeof(double) * (size_t)nu);
+		free(noise);
+		free(best);
+		for (int q = 0; q < ni; q++)
+			free(past[q]);
+		for (int o = 0; o < no; o++)
+			free(r_past[o]);
+		double *qf = calloc((size_t)m, sizeof(double)), *qr = calloc((size_t)m, sizeof(double));
+		for (int j = 0; j < nl; j++)
+			for (int k = 0; k < m; k++) {
+				qf[k] += (1 - d->lever[j]) * rhs[j * m + k];
+				qr[k] += d->lever[j] * rhs[j * m + k];
+			}
+		invert_tally(d, s0, mid, m, qf, qr, &n_ok, &n_in, &se2);
+		free(qf);
+		free(qr);
+		free(hin);
+		free(h);
+		free(M);
+		free(rhs);
+	}
+	printf("  inverted for the lamella loads from %d outputs (lambda %g, noise %g N per sum): %d of %d "
+	       "axles above 90 km/h with both passages, %d within 1 %% of the exact centroid's speed, "
+	       "rms %.2f %%\n",
+	       no, inv_lambda, inv_noise_n, n_ok, n_fast, n_in, n_ok ? 100 * sqrt(se2 / n_ok) : 0.0);
 }
 
 /* ---- --passage-fit: the ringing estimated through the model, for the centroid's passages ---- */
@@ -298,30 +487,31 @@ static double patch_cum(double u)
 	return u - u * u2 * u2 / 5;
 }
 
-/* The fitted model's response (B, column o for output o; fit()'s kind 3 layout) to its 12 input
- * sequences in (NULL: zero) over L samples, from rest, into out[0], out[1]. */
-static void model_response(const double *B, const struct wim_mode *md, int nm, double rate_hz,
-			   double *const *in, int L, double *const *out)
+/* The fitted model's response (B, column o for output o of no; fit()'s layout) to its ni input
+ * sequences in (NULL: zero) over L samples, from rest, into out[0..no). */
+static void model_response_n(const double *B, int no, const struct wim_mode *md, int nm, double rate_hz,
+			     double *const *in, int ni, int L, double *const *out)
 {
 	int per = 1 + 2 * nm;
-	for (int o = 0; o < 2; o++)
+	for (int o = 0; o < no; o++)
 		memset(out[o], 0, sizeof(double) * (size_t)L);
-	for (int q = 0; q < 12; q++) {
+	for (int q = 0; q < ni; q++) {
 		if (!in[q])
 			continue;
 		const double *u = in[q];
-		for (int o = 0; o < 2; o++)
+		for (int o = 0; o < no; o++)
 			for (int i = 0; i < L; i++)
-				out[o][i] += B[2 * (q * per) + o] * u[i];
+				out[o][i] += B[no * (q * per) + o] * u[i];
 		for (int k = 0; k < nm; k++) {
 			double a1, a2;
 			section_poles(&md[k], rate_hz, &a1, &a2);
-			const double *b0 = B + 2 * (q * per + 1 + 2 * k), *b1 = B + 2 * (q * per + 2 + 2 * k);
+			const double *b0 = B + no * (q * per + 1 + 2 * k),
+				     *b1 = B + no * (q * per + 2 + 2 * k);
 			double xm1 = 0, xm2 = 0;
 			for (int i = 0; i < L; i++) {
 				double x0 = 1e-3 * u[i] - a1 * xm1 - a2 * xm2;
-				out[0][i] += b0[0] * x0 + b1[0] * xm1;
-				out[1][i] += b0[1] * x0 + b1[1] * xm1;
+				for (int o = 0; o < no; o++)
+					out[o][i] += b0[o] * x0 + b1[o] * xm1;
 				xm2 = xm1;
 				xm1 = x0;
 			}
@@ -329,7 +519,14 @@ static void model_response(const double *B, const struct wim_mode *md, int nm, d
 	}
 }
 
+static void model_response(const double *B, const struct wim_mode *md, int nm, double rate_hz,
+			   double *const *in, int ni, int L, double *const *out)
+{
+	model_response_n(B, 2, md, nm, rate_hz, in, ni, L, out);
+}
+
 #define PF_MAX_BASIS 60
+#define PF_MAX_IN (WIM_MAX_LAMELLAE * 5 > 12 ? WIM_MAX_LAMELLAE * 5 : 12)
 
 /* One fast axle's window for the passage fit: the two measured sums (the previous axles'
  * response removed), the loaded sides, their places and shares of the load. */
@@ -338,10 +535,12 @@ struct pf_axle {
 	const double *B;
 	const struct wim_mode *md;
 	int nm, L, n_basis, knots, order; /* order: +1 where lamella 0 is crossed first */
+	int kind, ni; /* the model's kind (3 or 4) and its number of inputs */
 	double rate_hz, y_side[2], share[2];
+	double mom[5]; /* kind 4: the load-weighted mean of s⁰..s⁴ over the axle's tyres */
 	bool on[2];
 	double *meas[2];
-	double *in[12], *resp[PF_MAX_BASIS][2], *lever[PF_MAX_BASIS][2];
+	double *in[PF_MAX_IN], *resp[PF_MAX_BASIS][2], *lever[PF_MAX_BASIS][2];
 	double coef[PF_MAX_BASIS];
 	bool no_joint; /* fit the exact lever sums with the patch alone (no joint model) */
 };
@@ -361,6 +560,9 @@ static double pf_misfit(struct pf_axle *pf, const double *p, double *res)
 	for (int j = 0; j < nl; j++)
 		xl[j] = pf->order * (j - 0.5 * (nl - 1)) * d->pitch_m;
 	double *qf = malloc(sizeof(double) * (size_t)L), *qr = malloc(sizeof(double) * (size_t)L);
+	double *shl[WIM_MAX_LAMELLAE];
+	for (int j = 0; j < nl; j++)
+		shl[j] = calloc((size_t)L, sizeof(double));
 	int first = -1, last = -1;
 	for (int i = 0; i < L; i++) {
 		double x = v * (i - t0) * dt, sh[WIM_MAX_LAMELLAE], lam = 0;
@@ -377,6 +579,7 @@ static double pf_misfit(struct pf_axle *pf, const double *p, double *res)
 		for (int j = 0; j < nl; j++) {
 			qf[i] += (1 - d->lever[j]) * sh[j] / (sup + lam);
 			qr[i] += d->lever[j] * sh[j] / (sup + lam);
+			shl[j][i] = sh[j] / (sup + lam);
 		}
 	}
 	if (!pf->n_basis) {
@@ -385,13 +588,19 @@ static double pf_misfit(struct pf_axle *pf, const double *p, double *res)
 	}
 	int nb = pf->n_basis;
 	for (int b = 0; b < nb; b++) {
-		for (int q = 0; q < 12; q++)
+		for (int q = 0; q < pf->ni; q++)
 			memset(pf->in[q], 0, sizeof(double) * (size_t)L);
 		for (int i = 0; i < L; i++) {
 			double u = (i - t0) / pf->knots - (b - 0.5 * (nb - 1));
 			double f = fabs(u) < 1 ? 1 - fabs(u) : 0;
 			pf->lever[b][0][i] = f * qf[i];
 			pf->lever[b][1][i] = f * qr[i];
+			if (pf->kind == 4) {
+				for (int j = 0; j < nl; j++)
+					for (int e = 0; e < 5; e++)
+						pf->in[j * 5 + e][i] = f * shl[j][i] * pf->mom[e];
+				continue;
+			}
 			for (int side = 0; side < 2; side++)
 				for (int e = 0; e < 3 && pf->on[side]; e++) {
 					double g = pf->share[side] *
@@ -406,10 +615,12 @@ static double pf_misfit(struct pf_axle *pf, const double *p, double *res)
 			for (int o = 0; o < 2; o++)
 				memcpy(pf->resp[b][o], pf->lever[b][o], sizeof(double) * (size_t)L);
 		else
-			model_response(pf->B, pf->md, pf->nm, pf->rate_hz, pf->in, L, pf->resp[b]);
+			model_response(pf->B, pf->md, pf->nm, pf->rate_hz, pf->in, pf->ni, L, pf->resp[b]);
 	}
 	free(qf);
 	free(qr);
+	for (int j = 0; j < nl; j++)
+		free(shl[j]);
 	/* the force by least squares (a small ridge for the knots the patch does not reach) */
 	double A[PF_MAX_BASIS * PF_MAX_BASIS] = { 0 }, rhs[PF_MAX_BASIS] = { 0 }, dmax = 0;
 	for (int o = 0; o < 2; o++)
@@ -536,9 +747,11 @@ static double passage_speed(const struct lane_data *d, const double *F, const do
  * the applied loads' ringing taken out (what a perfect estimate of the input gives with this
  * model); and the fit of the patch alone to the exact lever sums (no joint: the patch model's
  * own error). The fit starts 2 % fast, about where the moments' speed lies. */
-static void passage_fit(const struct lane_data *d, const double *B, const struct wim_mode *md, int nm,
-			double rate_hz, const size_t *a0, const size_t *a1, int na, double slow_len)
+static void passage_fit(const struct lane_data *d, int kind, const double *B, const struct wim_mode *md,
+			int nm, double rate_hz, const size_t *a0, const size_t *a1, int na, double slow_len)
 {
+	int ni = kind == 4 ? 5 * d->n_lam : 12;
+	double *const *src = kind == 4 ? d->e : d->p;
 	enum { HIST = 3000 };
 	struct wim_rng rng;
 	wim_rng_seed(&rng, 11);
@@ -568,20 +781,20 @@ static void passage_fit(const struct lane_data *d, const double *B, const struct
 			continue;
 		/* the model's response to the applied loads: before the window alone (the previous
 		 * axles), and all of them (for the true ringing) */
-		double *past[12], *all[12], *r_past[2], *r_all[2];
-		for (int q = 0; q < 12; q++) {
+		double *past[PF_MAX_IN], *all[PF_MAX_IN], *r_past[2], *r_all[2];
+		for (int q = 0; q < ni; q++) {
 			past[q] = calloc((size_t)LH, sizeof(double));
 			all[q] = calloc((size_t)LH, sizeof(double));
 			for (int i = 0; i < LH; i++)
-				all[q][i] = d->p[q][s0 - HIST + (size_t)i];
+				all[q][i] = src[q][s0 - HIST + (size_t)i];
 			memcpy(past[q], all[q], sizeof(double) * HIST);
 		}
 		for (int o = 0; o < 2; o++) {
 			r_past[o] = malloc(sizeof(double) * (size_t)LH);
 			r_all[o] = malloc(sizeof(double) * (size_t)LH);
 		}
-		model_response(B, md, nm, rate_hz, past, LH, r_past);
-		model_response(B, md, nm, rate_hz, all, LH, r_all);
+		model_response(B, md, nm, rate_hz, past, ni, LH, r_past);
+		model_response(B, md, nm, rate_hz, all, ni, LH, r_all);
 		struct pf_axle pf = { .d = d,
 				      .B = B,
 				      .md = md,
@@ -589,7 +802,19 @@ static void passage_fit(const struct lane_data *d, const double *B, const struct
 				      .L = L,
 				      .knots = pf_knots,
 				      .order = order,
+				      .kind = kind,
+				      .ni = ni,
 				      .rate_hz = rate_hz };
+		if (kind == 4) {
+			double w0 = 0;
+			for (int j = 0; j < d->n_lam; j++)
+				w0 += d->e[j * 5][mid];
+			for (int e = 0; e < 5; e++) {
+				pf.mom[e] = 0;
+				for (int j = 0; j < d->n_lam; j++)
+					pf.mom[e] += w0 > 0 ? d->e[j * 5 + e][mid] / w0 : 0;
+			}
+		}
 		double q0[2], qsum = 0;
 		for (int side = 0; side < 2; side++) {
 			q0[side] = d->p[side * 6][mid] + d->p[side * 6 + 3][mid];
@@ -609,7 +834,7 @@ static void passage_fit(const struct lane_data *d, const double *B, const struct
 				noisy[o][i] = d->y[o][s0 + (size_t)i] + pf_noise_n * wim_rng_normal(&rng) -
 					      r_past[o][HIST + i];
 		}
-		for (int q = 0; q < 12; q++)
+		for (int q = 0; q < ni; q++)
 			pf.in[q] = malloc(sizeof(double) * (size_t)L);
 		for (int b = 0; b < PF_MAX_BASIS; b++)
 			for (int o = 0; o < 2; o++) {
@@ -649,7 +874,7 @@ static void passage_fit(const struct lane_data *d, const double *B, const struct
 		pf.n_basis = 0;
 		pf_solve(&pf, pp);
 		pf_count(&patch_only, pp[0] / v_true - 1);
-		for (int q = 0; q < 12; q++) {
+		for (int q = 0; q < ni; q++) {
 			free(past[q]);
 			free(all[q]);
 			free(pf.in[q]);
@@ -786,15 +1011,17 @@ static void ringing_modes(const struct lane_data *d, const double *B, const stru
 
 /* The least-squares model of a lane's two sums from its inputs (kind 0: the two lever sums, 1:
  * the lamella loads, 2: the lamella loads of each wheel, 3: each side's lever sums times 1, y
- * and y² of its place); prints the residual ratios. */
+ * and y² of its place, 4: each lamella's tyre loads times s⁰..s⁴; kind 5: kind 4's inputs, each
+ * bearing an output); prints the residual ratios. */
 static void fit(const struct lane_data *d, int kind, const struct wim_mode *md, int nm, double rate_hz,
 		const char *poles)
 {
 	int ni = kind == 0   ? 2
 		 : kind == 1 ? d->n_lam
 		 : kind == 2 ? 2 * d->n_lam
-			     : 12,
-	    per = 1 + 2 * nm, np = ni * per;
+		 : kind == 3 ? 12
+			     : 5 * d->n_lam,
+	    no = kind == 5 ? d->n_bear : 2, per = 1 + 2 * nm, np = ni * per;
 	size_t n = d->n;
 	double **x = calloc((size_t)np, sizeof(double *));
 	for (int p = 0; p < np; p++)
@@ -803,7 +1030,8 @@ static void fit(const struct lane_data *d, int kind, const struct wim_mode *md, 
 		const double *u = kind == 0   ? d->q[in]
 				  : kind == 1 ? d->u[in]
 				  : kind == 2 ? d->w[in]
-					      : d->p[in];
+				  : kind == 3 ? d->p[in]
+					      : d->e[in];
 		memcpy(x[in * per], u, n * sizeof(double));
 		for (int k = 0; k < nm; k++) {
 			double a1, a2;
@@ -836,7 +1064,9 @@ static void fit(const struct lane_data *d, int kind, const struct wim_mode *md, 
 		printf("lane %d: too few slow axles\n", d->lane);
 		goto out;
 	}
-	double *A = malloc(rows * (size_t)np * sizeof(double)), *B = malloc(rows * 2 * sizeof(double));
+	double *const *Y = no == 2 ? d->y : d->yb;
+	double *A = malloc(rows * (size_t)np * sizeof(double)),
+	       *B = malloc(rows * (size_t)no * sizeof(double));
 	double *sv = malloc((size_t)np * sizeof(double));
 	size_t r = 0;
 	for (int a = 0; a < na; a++)
@@ -844,18 +1074,20 @@ static void fit(const struct lane_data *d, int kind, const struct wim_mode *md, 
 			for (size_t i = a0[a] - BEFORE; i < a1[a] + AFTER; i++, r++) {
 				for (int p = 0; p < np; p++)
 					A[r * (size_t)np + (size_t)p] = x[p][i];
-				B[2 * r] = d->y[0][i];
-				B[2 * r + 1] = d->y[1][i];
+				for (int o = 0; o < no; o++)
+					B[(size_t)no * r + (size_t)o] = Y[o][i];
 			}
 	lapack_int rank = 0;
-	LAPACKE_dgelsd(LAPACK_ROW_MAJOR, (lapack_int)rows, np, 2, A, np, B, 2, sv, 1e-10, &rank);
+	LAPACKE_dgelsd(LAPACK_ROW_MAJOR, (lapack_int)rows, np, no, A, np, B, no, sv, 1e-10, &rank);
 	printf("lane %d, %s, %s poles (%d), fitted on %s: %zu rows, %d parameters, rank %d\n", d->lane,
 	       kind == 0   ? "the lever sums"
 	       : kind == 1 ? "the lamella loads"
 	       : kind == 2 ? "each wheel's lamella loads"
-			   : "each side's lever sums over its place (quadratic)",
+	       : kind == 3 ? "each side's lever sums over its place (quadratic)"
+	       : kind == 4 ? "each lamella's tyre loads over their places (quartic: the rig's structure)"
+			   : "the same, each bearing as an output",
 	       poles, nm, train_all ? "every axle" : "the axles below 90 km/h", rows, np, (int)rank);
-	for (int o = 0; o < 2; o++) {
+	for (int o = 0; o < no; o++) {
 		double rs[2] = { 0 }, ps[2] = { 0 };
 		int cnt[2] = { 0 };
 		for (int a = 0; a < na; a++) {
@@ -866,22 +1098,24 @@ static void fit(const struct lane_data *d, int kind, const struct wim_mode *md, 
 			for (size_t i = a0[a] - BEFORE; i < a1[a] + AFTER; i++) {
 				double m = 0;
 				for (int p = 0; p < np; p++)
-					m += B[2 * (size_t)p + (size_t)o] * x[p][i];
-				rs[fast] += (d->y[o][i] - m) * (d->y[o][i] - m);
-				ps[fast] += d->y[o][i] * d->y[o][i];
+					m += B[(size_t)no * (size_t)p + (size_t)o] * x[p][i];
+				rs[fast] += (Y[o][i] - m) * (Y[o][i] - m);
+				ps[fast] += Y[o][i] * Y[o][i];
 			}
 		}
-		printf("  %s sum: residual / signal (rms) %.3f %% on %d axles below 90 km/h, %.3f %% on %d "
+		printf("  %s %d: residual / signal (rms) %.3f %% on %d axles below 90 km/h, %.3f %% on %d "
 		       "above\n",
-		       o ? "rear " : "front", 100 * sqrt(rs[0] / ps[0]), cnt[0], 100 * sqrt(rs[1] / ps[1]),
-		       cnt[1]);
+		       o & 1 ? "rear " : "front", no == 2 ? 0 : o / 2, 100 * sqrt(rs[0] / ps[0]), cnt[0],
+		       100 * sqrt(rs[1] / ps[1]), cnt[1]);
 	}
 	if (ringing_modes_on && kind == 0)
 		ringing_modes(d, B, md, nm, rate_hz, x, a0, a1, na, slow_len);
-	if (passage_fit_on && kind == 3)
-		passage_fit(d, B, md, nm, rate_hz, a0, a1, na, slow_len);
+	if (passage_fit_on && (kind == 3 || kind == 4))
+		passage_fit(d, kind, B, md, nm, rate_hz, a0, a1, na, slow_len);
 	if (invert && (kind == 0 || kind == 3))
 		invert_model(d, kind, B, md, nm, rate_hz, a0, a1, na, slow_len);
+	if (invert && (kind == 4 || kind == 5))
+		invert4(d, no, B, md, nm, rate_hz, a0, a1, na, slow_len);
 	free(A);
 	free(B);
 	free(sv);
@@ -895,8 +1129,8 @@ int main(int argc, char **argv)
 {
 	if (argc < 2) {
 		fprintf(stderr, "usage: joint_model_fit SCENARIO [DURATION_S] [--modes F:ZETA,...] "
-				"[--train-all] [--runs P/M] [--invert LAMBDA NOISE_N] [--kind K]\n"
-				"       [--passage-fit NOISE_N KNOTS] [--ringing-modes]\n");
+				"[--train-all] [--runs P/M] [--invert LAMBDA NOISE_N] [--inv-places 0-3]\n"
+				"       [--kind K] [--passage-fit NOISE_N KNOTS] [--ringing-modes]\n");
 		return 2;
 	}
 	double duration_s = 400;
@@ -920,6 +1154,8 @@ int main(int argc, char **argv)
 					"joint_model_fit: --passage-fit NOISE_N KNOTS with KNOTS >= 1\n");
 				return 2;
 			}
+		} else if (!strcmp(argv[i], "--inv-places") && i + 1 < argc) {
+			inv_places = atoi(argv[++i]);
 		} else if (!strcmp(argv[i], "--ringing-modes")) {
 			ringing_modes_on = true;
 		} else if (!strcmp(argv[i], "--runs") && i + 1 < argc) {
@@ -984,7 +1220,7 @@ int main(int argc, char **argv)
 			return 1;
 		}
 		wim_joint_free(j);
-		for (int kind = 0; kind < 4; kind++) {
+		for (int kind = 0; kind < 6; kind++) {
 			if (only_kind >= 0 && kind != only_kind)
 				continue;
 			fit(&c->d[i], kind, md, nm, s->sample_rate_hz, "the joint model's");
@@ -1006,6 +1242,10 @@ int main(int argc, char **argv)
 			free(c->d[i].w[k]);
 		for (int k = 0; k < 12; k++)
 			free(c->d[i].p[k]);
+		for (int k = 0; k < WIM_MAX_LAMELLAE * 5; k++)
+			free(c->d[i].e[k]);
+		for (int k = 0; k < WIM_JOINT_MAX_BEARINGS; k++)
+			free(c->d[i].yb[k]);
 	}
 	free(c);
 	return 0;
