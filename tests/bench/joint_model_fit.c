@@ -250,6 +250,34 @@ static void invert_tally(const struct lane_data *d, size_t s0, size_t mid, int m
 	}
 }
 
+/* Each side's load at sample i (its lever sums' total, N; 0 where under 1 N) and its place
+ * across the segment (from the middle, m; 0 where unloaded); returns the loaded sides. */
+static int side_places(const struct lane_data *d, size_t i, double q[2], double y[2])
+{
+	int n = 0;
+	for (int side = 0; side < 2; side++) {
+		double q0 = d->p[side * 6][i] + d->p[side * 6 + 3][i];
+		q[side] = q0 > 1 ? q0 : 0;
+		y[side] = q0 > 1 ? (d->p[side * 6 + 1][i] + d->p[side * 6 + 4][i]) / q0 : 0;
+		n += q0 > 1;
+	}
+	return n;
+}
+
+/* The load-weighted mean of s⁰..s⁴ over all the tyres on the lamellae at sample i (the truth's
+ * struct wim_rig_loads.lamella_s_n); 0 where none is. */
+static void axle_s_moments(const struct lane_data *d, size_t i, double mom[5])
+{
+	double w0 = 0;
+	for (int j = 0; j < d->n_lam; j++)
+		w0 += d->e[j * 5][i];
+	for (int e = 0; e < 5; e++) {
+		mom[e] = 0;
+		for (int j = 0; j < d->n_lam; j++)
+			mom[e] += w0 > 0 ? d->e[j * 5 + e][i] / w0 : 0;
+	}
+}
+
 /* --invert: a fitted model (coefficients B, column o for output o; regressor layout as in fit())
  * inverted over each fast axle's window for the front and rear lever sums. Kind 0 has them as
  * its inputs; kind 3 has each side's, times 1, y and y² of the side's place: its response to
@@ -277,6 +305,9 @@ static void invert_model(const struct lane_data *d, int kind, const double *B, c
 		       *rhs = calloc((size_t)ne, sizeof(double));
 		model_impulses(B, 2, ni, md, nm, rate_hz, r, hin);
 		size_t mid = a0[a] + (a1[a] - a0[a]) / 2;
+		/* the sides that carry load at the axle's middle, their places */
+		double q_side[2], ys[2];
+		int n_sides = side_places(d, mid, q_side, ys);
 		for (int o = 0; o < 2; o++)
 			for (int lev = 0; lev < 2; lev++) {
 				if (kind == 0) {
@@ -284,20 +315,8 @@ static void invert_model(const struct lane_data *d, int kind, const double *B, c
 					       sizeof(double) * (size_t)r);
 					continue;
 				}
-				/* the sides that carry load at the axle's middle, their places */
-				double ys[2], n_sides = 0;
-				bool on[2];
 				for (int side = 0; side < 2; side++) {
-					double q0 = d->p[side * 6][mid] + d->p[side * 6 + 3][mid];
-					on[side] = q0 > 1;
-					ys[side] = on[side] ? (d->p[side * 6 + 1][mid] +
-							       d->p[side * 6 + 4][mid]) /
-								      q0
-							    : 0;
-					n_sides += on[side];
-				}
-				for (int side = 0; side < 2; side++) {
-					if (!on[side])
+					if (!(q_side[side] > 0))
 						continue;
 					for (int e = 0; e < 3; e++) {
 						double f = (e == 0   ? 1
@@ -372,20 +391,12 @@ static void invert4(const struct lane_data *d, int no, const double *B, const st
 		model_impulses(B, no, ni, md, nm, rate_hz, r, hin);
 		/* each lamella's tyres' load-weighted moments of s at the middle (--inv-places 0), or
 		 * of single tyres at each side's mean place (1), or at the axle's mean place ± a
-		 * nominal half track (2), or ± the half track of 1.5-2.2 m that leaves the least
+		 * nominal half track (2), or ± half a track of 1.5-2.2 m, the one that leaves the least
 		 * misfit (3); the sides loaded equally */
-		double ys0[2], yl = 0, ql = 0, seg = 2 * d->y_mid_m;
-		int n_on = 0;
-		for (int side = 0; side < 2; side++) {
-			double q0 = d->p[side * 6][mid] + d->p[side * 6 + 3][mid];
-			ys0[side] = q0 > 1 ? (d->p[side * 6 + 1][mid] + d->p[side * 6 + 4][mid]) / q0 : NAN;
-			if (q0 > 1) {
-				yl += ys0[side] * q0;
-				ql += q0;
-				n_on++;
-			}
-		}
-		yl /= ql;
+		double q_side[2], ys0[2], seg = 2 * d->y_mid_m, axle_mom[5];
+		int n_on = side_places(d, mid, q_side, ys0);
+		double yl = (q_side[0] * ys0[0] + q_side[1] * ys0[1]) / (q_side[0] + q_side[1]);
+		axle_s_moments(d, mid, axle_mom);
 		double *noise = malloc(sizeof(double) * (size_t)(no * r)),
 		       *best = malloc(sizeof(double) * (size_t)nu);
 		for (int i = 0; i < no * r; i++)
@@ -397,8 +408,7 @@ static void invert4(const struct lane_data *d, int no, const double *B, const st
 			       half_track = inv_places == 3 ? 0.75 + 0.025 * cand : 0.95;
 			if (inv_places >= 2)
 				for (int side = 0; side < 2; side++)
-					ys[side] = isnan(ys[side]) ? NAN
-								   : yl + (side ? half_track : -half_track);
+					ys[side] = yl + (side ? half_track : -half_track);
 			memset(h, 0, sizeof(double) * (size_t)(no * nl * r));
 			memset(M, 0, sizeof(double) * (size_t)ne * (size_t)nu);
 			for (int j = 0; j < nl; j++) {
@@ -407,18 +417,11 @@ static void invert4(const struct lane_data *d, int no, const double *B, const st
 					for (int e = 0; e < 5; e++) {
 						mom[e] = 0;
 						for (int side = 0; side < 2; side++)
-							if (!isnan(ys[side]))
+							if (q_side[side] > 0)
 								mom[e] += pow(ys[side] / seg, e) / n_on;
 					}
 				} else if (!(w0 > 1)) { /* not loaded at the middle: the axle's moments */
-					w0 = 0;
-					for (int jj = 0; jj < nl; jj++)
-						w0 += d->e[jj * 5][mid];
-					for (int e = 0; e < 5; e++) {
-						mom[e] = 0;
-						for (int jj = 0; jj < nl; jj++)
-							mom[e] += d->e[jj * 5 + e][mid] / w0;
-					}
+					memcpy(mom, axle_mom, sizeof(mom));
 				} else {
 					for (int e = 0; e < 5; e++)
 						mom[e] = d->e[j * 5 + e][mid] / w0;
@@ -805,27 +808,14 @@ static void passage_fit(const struct lane_data *d, int kind, const double *B, co
 				      .kind = kind,
 				      .ni = ni,
 				      .rate_hz = rate_hz };
-		if (kind == 4) {
-			double w0 = 0;
-			for (int j = 0; j < d->n_lam; j++)
-				w0 += d->e[j * 5][mid];
-			for (int e = 0; e < 5; e++) {
-				pf.mom[e] = 0;
-				for (int j = 0; j < d->n_lam; j++)
-					pf.mom[e] += w0 > 0 ? d->e[j * 5 + e][mid] / w0 : 0;
-			}
-		}
-		double q0[2], qsum = 0;
+		if (kind == 4)
+			axle_s_moments(d, mid, pf.mom);
+		double q0[2];
+		side_places(d, mid, q0, pf.y_side);
 		for (int side = 0; side < 2; side++) {
-			q0[side] = d->p[side * 6][mid] + d->p[side * 6 + 3][mid];
-			pf.on[side] = q0[side] > 1;
-			pf.y_side[side] =
-				pf.on[side] ? (d->p[side * 6 + 1][mid] + d->p[side * 6 + 4][mid]) / q0[side]
-					    : 0;
-			qsum += pf.on[side] ? q0[side] : 0;
+			pf.on[side] = q0[side] > 0;
+			pf.share[side] = q0[side] / (q0[0] + q0[1]);
 		}
-		for (int side = 0; side < 2; side++)
-			pf.share[side] = pf.on[side] ? q0[side] / qsum : 0;
 		double *noisy[2], *out[2];
 		for (int o = 0; o < 2; o++) {
 			noisy[o] = malloc(sizeof(double) * (size_t)L);
