@@ -677,9 +677,14 @@ int wim_rig_run(struct wim_rig *r, int64_t t_end_ns, const struct wim_rig_sink *
 				continue;
 			for (int l = 0; l < r->n_lanes; l++)
 				if (r->lanes[l].lane == im->lane) {
-					wim_joint_add_load(r->lanes[l].joint, im->lamella, im->y_m,
-							   im->force_n * sin(M_PI * tau / im->duration_s));
-					r->lanes[l].loaded = 1;
+					struct lane_state *ls = &r->lanes[l];
+					double f = im->force_n * sin(M_PI * tau / im->duration_s),
+					       sp = im->y_m / ls->geom.segment_length_m - 0.5, sk = 1;
+					wim_joint_add_load(ls->joint, im->lamella, im->y_m, f);
+					ls->loaded = 1;
+					if (im->lamella < WIM_MAX_LAMELLAE)
+						for (int e = 0; e < 5; e++, sk *= sp)
+							ls->lamella_s_n[im->lamella][e] += f * sk;
 				}
 		}
 		double temp_phase = sin(2 * M_PI * (double)(t - s->start_t_ns) * 1e-9 / s->gap_period_s);

@@ -25,7 +25,8 @@ struct wim_rig_loads {
 	double wheel_y_m[2];
 	/* per lamella, Σ over the tyres on it of its load times s⁰..s⁴, s = its place across the
 	 * segment over the segment's length, from the middle (the joint's load shapes are quartic
-	 * in s, so the bearing forces are linear in these) */
+	 * in s, so the bearing forces are linear in these); a hammer impulse's force counts here
+	 * too (not in lamella_n) */
 	double lamella_s_n[WIM_MAX_LAMELLAE][5];
 	double bearing_n[WIM_JOINT_MAX_BEARINGS];
 };
