@@ -6,6 +6,7 @@
 #include "wim/calibrate.h"
 
 #include <complex.h>
+#include <jansson.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -138,6 +139,202 @@ free_work:
 	free(C);
 	free(col_of);
 	return r;
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* ESPRIT over many decays: one summed Gram matrix */
+
+struct wim_esprit_acc {
+	int L, n_decays;
+	double *G, *Gc;
+};
+
+int wim_esprit_acc_create(int rows, struct wim_esprit_acc **ret)
+{
+	if (rows < 4 || rows > 4096)
+		return -EINVAL;
+	struct wim_esprit_acc *a = calloc(1, sizeof(*a));
+	if (!a)
+		return -ENOMEM;
+	a->L = rows;
+	a->G = calloc((size_t)rows * rows, sizeof(double));
+	a->Gc = malloc(sizeof(double) * (size_t)rows * rows);
+	if (!a->G || !a->Gc) {
+		wim_esprit_acc_free(a);
+		return -ENOMEM;
+	}
+	*ret = a;
+	return 0;
+}
+
+void wim_esprit_acc_free(struct wim_esprit_acc *a)
+{
+	if (!a)
+		return;
+	free(a->G);
+	free(a->Gc);
+	free(a);
+}
+
+int wim_esprit_acc_decays(const struct wim_esprit_acc *a)
+{
+	return a->n_decays;
+}
+
+int wim_esprit_acc_add(struct wim_esprit_acc *a, const double *x, int n)
+{
+	int L = a->L, K = n - L + 1;
+	if (n < 2 * L)
+		return -EINVAL;
+	for (int i = 0; i < n; i++)
+		if (!isfinite(x[i]))
+			return -EINVAL;
+	double *Gc = a->Gc;
+	/* G_ij = Σ_k x[i + k] x[j + k] over the K columns: the first row directly, the rest along
+	 * the diagonals (one column in, one out) */
+	for (int j = 0; j < L; j++) {
+		double acc = 0;
+		for (int k = 0; k < K; k++)
+			acc += x[k] * x[j + k];
+		Gc[j] = acc;
+	}
+	for (int i = 1; i < L; i++)
+		for (int j = i; j < L; j++)
+			Gc[(size_t)i * L + j] = Gc[(size_t)(i - 1) * L + j - 1] +
+						x[i - 1 + K] * x[j - 1 + K] - x[i - 1] * x[j - 1];
+	for (int i = 0; i < L; i++)
+		for (int j = i; j < L; j++) {
+			a->G[(size_t)i * L + j] += Gc[(size_t)i * L + j];
+			if (j != i)
+				a->G[(size_t)j * L + i] += Gc[(size_t)i * L + j];
+		}
+	a->n_decays++;
+	return 0;
+}
+
+int wim_esprit_acc_poles(const struct wim_esprit_acc *a, double dt_s, int order, struct wim_pole *ret,
+			 int max, int *ret_n, double *ret_sv_ratio)
+{
+	int L = a->L;
+	if (order < 1 || order >= L - 1 || !(dt_s > 0) || a->n_decays == 0)
+		return -EINVAL;
+	int r = -ENOMEM, m = 0;
+	double *U = malloc(sizeof(double) * (size_t)L * L), *sv = malloc(sizeof(double) * (size_t)L);
+	double *U1 = malloc(sizeof(double) * (size_t)(L - 1) * order);
+	double *U2 = malloc(sizeof(double) * (size_t)(L - 1) * order);
+	double *Phi = malloc(sizeof(double) * (size_t)order * order);
+	double complex *z = malloc(sizeof(double complex) * (size_t)order);
+	if (!U || !sv || !U1 || !U2 || !Phi || !z)
+		goto out;
+	/* the summed Gram matrix is symmetric positive semi-definite: its left singular vectors are
+	 * its eigenvectors, the signal subspace the first order of them */
+	if ((r = wim_la_svd_left(L, L, a->G, sv, U)))
+		goto out;
+	for (int i = 0; i < L - 1; i++)
+		for (int k = 0; k < order; k++) {
+			U1[(size_t)i * order + k] = U[(size_t)i * L + k];
+			U2[(size_t)i * order + k] = U[(size_t)(i + 1) * L + k];
+		}
+	if ((r = wim_la_lstsq_multi(L - 1, order, order, U1, U2, Phi)) ||
+	    (r = wim_la_eig(order, Phi, z, NULL)))
+		goto out;
+	for (int k = 0; k < order && m < max; k++) {
+		if (cimag(z[k]) <= 0 || cabs(z[k]) == 0)
+			continue;
+		double complex s = clog(z[k]) / dt_s;
+		double w0 = cabs(s);
+		memset(&ret[m], 0, sizeof(ret[m]));
+		ret[m].f_hz = w0 / (2 * M_PI);
+		ret[m].zeta = w0 > 0 ? -creal(s) / w0 : 0;
+		m++;
+	}
+	qsort(ret, (size_t)m, sizeof(*ret), cmp_pole_f);
+	*ret_n = m;
+	if (ret_sv_ratio)
+		*ret_sv_ratio = sv[order - 1] > 0 ? sv[order] / sv[order - 1] : 0;
+	r = 0;
+out:
+	free(U);
+	free(sv);
+	free(U1);
+	free(U2);
+	free(Phi);
+	free(z);
+	return r;
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* hammer log */
+
+char *wim_hammer_to_json(const struct wim_hammer_hit *h)
+{
+	char tbuf[40];
+	json_t *root =
+		json_pack("{s:s,s:I,s:s,s:i,s:i,s:f,s:f,s:f,s:s}", "schema", WIM_HAMMER_SCHEMA, "t_ns",
+			  (json_int_t)h->t_ns, "time", wim_time_format_utc(h->t_ns, tbuf, sizeof(tbuf)),
+			  "lane", h->lane, "lamella", h->lamella, "y_m", h->y_m, "force_kn", h->force_kn,
+			  "duration_ms", h->duration_ms, "shape", "half-sine");
+	if (!root)
+		return NULL;
+	char *s = json_dumps(root, JSON_COMPACT | JSON_REAL_PRECISION(10));
+	json_decref(root);
+	return s;
+}
+
+int wim_hammer_from_json(const char *line, size_t len, struct wim_hammer_hit *h, struct wim_diag *d)
+{
+	json_error_t je;
+	json_t *root = json_loadb(line, len, 0, &je);
+	if (!root)
+		return wim_diag_set(d, -EINVAL, NULL, 0, je.column, "hammer log: %s", je.text);
+	int r = -EINVAL;
+	json_t *schema = json_object_get(root, "schema"), *t = json_object_get(root, "t_ns"),
+	       *lane = json_object_get(root, "lane"), *lam = json_object_get(root, "lamella"),
+	       *y = json_object_get(root, "y_m"), *f = json_object_get(root, "force_kn"),
+	       *ms = json_object_get(root, "duration_ms"), *shape = json_object_get(root, "shape");
+	if (!json_is_string(schema) || strcmp(json_string_value(schema), WIM_HAMMER_SCHEMA)) {
+		wim_diag_set(d, r, NULL, 0, 0, "hammer log: not a %s record", WIM_HAMMER_SCHEMA);
+		goto out;
+	}
+	if (!json_is_integer(t) || !json_is_integer(lane) || !json_is_integer(lam) || !json_is_number(y) ||
+	    !json_is_number(f) || !json_is_number(ms)) {
+		wim_diag_set(d, r, NULL, 0, 0,
+			     "hammer log: t_ns, lane, lamella (integers), y_m, force_kn and duration_ms "
+			     "(numbers) are required");
+		goto out;
+	}
+	if (shape && (!json_is_string(shape) || strcmp(json_string_value(shape), "half-sine"))) {
+		wim_diag_set(d, r, NULL, 0, 0, "hammer log: shape must be \"half-sine\"");
+		goto out;
+	}
+	h->t_ns = (int64_t)json_integer_value(t);
+	h->lane = (int)json_integer_value(lane);
+	h->lamella = (int)json_integer_value(lam);
+	h->y_m = json_number_value(y);
+	h->force_kn = json_number_value(f);
+	h->duration_ms = json_number_value(ms);
+	if (h->lane < 1 || h->lane > 99 || h->lamella < 1 || h->lamella > WIM_MAX_LAMELLAE ||
+	    !(h->y_m >= 0 && h->y_m < 100) || !(h->force_kn > 0 && h->force_kn < 1000) ||
+	    !(h->duration_ms > 0 && h->duration_ms < 100)) {
+		wim_diag_set(d, r, NULL, 0, 0,
+			     "hammer log: implausible hit (lane %d, lamella %d of at most %d, y_m %g, "
+			     "force_kn %g, duration_ms %g)",
+			     h->lane, h->lamella, WIM_MAX_LAMELLAE, h->y_m, h->force_kn, h->duration_ms);
+		goto out;
+	}
+	r = 0;
+out:
+	json_decref(root);
+	return r;
+}
+
+void wim_hammer_force(const struct wim_hammer_hit *h, int64_t t0_ns, double rate_hz, double *f, int n)
+{
+	double T = h->duration_ms * 1e-3;
+	for (int i = 0; i < n; i++) {
+		double tau = (double)(t0_ns - h->t_ns) * 1e-9 + i / rate_hz;
+		f[i] = tau >= 0 && tau < T ? h->force_kn * sin(M_PI * tau / T) : 0;
+	}
 }
 
 /* ------------------------------------------------------------------------------------------ */

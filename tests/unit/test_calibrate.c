@@ -1,9 +1,9 @@
 /* test_calibrate.c: ESPRIT recovers the frequencies and damping of noisy sums of damped
- * sinusoids; clustering finds a mode across decays and ranks it; the factor fit recovers a
- * known speed dependence and keeps a single factor where there is none; the statistics match
- * tabulated values; site files round-trip, override a configuration and report file:line:col;
- * loads files are read and records matched to their trucks; the heavy-vehicle term (factor and
- * kN over speed) is recovered from synthetic reference axles, applied with its speed held to the
+ * sinusoids, and over many decays that each hold some of the modes (one subspace); clustering finds a mode
+ * across decays and ranks it; the factor fit recovers a known speed dependence and keeps a single factor
+ * where there is none; the statistics match tabulated values; site files round-trip, override a configuration
+ * and report file:line:col; loads files are read and records matched to their trucks; the heavy-vehicle term
+ * (factor and kN over speed) is recovered from synthetic reference axles, applied with its speed held to the
  * calibrated range, and its configuration round-trips and is refused where implausible. */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -108,6 +108,56 @@ static void esprit_noise_free_is_exact(void **state)
 	assert_float_equal(p[0].zeta, 0.017, 1e-8);
 	assert_float_equal(p[1].f_hz, 985.0, 1e-5);
 	assert_float_equal(p[1].zeta, 0.051, 1e-8);
+	free(x);
+}
+
+static void esprit_acc_across_decays(void **state)
+{
+	/* hammer hits: each decay holds some of the modes only (a hit excites what its lamella and
+	 * place drive), two of them 1.3 % apart; one subspace over all the decays finds them all,
+	 * where a third of the decays or fewer have each */
+	static const struct mode m[] = { { 98.2, 0.010 },  { 109.0, 0.017 }, { 119.5, 0.020 },
+					 { 121.1, 0.021 }, { 277.3, 0.032 }, { 648.0, 0.060 } };
+	enum { N = 1500, ROWS = 300, DECAYS = 24 };
+	double *x = malloc(sizeof(double) * N);
+	struct wim_esprit_acc *a = NULL;
+	assert_int_equal(wim_esprit_acc_create(ROWS, &a), 0);
+	for (int d = 0; d < DECAYS; d++) {
+		struct mode sub[6];
+		int ns = 0;
+		for (int k = 0; k < 6; k++)
+			if ((k + d) % 3 == 0)
+				sub[ns++] = m[k];
+		synth(x, 1, N, sub, ns, 0.05, 100 + (uint64_t)d);
+		assert_int_equal(wim_esprit_acc_add(a, x, N), 0);
+	}
+	assert_int_equal(wim_esprit_acc_decays(a), DECAYS);
+	struct wim_pole p[40];
+	int n = 0;
+	double ratio = 0;
+	assert_int_equal(wim_esprit_acc_poles(a, 1 / RATE_HZ, 40, p, 40, &n, &ratio), 0);
+	assert_true(ratio > 0 && ratio <= 1);
+	for (int k = 0; k < 6; k++) {
+		const struct wim_pole *q = nearest(p, n, m[k].f_hz);
+		double ef = fabs(q->f_hz / m[k].f_hz - 1), ez = fabs(q->zeta / m[k].zeta - 1);
+		if (ef > 0.005 || ez > 0.15)
+			fprintf(stderr, "mode %.1f Hz: got %.3f Hz zeta %.4f (%.4f)\n", m[k].f_hz, q->f_hz,
+				q->zeta, m[k].zeta);
+		assert_true(ef < 0.005);
+		assert_true(ez < 0.15);
+	}
+	/* the close pair is two poles */
+	assert_true(nearest(p, n, m[2].f_hz) != nearest(p, n, m[3].f_hz));
+	for (int i = 1; i < n; i++)
+		assert_true(p[i].f_hz >= p[i - 1].f_hz);
+	/* refused: a decay too short for the rows, a NaN, an order the rows cannot hold */
+	assert_int_equal(wim_esprit_acc_add(a, x, ROWS), -EINVAL);
+	x[7] = NAN;
+	assert_int_equal(wim_esprit_acc_add(a, x, N), -EINVAL);
+	assert_int_equal(wim_esprit_acc_decays(a), DECAYS);
+	assert_int_equal(wim_esprit_acc_poles(a, 1 / RATE_HZ, ROWS, p, 40, &n, NULL), -EINVAL);
+	wim_esprit_acc_free(a);
+	assert_int_equal(wim_esprit_acc_create(2, &a), -EINVAL);
 	free(x);
 }
 
@@ -641,6 +691,7 @@ int main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(esprit_recovers_modes),
 		cmocka_unit_test(esprit_noise_free_is_exact),
+		cmocka_unit_test(esprit_acc_across_decays),
 		cmocka_unit_test(cluster_across_decays),
 		cmocka_unit_test(factor_fit_recovers_speed_dependence),
 		cmocka_unit_test(statistics),

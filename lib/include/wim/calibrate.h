@@ -34,6 +34,46 @@ struct wim_pole {
 int wim_esprit(const double *x, int n_ch, int n, double dt_s, int order, int rows, struct wim_pole *ret,
 	       int max, int *ret_n);
 
+/* ESPRIT over many decays at once (hammer hits, each exciting some of the modes only): the Gram
+ * matrices of every decay's Hankel matrix (rows rows) are summed into one, whose dominant
+ * eigenvectors span the signal subspace of all of them; the poles come from its shift
+ * invariance. Adding a decay of n samples costs rows² + rows·n operations. */
+struct wim_esprit_acc;
+int wim_esprit_acc_create(int rows, struct wim_esprit_acc **ret);
+void wim_esprit_acc_free(struct wim_esprit_acc *a);
+/* one channel's free decay; -EINVAL for n < 2·rows */
+int wim_esprit_acc_add(struct wim_esprit_acc *a, const double *x, int n);
+int wim_esprit_acc_decays(const struct wim_esprit_acc *a);
+/* the oscillatory poles of the given order (complex exponentials, below rows − 1), ascending in
+ * frequency, energies zeroed; ret_sv_ratio (may be NULL): singular value order+1 over order
+ * (how clearly the order separates signal from noise). */
+int wim_esprit_acc_poles(const struct wim_esprit_acc *a, double dt_s, int order, struct wim_pole *ret,
+			 int max, int *ret_n, double *ret_sv_ratio);
+
+/* ---- hammer hits: the site's identification of the joint's response (wim/response.h) ---- */
+
+#define WIM_HAMMER_SCHEMA "wim-hammer/1"
+
+/* One hit of the instrumented hammer, as its log records it (one JSON object a line, schema
+ * wim-hammer/1, docs/calibration.md): when it struck (t_ns, its force's start), where (lane,
+ * lamella 1-based in the direction of travel, y_m across the lane segment from its start), and
+ * its force: a half-sine of peak force_kn over duration_ms, what the hammer's load cell read. */
+struct wim_hammer_hit {
+	int64_t t_ns;
+	int lane;
+	int lamella;
+	double y_m;
+	double force_kn;
+	double duration_ms;
+};
+
+/* One line of JSON (malloc'd, no newline); NULL out of memory. */
+char *wim_hammer_to_json(const struct wim_hammer_hit *h);
+/* -EINVAL with a message (column of a JSON error) for a line that is not a plausible hit. */
+int wim_hammer_from_json(const char *line, size_t len, struct wim_hammer_hit *ret, struct wim_diag *d);
+/* The hit's force (kN) at n samples t0_ns + i / rate_hz, as the rig applies it. */
+void wim_hammer_force(const struct wim_hammer_hit *h, int64_t t0_ns, double rate_hz, double *f, int n);
+
 /* A pole of one decay, for clustering: strength is its share of that decay's energy (what the
  * clusters are ranked by), aux a second share averaged alike (e.g. in another signal). */
 struct wim_mode_estimate {
