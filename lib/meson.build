@@ -14,6 +14,7 @@ wim_lib_sources = files(
   'meta.c',
   'pipeline.c',
   'record.c',
+  'response.c',
   'stream.c',
   'yamldoc.c',
 )

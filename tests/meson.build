@@ -17,6 +17,7 @@ unit_tests = [
   'pipeline',
   'calibrate',
   'accuracy',
+  'response',
 ]
 # -Dslow_tests=false (the sanitizer build of tools/run-tests) skips the longer physics checks,
 # which exercise no code path the others do not

@@ -8,6 +8,7 @@ fuzz_targets = {
   'meta' : ['fuzz_meta.c', 20000],
   'config' : ['fuzz_config.c', 20000],
   'pipeline' : ['fuzz_pipeline.c', 2000],
+  'lines' : ['fuzz_lines.c', 20000],
 }
 foreach name, t : fuzz_targets
   src = t[0]
