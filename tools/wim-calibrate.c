@@ -3,6 +3,7 @@
  *   reference  calibration factor(speed), speed factor and residuals from reference trucks of
  *              known static axle loads (seed 001 procedure), through the same pipeline as wimd;
  *   joint      each lane segment's damped modes from the free decays after vehicles;
+ *   response   each lane segment's response model (wim/response.h) from hammer hits;
  *   steer      steer-axle drift of loaded five-axle semi-trailers over records (a report).
  * The numeric parts are in lib/calibrate.c; nothing here reads ground truth except the
  * reference trucks' speeds (--speeds: their GPS speeds; in the rig, the truth file's speed and
@@ -22,6 +23,7 @@
 #include "wim/calibrate.h"
 #include "wim/capture.h"
 #include "wim/pipeline.h"
+#include "wim/response.h"
 #include "wim_build_config.h"
 
 #define EXIT_USAGE 2
@@ -37,9 +39,13 @@ static const char usage_text[] =
 	"                     [--min-passes N] [--id ID] [--no-heavy]\n"
 	"       wim-calibrate joint CAPTURE... --config CFG [-o SITE.yaml] [--max-modes N] [--lane N]...\n"
 	"                     [--no-impulses] [--verbose]\n"
+	"       wim-calibrate response CAPTURE... --config CFG --hammer LOG -o RESPONSE.jsonl\n"
+	"                     [--order N] [--rows N] [--lane N]... [--verbose]\n"
 	"       wim-calibrate steer RECORDS.jsonl [--target-kn KN] [--window N] [--every N]\n"
 	"  reference  calibration from reference trucks of known static axle loads\n"
 	"  joint      the lane segments' damped modes from free decays after vehicles\n"
+	"  response   each lane segment's response (bearings from the lamellae's loads, all modes)\n"
+	"             from an instrumented hammer's hits (its log: wim-sim hits --hammer)\n"
 	"  steer      steer-axle drift of loaded 5-axle semi-trailers (reported, never applied)\n"
 	"  -o FILE    site file to write or update (default: the configuration's site_file)\n"
 	"  --lane N   only these lanes (default: every configured lane, each must have data)\n"
@@ -47,7 +53,9 @@ static const char usage_text[] =
 	"  --speeds   the reference trucks' own speeds (GPS; JSON lines with t_ns and speed_kmh)\n"
 	"  --no-heavy reference: no heavy-vehicle term (kN per axle over speed), the factor only\n"
 	"  --no-impulses  joint: decays after vehicles only, not after events without axles\n"
-	"  --verbose  joint: every decay's poles on standard error\n";
+	"  --verbose  joint: every decay's poles on standard error; response: every hit\n"
+	"  --order N  response: ESPRIT's order over all hits (complex exponentials, default 64)\n"
+	"  --rows N   response: rows of each decay's Hankel matrix (default 500)\n";
 
 static int usage_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 
@@ -86,11 +94,11 @@ static int diag_fail(const struct wim_diag *d)
 /* options shared by the subcommands */
 
 struct opts {
-	const char *config, *output, *loads, *speeds, *method, *id;
+	const char *config, *output, *loads, *speeds, *method, *id, *hammer;
 	const char *captures[MAX_CAPTURES];
 	int n_captures;
 	int lanes[WIM_MAX_LANES], n_lanes;
-	int min_passes, max_modes, window, every;
+	int min_passes, max_modes, window, every, order, rows;
 	bool no_impulses, verbose, no_heavy;
 	double target_kn;
 };
@@ -123,6 +131,9 @@ static int parse_opts(int argc, char **argv, struct opts *o)
 		{ "no-impulses", no_argument, 0, 'N' },
 		{ "no-heavy", no_argument, 0, 'H' },
 		{ "verbose", no_argument, 0, 'v' },
+		{ "hammer", required_argument, 0, 'A' },
+		{ "order", required_argument, 0, 'O' },
+		{ "rows", required_argument, 0, 'R' },
 		{ "help", no_argument, 0, 'h' },
 		{ 0, 0, 0, 0 },
 	};
@@ -132,6 +143,8 @@ static int parse_opts(int argc, char **argv, struct opts *o)
 	o->window = 50;
 	o->every = 10;
 	o->target_kn = 63.8;
+	o->order = 64;
+	o->rows = 500;
 	optind = 1;
 	int c;
 	char *end;
@@ -184,6 +197,17 @@ static int parse_opts(int argc, char **argv, struct opts *o)
 			break;
 		case 'N':
 			o->no_impulses = true;
+			break;
+		case 'A':
+			o->hammer = optarg;
+			break;
+		case 'O':
+			if (parse_int(optarg, 2, 2 * WIM_RESP_MAX_MODES, &o->order))
+				return usage_error("--order needs a number 2..%d", 2 * WIM_RESP_MAX_MODES);
+			break;
+		case 'R':
+			if (parse_int(optarg, 8, 2000, &o->rows))
+				return usage_error("--rows needs a number 8..2000");
 			break;
 		case 'v':
 			o->verbose = true;
@@ -1599,6 +1623,378 @@ free_all:
 
 /* ------------------------------------------------------------------------------------------ */
 
+/* ------------------------------------------------------------------------------------------ */
+/* response: the joint's response model from hammer hits */
+
+#define RESP_LEAD 20 /* samples of rest kept before a hit in its fit window */
+#define RESP_FIT_N 2000 /* samples of a hit's fit window at most */
+#define RESP_FIT_MIN 400 /* and at least */
+#define RESP_DECAY_N 1500 /* samples of a hit's free decay for ESPRIT at most */
+#define RESP_F_MIN_HZ 40.0
+#define RESP_ZETA_MAX 0.2
+
+struct resp_hit {
+	int lamella; /* 0-based */
+	double s;
+	int m; /* samples */
+	double *f; /* m, kN */
+	double *y; /* n_out × m, kN, tared */
+};
+
+struct resp_lane {
+	int lane, n_out;
+	double rate_hz, segment_length_m;
+	struct wim_esprit_acc *acc;
+	struct resp_hit *hits;
+	int n_hits, cap_hits, n_short, n_double, n_unmatched;
+	double noise_e; /* Σ over hits and bearings of the idle variance times the window's samples */
+};
+
+struct resp_ctx {
+	const struct wim_config *cfg;
+	const struct wim_hammer_hit *log;
+	int n_log;
+	bool *used;
+	struct resp_lane lanes[WIM_MAX_LANES];
+	int n_lanes, rows, err;
+	bool verbose;
+};
+
+static int hammer_read(const char *path, struct wim_hammer_hit **ret, int *ret_n)
+{
+	FILE *f = fopen(path, "r");
+	if (!f)
+		return fail("%s: %s", path, strerror(errno));
+	char *line = NULL;
+	size_t cap = 0;
+	ssize_t len;
+	int n = 0, cap_h = 0, lineno = 0, r = 0;
+	struct wim_hammer_hit *h = NULL;
+	while ((len = getline(&line, &cap, f)) > 0) {
+		lineno++;
+		if (len <= 1)
+			continue;
+		if (n == cap_h) {
+			cap_h = cap_h ? 2 * cap_h : 256;
+			struct wim_hammer_hit *nh = realloc(h, sizeof(*h) * (size_t)cap_h);
+			if (!nh) {
+				r = fail("out of memory");
+				break;
+			}
+			h = nh;
+		}
+		struct wim_diag d = { 0 };
+		if (wim_hammer_from_json(line, (size_t)len, &h[n], &d)) {
+			r = fail("%s:%d:%d: %s", path, lineno, d.column, d.msg);
+			break;
+		}
+		n++;
+	}
+	free(line);
+	fclose(f);
+	if (!r && n == 0)
+		r = fail("%s: no hits", path);
+	if (r) {
+		free(h);
+		return r;
+	}
+	*ret = h;
+	*ret_n = n;
+	return 0;
+}
+
+static void resp_event(void *ctx, int lane, int n_axles, const struct wim_snippet *s)
+{
+	struct resp_ctx *c = ctx;
+	struct resp_lane *rl = NULL;
+	for (int i = 0; i < c->n_lanes; i++)
+		if (c->lanes[i].lane == lane)
+			rl = &c->lanes[i];
+	const struct wim_lane_cfg *lc = wim_config_lane(c->cfg, lane);
+	if (!rl || !lc || n_axles != 0 || c->err || s->sample_rate_hz == 0)
+		return;
+	int no = 2 * lc->geom.n_bars, n = s->n_samples;
+	double rate = s->sample_rate_hz;
+	int64_t t_end = s->t0_ns + (int64_t)(1e9 * n / rate);
+	int k = -1, n_in = 0;
+	for (int i = 0; i < c->n_log; i++)
+		if (c->log[i].lane == lane && c->log[i].t_ns >= s->t0_ns && c->log[i].t_ns < t_end) {
+			n_in++;
+			if (k < 0)
+				k = i;
+		}
+	if (k < 0)
+		return;
+	c->used[k] = true;
+	if (n_in > 1) { /* two hits in one event: their responses overlap */
+		rl->n_double++;
+		return;
+	}
+	const struct wim_hammer_hit *h = &c->log[k];
+	int i_hit = (int)floor((double)(h->t_ns - s->t0_ns) * 1e-9 * rate);
+	int n_tare = (int)(0.5 * c->cfg->processing.pre_s * rate);
+	if (n_tare > i_hit - RESP_LEAD)
+		n_tare = i_hit - RESP_LEAD;
+	int i0 = i_hit - RESP_LEAD, m = n - i0 < RESP_FIT_N ? n - i0 : RESP_FIT_N;
+	if (s->n_channels < no || n_tare < 10 || m < RESP_FIT_MIN || h->lamella > lc->geom.n_lamellae) {
+		rl->n_short++;
+		return;
+	}
+	if (rl->n_hits == rl->cap_hits) {
+		int nc = rl->cap_hits ? 2 * rl->cap_hits : 64;
+		struct resp_hit *nh = realloc(rl->hits, sizeof(*nh) * (size_t)nc);
+		if (!nh) {
+			c->err = -ENOMEM;
+			return;
+		}
+		rl->hits = nh;
+		rl->cap_hits = nc;
+	}
+	struct resp_hit *rh = &rl->hits[rl->n_hits];
+	rh->f = malloc(sizeof(double) * (size_t)m);
+	rh->y = malloc(sizeof(double) * (size_t)m * no);
+	if (!rh->f || !rh->y) {
+		free(rh->f);
+		free(rh->y);
+		c->err = -ENOMEM;
+		return;
+	}
+	rl->n_hits++;
+	rh->m = m;
+	rh->lamella = h->lamella - 1;
+	rh->s = h->y_m / lc->geom.segment_length_m - 0.5;
+	wim_hammer_force(h, s->t0_ns + (int64_t)(1e9 * i0 / rate), rate, rh->f, m);
+	for (int o = 0; o < no; o++) {
+		double tare = 0, var = 0;
+		for (int i = 0; i < n_tare; i++)
+			tare += s->samples[(size_t)i * s->n_channels + o];
+		tare /= n_tare;
+		for (int i = 0; i < n_tare; i++) {
+			double v = s->samples[(size_t)i * s->n_channels + o] - tare;
+			var += v * v;
+		}
+		rl->noise_e += var / (n_tare - 1) * m;
+		for (int i = 0; i < m; i++)
+			rh->y[(size_t)o * m + i] = s->samples[(size_t)(i0 + i) * s->n_channels + o] - tare;
+	}
+	rl->n_out = no;
+	rl->rate_hz = rate;
+	rl->segment_length_m = lc->geom.segment_length_m;
+	/* the free decay once the hammer has left */
+	int d0 = RESP_LEAD + (int)ceil(h->duration_ms * 1e-3 * rate) + 1, nd = m - d0;
+	if (nd > RESP_DECAY_N)
+		nd = RESP_DECAY_N;
+	bool decay = nd >= 2 * c->rows;
+	for (int o = 0; decay && o < no; o++)
+		wim_esprit_acc_add(rl->acc, rh->y + (size_t)o * m + d0, nd);
+	if (c->verbose)
+		fprintf(stderr, "lane %d hit %d: lamella %d, s %+.3f, %.1f kN, %d samples%s\n", lane,
+			rl->n_hits, h->lamella, rh->s, h->force_kn, m,
+			decay ? "" : " (decay too short for ESPRIT)");
+}
+
+/* the model's misfit over the hits: rms over their signal */
+static double resp_residual(const struct wim_response *r, const struct resp_lane *rl, double *ret_noise_rel)
+{
+	int ni = wim_response_n_in(r);
+	double se = 0, sy = 0;
+	for (int h = 0; h < rl->n_hits; h++) {
+		const struct resp_hit *rh = &rl->hits[h];
+		double *u = calloc((size_t)ni * rh->m, sizeof(double)),
+		       *y = malloc(sizeof(double) * rh->m * r->n_out);
+		if (!u || !y) {
+			free(u);
+			free(y);
+			return NAN;
+		}
+		double sk = 1;
+		for (int e = 0; e < WIM_RESP_POWERS; e++, sk *= rh->s)
+			for (int i = 0; i < rh->m; i++)
+				u[(size_t)(rh->lamella * WIM_RESP_POWERS + e) * rh->m + i] = rh->f[i] * sk;
+		wim_response_apply(r, u, rh->m, y);
+		for (size_t i = 0; i < (size_t)rh->m * r->n_out; i++) {
+			se += (y[i] - rh->y[i]) * (y[i] - rh->y[i]);
+			sy += rh->y[i] * rh->y[i];
+		}
+		free(u);
+		free(y);
+	}
+	*ret_noise_rel = sy > 0 ? sqrt(rl->noise_e / sy) : NAN;
+	return sy > 0 ? sqrt(se / sy) : NAN;
+}
+
+static int cmd_response(const struct opts *o)
+{
+	if (!o->config || !o->hammer || !o->output)
+		return usage_error("response: --config CFG, --hammer LOG and -o RESPONSE.jsonl are required");
+	if (o->n_captures < 1)
+		return usage_error("response: at least one capture");
+	if (o->order >= o->rows - 1)
+		return usage_error("response: --order must be below --rows minus 1");
+	struct wim_diag d = { 0 };
+	struct wim_config *cfg = malloc(sizeof(*cfg));
+	struct resp_ctx *c = calloc(1, sizeof(*c));
+	struct wim_hammer_hit *log = NULL;
+	FILE *out = NULL;
+	char tmp[WIM_CFG_PATH_LEN + 16];
+	int ret = 1;
+	tmp[0] = 0;
+	if (!cfg || !c) {
+		ret = fail("out of memory");
+		goto free_all;
+	}
+	if (wim_config_load_base(o->config, cfg, &d)) {
+		ret = diag_fail(&d);
+		goto free_all;
+	}
+	for (int i = 0; i < o->n_lanes; i++)
+		if (!wim_config_lane(cfg, o->lanes[i])) {
+			ret = fail("--lane %d: lane %d is not configured in %s", o->lanes[i], o->lanes[i],
+				   o->config);
+			goto free_all;
+		}
+	if ((ret = hammer_read(o->hammer, &log, &c->n_log)))
+		goto free_all;
+	ret = 1;
+	c->cfg = cfg;
+	c->log = log;
+	c->rows = o->rows;
+	c->verbose = o->verbose;
+	c->used = calloc((size_t)c->n_log, sizeof(bool));
+	if (!c->used) {
+		ret = fail("out of memory");
+		goto free_all;
+	}
+	for (int i = 0; i < cfg->n_lanes; i++) {
+		if (!lane_selected(o, cfg->lanes[i].lane))
+			continue;
+		struct resp_lane *rl = &c->lanes[c->n_lanes++];
+		rl->lane = cfg->lanes[i].lane;
+		if (wim_esprit_acc_create(o->rows, &rl->acc)) {
+			ret = fail("out of memory");
+			goto free_all;
+		}
+	}
+	struct wim_pipeline_sink sink = { .ctx = c, .event = resp_event };
+	for (int i = 0; i < o->n_captures; i++) {
+		if (run_capture(cfg, o->captures[i], &sink))
+			goto free_all;
+		if (c->err) {
+			fail("%s", wim_strerror(c->err));
+			goto free_all;
+		}
+	}
+	for (int i = 0; i < c->n_log; i++)
+		if (!c->used[i])
+			for (int k = 0; k < c->n_lanes; k++)
+				if (c->lanes[k].lane == log[i].lane)
+					c->lanes[k].n_unmatched++;
+	snprintf(tmp, sizeof(tmp), "%s.tmp", o->output);
+	if (!(out = fopen(tmp, "w"))) {
+		fail("%s: %s", tmp, strerror(errno));
+		tmp[0] = 0;
+		goto free_all;
+	}
+	printf("wim-calibrate response: %d capture%s, %d hits in %s\n", o->n_captures,
+	       o->n_captures == 1 ? "" : "s", c->n_log, o->hammer);
+	for (int k = 0; k < c->n_lanes; k++) {
+		struct resp_lane *rl = &c->lanes[k];
+		printf("\nlane %d: %d hits fitted (%d in events with another hit, %d too close to the "
+		       "event's "
+		       "edges, %d in no event without axles), %d free decays\n",
+		       rl->lane, rl->n_hits, rl->n_double, rl->n_short, rl->n_unmatched,
+		       wim_esprit_acc_decays(rl->acc) / (rl->n_out ? rl->n_out : 1));
+		struct wim_pole poles[2 * WIM_RESP_MAX_MODES];
+		int np = 0;
+		double ratio = 0;
+		if (rl->n_hits < 3 * WIM_RESP_POWERS || wim_esprit_acc_decays(rl->acc) == 0 ||
+		    wim_esprit_acc_poles(rl->acc, 1 / rl->rate_hz, o->order, poles, 2 * WIM_RESP_MAX_MODES,
+					 &np, &ratio)) {
+			fail("lane %d: %d usable hits, at least %d needed (and free decays of %d samples)",
+			     rl->lane, rl->n_hits, 3 * WIM_RESP_POWERS, 2 * o->rows);
+			goto free_all;
+		}
+		struct wim_resp_mode modes[WIM_RESP_MAX_MODES];
+		int nm = 0;
+		for (int q = 0; q < np && nm < WIM_RESP_MAX_MODES; q++)
+			if (poles[q].f_hz >= RESP_F_MIN_HZ && poles[q].f_hz < 0.45 * rl->rate_hz &&
+			    poles[q].zeta > 0 && poles[q].zeta <= RESP_ZETA_MAX)
+				modes[nm++] = (struct wim_resp_mode){ poles[q].f_hz, poles[q].zeta };
+		struct wim_response r;
+		struct wim_response_fit *fit = NULL;
+		int rank = 0, e;
+		if ((e = wim_response_init(&r, rl->n_out, wim_config_lane(cfg, rl->lane)->geom.n_lamellae,
+					   rl->rate_hz, modes, nm)) ||
+		    (e = wim_response_fit_create(&r, &fit))) {
+			fail("lane %d: %s", rl->lane, wim_strerror(e));
+			wim_response_free(&r);
+			goto free_all;
+		}
+		for (int h = 0; h < rl->n_hits && !e; h++)
+			e = wim_response_fit_add_hit(fit, rl->hits[h].lamella, rl->hits[h].s, rl->hits[h].f,
+						     rl->hits[h].m, rl->hits[h].y);
+		if (!e)
+			e = wim_response_fit_solve(fit, &r, &rank);
+		wim_response_fit_free(fit);
+		if (e) {
+			fail("lane %d: %s", rl->lane,
+			     e == -EDOM ? "fewer than five places hit on some lamella" : wim_strerror(e));
+			wim_response_free(&r);
+			goto free_all;
+		}
+		double noise_rel = NAN;
+		struct wim_response_info info = { .lane = rl->lane,
+						  .segment_length_m = rl->segment_length_m,
+						  .n_hits = rl->n_hits,
+						  .residual_rel = resp_residual(&r, rl, &noise_rel) };
+		printf("  %d modes (ESPRIT order %d over %d rows; singular value %d over %d: %.2e):", nm,
+		       o->order, o->rows, o->order + 1, o->order, ratio);
+		for (int q = 0; q < nm; q++)
+			printf("%s %.2f:%.4f", q % 8 ? "" : "\n   ", modes[q].f_hz, modes[q].zeta);
+		printf("\n  %d of %d coefficients per bearing determined; misfit over the hits' signal "
+		       "%.3f %% (rms; the load cells' idle noise over it %.3f %%)\n",
+		       rank, wim_response_n_in(&r) * wim_response_per_input(&r), 100 * info.residual_rel,
+		       100 * noise_rel);
+		char *line = wim_response_to_json(&r, &info);
+		wim_response_free(&r);
+		if (!line || fprintf(out, "%s\n", line) < 0) {
+			free(line);
+			fail("%s: %s", tmp, strerror(errno));
+			goto free_all;
+		}
+		free(line);
+	}
+	bool ok = fclose(out) == 0;
+	out = NULL;
+	if (!ok || rename(tmp, o->output) != 0) {
+		fail("%s: %s", o->output, strerror(errno));
+		goto free_all;
+	}
+	tmp[0] = 0;
+	printf("\nwrote %s\n", o->output);
+	ret = 0;
+free_all:
+	if (out)
+		fclose(out);
+	if (tmp[0])
+		unlink(tmp);
+	if (c) {
+		for (int k = 0; k < c->n_lanes; k++) {
+			for (int h = 0; h < c->lanes[k].n_hits; h++) {
+				free(c->lanes[k].hits[h].f);
+				free(c->lanes[k].hits[h].y);
+			}
+			free(c->lanes[k].hits);
+			wim_esprit_acc_free(c->lanes[k].acc);
+		}
+		free(c->used);
+	}
+	free(c);
+	free(cfg);
+	free(log);
+	return ret;
+}
+
 int main(int argc, char **argv)
 {
 	if (argc < 2)
@@ -1620,6 +2016,8 @@ int main(int argc, char **argv)
 		return cmd_reference(&o);
 	if (!strcmp(cmd, "joint"))
 		return cmd_joint(&o);
+	if (!strcmp(cmd, "response"))
+		return cmd_response(&o);
 	if (!strcmp(cmd, "steer"))
 		return cmd_steer(&o);
 	return usage_error("unknown command '%s'", cmd);

@@ -46,6 +46,7 @@ void wim_scenario_defaults(struct wim_scenario *s)
 	s->run_gap_s = 15;
 	s->impulse_kn = 20;
 	s->impulse_ms = 2;
+	s->impulse_margin_m = 0.2;
 }
 
 static int find_type(const struct wim_scenario *s, const char *name)
@@ -239,6 +240,7 @@ int wim_scenario_parse(const char *path, struct wim_yctx *c, const struct wim_yn
 		s->impulses_per_lane = (int)wim_y_int(c, imp, "per_lane", false, 10, 0, 10000);
 		s->impulse_kn = wim_y_num(c, imp, "force_kn", false, s->impulse_kn, 0.1, 500);
 		s->impulse_ms = wim_y_num(c, imp, "duration_ms", false, s->impulse_ms, 0.2, 50);
+		s->impulse_margin_m = wim_y_num(c, imp, "margin_m", false, s->impulse_margin_m, 0, 1);
 		wim_y_check_unused(c, imp);
 	}
 	wim_y_check_unused(c, root);
@@ -494,6 +496,7 @@ static int plan_impulses(const struct wim_scenario *s, struct wim_plan *p)
 		wim_rng_seed(&r, wim_rng_derive(s->seed, PURPOSE_HITS, 1000 + (uint64_t)l->lane));
 		int64_t prev = s->start_t_ns + (int64_t)(1e9 * s->approach_s);
 		int made = 0;
+		double margin_m = fmin(s->impulse_margin_m, 0.45 * l->joint.geom.segment_length_m);
 		for (int i = 0; i <= p->n_passages && made < s->impulses_per_lane; i++) {
 			if (i < p->n_passages && p->passages[i].lane != l->lane)
 				continue;
@@ -505,7 +508,8 @@ static int plan_impulses(const struct wim_scenario *s, struct wim_plan *p)
 					.t_ns = prev + (next - prev) / 2,
 					.lamella =
 						(int)(wim_rng_u64(&r) % (uint64_t)l->joint.geom.n_lamellae),
-					.y_m = wim_rng_range(&r, 0.2, l->joint.geom.segment_length_m - 0.2),
+					.y_m = wim_rng_range(&r, margin_m,
+							     l->joint.geom.segment_length_m - margin_m),
 					.force_n = s->impulse_kn * 1e3 * wim_rng_range(&r, 0.7, 1.3),
 					.duration_s = s->impulse_ms * 1e-3,
 				};

@@ -11,17 +11,21 @@
 #include <unistd.h>
 
 #include "tool.h"
+#include "wim/calibrate.h"
 #include "wim/capture.h"
 #include "wim/sim/rig.h"
 
 static const char usage_run[] =
 	"usage: wim-sim traffic|reference|hits [SCENARIO] -o CAPTURE [-t TRUTH] [--seed N] [--duration S] "
 	"[--stats]\n"
+	"       wim-sim hits [SCENARIO] -o CAPTURE [-t TRUTH] [--hammer LOG]\n"
 	"       wim-sim reference [SCENARIO] -o CAPTURE [-t TRUTH] --loads LOADS.yaml\n"
 	"       wim-sim stream [SCENARIO] --to ADDR:PORT [--rate X] [-t TRUTH] [--seed N] [--duration S]\n"
 	"  SCENARIO  scenario file (default: the shipped scenarios/<command>.yaml; stream: traffic)\n"
 	"  -o FILE   capture to write ('-' for standard output)\n"
 	"  -t FILE   ground truth, JSON lines (default: CAPTURE with .truth.jsonl)\n"
+	"  --hammer FILE  hits: the hammer's log of its hits, JSON lines (default: CAPTURE with\n"
+	"            .hammer.jsonl), what wim-calibrate response identifies the joint from\n"
 	"  --loads F reference: the static axle loads of the reference trucks (YAML), as a static\n"
 	"            scale would weigh them\n"
 	"  --to      numeric IPv4/IPv6 address and port to send frames to (one frame per datagram)\n"
@@ -209,6 +213,35 @@ static int write_loads(const struct wim_scenario *s, const char *path)
 	return ret;
 }
 
+/* The hammer's log of a hits scenario's impulses (what an instrumented hammer records). */
+static int write_hammer_log(const struct wim_plan *plan, const char *path)
+{
+	FILE *f = fopen(path, "w");
+	if (!f) {
+		fprintf(stderr, "wim-sim: %s: %s\n", path, strerror(errno));
+		return 1;
+	}
+	int ret = 0;
+	for (int i = 0; i < plan->n_impulses && !ret; i++) {
+		const struct wim_impulse *im = &plan->impulses[i];
+		struct wim_hammer_hit h = { .t_ns = im->t_ns,
+					    .lane = im->lane,
+					    .lamella = im->lamella + 1,
+					    .y_m = im->y_m,
+					    .force_kn = im->force_n * 1e-3,
+					    .duration_ms = im->duration_s * 1e3 };
+		char *j = wim_hammer_to_json(&h);
+		if (!j || fprintf(f, "%s\n", j) < 0)
+			ret = 1;
+		free(j);
+	}
+	if (fclose(f) != 0)
+		ret = 1;
+	if (ret)
+		fprintf(stderr, "wim-sim: %s: %s\n", path, strerror(errno));
+	return ret;
+}
+
 int cmd_run(int argc, char **argv)
 {
 	const char *cmd = argv[0];
@@ -216,16 +249,22 @@ int cmd_run(int argc, char **argv)
 	enum wim_scenario_kind want = !strcmp(cmd, "reference") ? WIM_SCEN_REFERENCE
 				      : !strcmp(cmd, "hits")	? WIM_SCEN_HITS
 								: WIM_SCEN_TRAFFIC;
-	const char *output = NULL, *truth_path = NULL, *to = NULL, *loads = NULL;
+	const char *output = NULL, *truth_path = NULL, *to = NULL, *loads = NULL, *hammer_path = NULL;
 	long seed = -1;
 	double duration = -1, rate = 1.0;
 	int stats = 0;
 	static const struct option opts[] = {
-		{ "output", required_argument, 0, 'o' }, { "truth", required_argument, 0, 't' },
-		{ "seed", required_argument, 0, 's' },	 { "duration", required_argument, 0, 'd' },
-		{ "to", required_argument, 0, 'T' },	 { "rate", required_argument, 0, 'r' },
-		{ "stats", no_argument, 0, 'S' },	 { "loads", required_argument, 0, 'L' },
-		{ "help", no_argument, 0, 'h' },	 { 0, 0, 0, 0 },
+		{ "output", required_argument, 0, 'o' },
+		{ "truth", required_argument, 0, 't' },
+		{ "seed", required_argument, 0, 's' },
+		{ "duration", required_argument, 0, 'd' },
+		{ "to", required_argument, 0, 'T' },
+		{ "rate", required_argument, 0, 'r' },
+		{ "stats", no_argument, 0, 'S' },
+		{ "loads", required_argument, 0, 'L' },
+		{ "hammer", required_argument, 0, 'H' },
+		{ "help", no_argument, 0, 'h' },
+		{ 0, 0, 0, 0 },
 	};
 	optind = 1;
 	int c;
@@ -263,6 +302,9 @@ int cmd_run(int argc, char **argv)
 		case 'L':
 			loads = optarg;
 			break;
+		case 'H':
+			hammer_path = optarg;
+			break;
 		case 'h':
 			fputs(usage_run, stdout);
 			return 0;
@@ -278,6 +320,8 @@ int cmd_run(int argc, char **argv)
 		return usage_error(usage_run, "stream needs --to ADDR:PORT");
 	if (loads && want != WIM_SCEN_REFERENCE)
 		return usage_error(usage_run, "--loads is for reference scenarios only");
+	if (hammer_path && want != WIM_SCEN_HITS)
+		return usage_error(usage_run, "--hammer is for hits scenarios only");
 	char pathbuf[1024];
 	const char *path = argc > optind ? argv[optind] : NULL;
 	if (!path) {
@@ -344,6 +388,17 @@ int cmd_run(int argc, char **argv)
 		fprintf(stderr, "wim-sim: %s: %s\n", truth_path, strerror(errno));
 		goto out;
 	}
+	char hammer_buf[1100];
+	if (s->kind == WIM_SCEN_HITS && !hammer_path && output && strcmp(output, "-")) {
+		snprintf(hammer_buf, sizeof(hammer_buf), "%s", output);
+		char *dot = strrchr(hammer_buf, '.');
+		if (dot && !strchr(dot, '/'))
+			*dot = 0;
+		strncat(hammer_buf, ".hammer.jsonl", sizeof(hammer_buf) - strlen(hammer_buf) - 1);
+		hammer_path = hammer_buf;
+	}
+	if (s->kind == WIM_SCEN_HITS && hammer_path && write_hammer_log(&plan, hammer_path))
+		goto out;
 	struct wim_rig_sink sink = { .ctx = o, .truth = on_truth };
 	if (streaming) {
 		if (parse_addr(to, &o->to, &o->to_len)) {

@@ -88,6 +88,7 @@ struct wim_scenario {
 	/* hits */
 	int impulses_per_lane;
 	double impulse_kn, impulse_ms;
+	double impulse_margin_m; /* hits stay this far from the segment's ends (at most 0.45 of it) */
 };
 
 int wim_scenario_load(const char *path, struct wim_scenario *ret, struct wim_diag *diag);

@@ -1,0 +1,97 @@
+#!/usr/bin/env bash
+# test_response.sh: a lane segment's response identified as a site engineer would do it, from
+# an instrumented hammer's hits: a hammer campaign on the rig (wim-sim hits with its hammer log)
+# -> wim-calibrate response, through the pipeline's events without axles -> a response file
+# whose modes include the rig joint's main ones and whose misfit over the hits is the load
+# cells' noise; that model, deconvolved over the fast axles of seeded class B traffic (the
+# product's wim_deconv in joint_model_fit --response), puts the load centroid's speed within
+# 1 % of the exact centroid's for most of them (an accuracy regression: 56 of 61 on
+# 2026-12-25); bad input exits 1 with a message, usage errors 2.
+# Usage: test_response.sh WIM_SIM WIM_CALIBRATE JOINT_MODEL_FIT SOURCE_ROOT
+set -euo pipefail
+sim=$1
+cal=$2
+jmf=$3
+src=$4
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+expect_rc() { # expect_rc RC PATTERN COMMAND...: exit code and a message on stderr
+	local want=$1 pattern=$2
+	shift 2
+	set +e
+	"$@" >"$tmp/out" 2>"$tmp/err"
+	local rc=$?
+	set -e
+	[ $rc -eq "$want" ] || fail "'$*' exited $rc, want $want: $(cat "$tmp/err")"
+	grep -Eq "$pattern" "$tmp/err" || fail "'$*': no '$pattern' in: $(cat "$tmp/err")"
+}
+
+cfg=$src/config/bench.yaml
+"$sim" hits "$src/config/scenarios/hammer.yaml" --duration 450 -o "$tmp/hammer.wcap"
+[ -s "$tmp/hammer.hammer.jsonl" ] || fail "no hammer log beside the capture"
+n_hits=$(wc -l <"$tmp/hammer.hammer.jsonl")
+[ "$n_hits" -ge 60 ] || fail "$n_hits hits in the log"
+
+# usage and bad input
+expect_rc 2 usage "$cal" response "$tmp/hammer.wcap" --config "$cfg" -o "$tmp/r.jsonl"
+expect_rc 2 usage "$cal" response "$tmp/hammer.wcap" --config "$cfg" --hammer "$tmp/hammer.hammer.jsonl" \
+	-o "$tmp/r.jsonl" --order 60 --rows 50
+expect_rc 2 usage "$sim" traffic --hammer "$tmp/x.jsonl" -o "$tmp/x.wcap"
+printf '{"schema":"wim-hammer/1","t_ns":1,"lane":1,"lamella":9,"y_m":1,"force_kn":20,"duration_ms":0.5}\n' \
+	>"$tmp/bad.jsonl"
+expect_rc 1 "bad.jsonl:1:.*implausible hit" "$cal" response "$tmp/hammer.wcap" --config "$cfg" \
+	--hammer "$tmp/bad.jsonl" -o "$tmp/r.jsonl"
+head -c 50 "$tmp/hammer.hammer.jsonl" >"$tmp/cut.jsonl"
+expect_rc 1 "cut.jsonl:1:" "$cal" response "$tmp/hammer.wcap" --config "$cfg" --hammer "$tmp/cut.jsonl" \
+	-o "$tmp/r.jsonl"
+head -3 "$tmp/hammer.hammer.jsonl" >"$tmp/few.jsonl"
+expect_rc 1 "usable hits, at least 15 needed" "$cal" response "$tmp/hammer.wcap" --config "$cfg" \
+	--hammer "$tmp/few.jsonl" -o "$tmp/r.jsonl"
+[ ! -e "$tmp/r.jsonl" ] || fail "a failed identification left a response file"
+
+# the identification
+"$cal" response "$tmp/hammer.wcap" --config "$cfg" --hammer "$tmp/hammer.hammer.jsonl" \
+	-o "$tmp/response.jsonl" >"$tmp/resp.out"
+cat "$tmp/resp.out"
+[ "$(wc -l <"$tmp/response.jsonl")" -eq 2 ] || fail "not one line per lane"
+"$sim" modes --joint >"$tmp/rig_modes.out"
+python3 - "$tmp/response.jsonl" "$tmp/rig_modes.out" <<'PY' || fail "identified response"
+import json, re, sys
+rig = [float(l.split()[1]) for l in open(sys.argv[2]) if re.match(r"\s+\d+\s+\d", l)]
+for line in open(sys.argv[1]):
+    r = json.loads(line)
+    assert r["schema"] == "wim-response/1", r["schema"]
+    assert r["n_bearings"] == 6 and r["n_lamellae"] == 3, r
+    f = [m["f_hz"] for m in r["modes"]]
+    # the rig joint's modes that stand apart from others are found within 0.2 %, the bar hub
+    # modes (three within 1 %, 645-651 Hz) as one within 1 % of them
+    for want, tol in ((98.2, 0.002), (109.0, 0.002), (129.9, 0.002), (138.6, 0.002), (157.6, 0.002),
+                      (277.3, 0.002), (646.1, 0.01)):
+        near = min(rig, key=lambda x: abs(x - want))
+        got = min(f, key=lambda x: abs(x - near))
+        assert abs(got / near - 1) < tol, (r["lane"], near, got)
+    # the model explains the hits down to the load cells' noise
+    assert r["residual_rel"] < 0.08, r["residual_rel"]
+    assert r["n_hits"] >= 30, r["n_hits"]
+    print("lane %d: %d modes, %d hits, misfit %.2f %%" % (r["lane"], len(f), r["n_hits"], 100 * r["residual_rel"]))
+PY
+grep -Eq "misfit over the hits' signal [0-9.]+ % \(rms; the load cells' idle noise over it" "$tmp/resp.out" ||
+	fail "no misfit report"
+
+# the identified model inverted over seeded traffic's fast axles
+"$jmf" "$src/config/scenarios/bench-class-b.yaml" 150 --wiener 0.1 35 --wiener-len 2048 \
+	--response "$tmp/response.jsonl" >"$tmp/deconv.out"
+cat "$tmp/deconv.out"
+python3 - "$tmp/deconv.out" <<'PY' || fail "deconvolution accuracy"
+import re, sys
+tot = ok = 0
+for m in re.finditer(r"(\d+) of (\d+) axles above 90 km/h with both passages, (\d+) within 1 %", open(sys.argv[1]).read()):
+    tot += int(m.group(2))
+    ok += int(m.group(3))
+assert tot >= 55, tot
+assert ok >= 0.82 * tot, (ok, tot)
+print("fast axles within 1 %% of the exact centroid's speed: %d of %d" % (ok, tot))
+PY
+echo "response: ok"
