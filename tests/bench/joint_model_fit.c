@@ -27,18 +27,32 @@
  * With --ringing-modes the kind 0 model tells which modes the fast axles' ringing is made of
  * (ringing_modes).
  *
+ * With --train-hits kinds 4 and 5 are fitted on a hits scenario's hammer impulses instead of the
+ * traffic (what a site would do before opening: the model identified from its own hits, with the
+ * load cells' noise), and with --esprit the poles come from the hits too (ESPRIT on the six
+ * bearings' decays, clustered: hits_poles; --esprit-joint: from one subspace over all the hits,
+ * hits_poles_joint). With --wiener the kind 4/5 model is inverted by a
+ * stationary FFT deconvolution instead of dense least squares (wiener4), and the cost of both is
+ * printed; with --response the models come from a response file (wim-calibrate response on a
+ * hammer campaign's capture: the product's identification) and are only deconvolved.
+ *
  * usage: joint_model_fit SCENARIO [DURATION_S] [--modes F:ZETA,F:ZETA,...] [--train-all]
  *        [--runs P/M] [--invert LAMBDA NOISE_N] [--inv-places 0-3] [--kind K]
- *        [--passage-fit NOISE_N KNOTS] [--ringing-modes] */
+ *        [--passage-fit NOISE_N KNOTS] [--ringing-modes] [--train-hits HITS N MS]
+ *        [--esprit ORDER] [--esprit-joint ORDER[:ROWS]] [--found-only] [--wiener LAMBDA NOISE_N]
+ *        [--wiener-len N] [--lane N] [--response FILE] */
 #include <lapacke.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
+#include "wim/calibrate.h"
 #include "wim/common.h"
 #include "wim/linalg.h"
 #include "wim/meta.h"
+#include "wim/response.h"
 #include "wim/sim/joint.h"
 #include "wim/sim/rng.h"
 #include "wim/sim/rig.h"
@@ -67,6 +81,24 @@ static bool passage_fit_on;
 static double pf_noise_n = 35;
 static int pf_knots = 6;
 static bool ringing_modes_on; /* --ringing-modes: ringing_modes() on kind 0 */
+/* --train-hits SCENARIO N MS: kinds 4 and 5 fitted on N hammer hits per lane of MS each (a hits
+ * scenario), the load cells' noise (hits_noise_n) added, instead of on the traffic's axles */
+static const char *hits_path;
+static int hits_n = 60;
+static double hits_ms = 0.5, hits_noise_n = 20;
+static bool wiener_on; /* --wiener LAMBDA NOISE_N: wiener4() (kinds 4, 5) */
+static int esprit_order; /* --esprit ORDER: the poles identified from the hits too (hits_poles) */
+static int esprit_joint_order; /* --esprit-joint ORDER: the same from one subspace (hits_poles_joint) */
+#define HIT_LEN 2000 /* samples of a hit in the fit */
+#define HIT_LEAD 3000 /* samples kept ahead of a hit (compact_hits) */
+#define HIT_DECAY 1500 /* samples of a hit's free decay for ESPRIT */
+static int je_rows = 300; /* rows of hits_poles_joint's Hankel matrices (--esprit-joint ORDER:ROWS) */
+static int only_lane; /* --lane N: that lane only (0: all) */
+static bool found_only; /* --found-only: with identified poles, not the joint model's too */
+/* --response FILE: no fit; the lanes' models from a response file (wim-calibrate response),
+ * deconvolved as --wiener does */
+static const char *response_path;
+#define ESPRIT_MAX 64
 
 struct lane_data {
 	int lane;
@@ -478,6 +510,106 @@ static void invert4(const struct lane_data *d, int no, const double *B, const st
 	       "axles above 90 km/h with both passages, %d within 1 %% of the exact centroid's speed, "
 	       "rms %.2f %%\n",
 	       no, inv_lambda, inv_noise_n, n_ok, n_fast, n_in, n_ok ? 100 * sqrt(se2 / n_ok) : 0.0);
+}
+
+/* --wiener: the same three lamella loads estimated by a stationary deconvolution instead of a
+ * dense solve per axle (wim_deconv, the product's code: per frequency bin the regularised least
+ * squares (HᴴH + λ|D₂|² + ε)⁻¹Hᴴy with H the model's response to each lamella's tyres, its five
+ * inputs combined with their moments of s as in invert4), over WF (--wiener-len) samples of the
+ * outputs around the axle (noise added as there). Nothing of the previous axles is removed: the
+ * deconvolution takes them as what they are, loads of the past. Prints the tally and the time
+ * per axle. */
+static int WF = 8192; /* --wiener-len N: samples of wiener4's window (a power of two) */
+static void wiener4(const struct lane_data *d, const struct wim_response *r, const size_t *a0,
+		    const size_t *a1, int na, double slow_len)
+{
+	int no = r->n_out, nl = d->n_lam, n_ok = 0, n_in = 0, n_fast = 0;
+	double *const *Y = no == 2 ? d->y : d->yb, noise_n = inv_noise_n / sqrt(no / 2.0), se2 = 0;
+	struct wim_deconv *dc = NULL;
+	if (r->n_lamellae != nl || wim_deconv_create(r, WF, inv_lambda, &dc)) {
+		printf("  deconvolved (Wiener): the model does not fit the lane, or wim_deconv_create "
+		       "failed\n");
+		return;
+	}
+	double *y = malloc(sizeof(double) * (size_t)no * WF), *p = malloc(sizeof(double) * (size_t)nl * WF);
+	struct wim_rng rng;
+	wim_rng_seed(&rng, 7);
+	double t_run = 0;
+	for (int a = 0; a < na; a++) {
+		if ((double)(a1[a] - a0[a]) >= slow_len || a0[a] < (size_t)WF / 2 + 40 ||
+		    a1[a] + (size_t)WF / 2 > d->n)
+			continue;
+		n_fast++;
+		size_t s0 = a0[a] - 40, mid = a0[a] + (a1[a] - a0[a]) / 2, c0 = mid - WF / 2;
+		int m = (int)(a1[a] + 10 - s0);
+		double q_side[2], ys[2], seg = 2 * d->y_mid_m, axle_mom[5],
+					 mom[WIM_MAX_LAMELLAE][WIM_RESP_POWERS];
+		int n_on = side_places(d, mid, q_side, ys);
+		double yl = (q_side[0] * ys[0] + q_side[1] * ys[1]) / (q_side[0] + q_side[1]);
+		if (inv_places == 2)
+			for (int side = 0; side < 2; side++)
+				ys[side] = yl + (side ? 0.95 : -0.95);
+		axle_s_moments(d, mid, axle_mom);
+		for (int j = 0; j < nl; j++) {
+			double w0 = d->e[j * 5][mid];
+			for (int e = 0; e < 5; e++) {
+				if (inv_places) {
+					mom[j][e] = 0;
+					for (int side = 0; side < 2; side++)
+						if (q_side[side] > 0)
+							mom[j][e] += pow(ys[side] / seg, e) / n_on;
+				} else {
+					mom[j][e] = w0 > 1 ? d->e[j * 5 + e][mid] / w0 : axle_mom[e];
+				}
+			}
+		}
+		for (int o = 0; o < no; o++)
+			for (int i = 0; i < WF; i++)
+				y[(size_t)o * WF + i] = Y[o][c0 + (size_t)i] + noise_n * wim_rng_normal(&rng);
+		struct timespec t0, t1;
+		clock_gettime(CLOCK_MONOTONIC, &t0);
+		wim_deconv_run(dc, (const double(*)[WIM_RESP_POWERS])mom, y, p);
+		clock_gettime(CLOCK_MONOTONIC, &t1);
+		t_run += (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
+		double *qf = calloc((size_t)m, sizeof(double)), *qr = calloc((size_t)m, sizeof(double));
+		for (int j = 0; j < nl; j++)
+			for (int k = 0; k < m; k++) {
+				double v = p[(size_t)j * WF + (s0 - c0) + (size_t)k];
+				qf[k] += (1 - d->lever[j]) * v;
+				qr[k] += d->lever[j] * v;
+			}
+		invert_tally(d, s0, mid, m, qf, qr, &n_ok, &n_in, &se2);
+		free(qf);
+		free(qr);
+	}
+	printf("  deconvolved (Wiener, %d samples, lambda %g, noise %g N per sum, places %d): %d of %d axles "
+	       "above 90 km/h with both passages, %d within 1 %% of the exact centroid's speed, rms %.2f %%; "
+	       "%.2f ms per axle\n",
+	       WF, inv_lambda, inv_noise_n, inv_places, n_ok, n_fast, n_in,
+	       n_ok ? 100 * sqrt(se2 / n_ok) : 0.0, n_fast ? 1e3 * t_run / n_fast : 0.0);
+	wim_deconv_free(dc);
+	free(y);
+	free(p);
+}
+
+/* fit()'s model (B, column o for output o) as a wim_response; -EINVAL if it does not fit one */
+static int as_response(const double *B, int no, int nl, const struct wim_mode *md, int nm, double rate_hz,
+		       struct wim_response *r)
+{
+	int ni = 5 * nl, per = 1 + 2 * nm;
+	struct wim_resp_mode rm[WIM_RESP_MAX_MODES];
+	if (nm > WIM_RESP_MAX_MODES)
+		return -EINVAL;
+	for (int k = 0; k < nm; k++)
+		rm[k] = (struct wim_resp_mode){ md[k].f_hz, md[k].zeta };
+	int e = wim_response_init(r, no, nl, rate_hz, rm, nm);
+	if (e)
+		return e;
+	for (int o = 0; o < no; o++)
+		for (int in = 0; in < ni; in++)
+			for (int c = 0; c < per; c++)
+				r->coef[((size_t)o * ni + in) * per + c] = B[no * (in * per + c) + o];
+	return 0;
 }
 
 /* ---- --passage-fit: the ringing estimated through the model, for the centroid's passages ---- */
@@ -1003,15 +1135,17 @@ static void ringing_modes(const struct lane_data *d, const double *B, const stru
  * the lamella loads, 2: the lamella loads of each wheel, 3: each side's lever sums times 1, y
  * and y² of its place, 4: each lamella's tyre loads times s⁰..s⁴; kind 5: kind 4's inputs, each
  * bearing an output); prints the residual ratios. */
-static void fit(const struct lane_data *d, int kind, const struct wim_mode *md, int nm, double rate_hz,
-		const char *poles)
+/* The regressors of a model of the given kind over d's samples: per input its value, then per
+ * mode its second-order section's two states (ni · (1 + 2·nm) series of d->n samples). */
+static double **regressors(const struct lane_data *d, int kind, const struct wim_mode *md, int nm,
+			   double rate_hz, int *ret_ni)
 {
 	int ni = kind == 0   ? 2
 		 : kind == 1 ? d->n_lam
 		 : kind == 2 ? 2 * d->n_lam
 		 : kind == 3 ? 12
 			     : 5 * d->n_lam,
-	    no = kind == 5 ? d->n_bear : 2, per = 1 + 2 * nm, np = ni * per;
+	    per = 1 + 2 * nm, np = ni * per;
 	size_t n = d->n;
 	double **x = calloc((size_t)np, sizeof(double *));
 	for (int p = 0; p < np; p++)
@@ -1034,39 +1168,137 @@ static void fit(const struct lane_data *d, int kind, const struct wim_mode *md, 
 			}
 		}
 	}
-	/* axles: runs of the applied load above 1 N; slow ones for the fit */
-	static size_t a0[MAX_AXLES], a1[MAX_AXLES];
+	*ret_ni = ni;
+	return x;
+}
+
+/* The hammer hits in a lane's data: where the impulses' load (the lamellae's s⁰ moments) rises
+ * above 1 N with no wheel on the joint; their first samples into h0 (at most max). */
+static int hit_starts(const struct lane_data *d, size_t *h0, int max)
+{
+	int nh = 0;
+	for (size_t i = 1; i < d->n && nh < max; i++) {
+		double e0 = 0, e1 = 0;
+		for (int j = 0; j < d->n_lam; j++) {
+			e0 += d->e[j * 5][i];
+			e1 += d->e[j * 5][i - 1];
+		}
+		if (e0 > 1 && !(e1 > 1) && !(d->q[0][i] + d->q[1][i] > 1))
+			h0[nh++] = i;
+	}
+	return nh;
+}
+
+/* Keep of a hits run only HIT_LEAD samples before each hit and HIT_LEN from it (the rest is the
+ * runs' traffic and quiet): the regressors start at rest HIT_LEAD ahead of each hit. */
+static int compact_hits(struct lane_data *d)
+{
+	static size_t h0[MAX_AXLES];
+	int nh = hit_starts(d, h0, MAX_AXLES);
+	size_t n = 0;
+	for (int h = 0; h < nh; h++)
+		if (h0[h] >= HIT_LEAD && h0[h] + HIT_LEN <= d->n)
+			n += HIT_LEAD + HIT_LEN;
+	double **series[] = { d->y, d->q, d->p, d->yb, d->e, d->u, d->w };
+	int counts[] = { 2, 2, 12, d->n_bear, 5 * d->n_lam, d->n_lam, 2 * d->n_lam };
+	for (int g = 0; g < 7; g++)
+		for (int k = 0; k < counts[g]; k++) {
+			double *nv = malloc(sizeof(double) * (n ? n : 1)), *ov = series[g][k];
+			if (!nv)
+				return -1;
+			size_t at = 0;
+			for (int h = 0; h < nh; h++)
+				if (h0[h] >= HIT_LEAD && h0[h] + HIT_LEN <= d->n) {
+					memcpy(nv + at, ov + h0[h] - HIT_LEAD,
+					       sizeof(double) * (HIT_LEAD + HIT_LEN));
+					at += HIT_LEAD + HIT_LEN;
+				}
+			free(ov);
+			series[g][k] = nv;
+		}
+	d->n = d->cap = n;
+	return 0;
+}
+
+/* Fit a model of the given kind (poles md) and print how well it explains d's axles; trained on
+ * d's own axles, or, with train, on the hammer hits in train's data (HIT_LEN samples each from
+ * BEFORE ahead of the hit: what a site can record with an instrumented hammer). */
+/* The axles of d: runs of the applied load above 1 N (a0: first sample, a1: one past the last),
+ * every --runs M-th from the P-th. */
+static int find_axles(const struct lane_data *d, size_t *a0, size_t *a1)
+{
 	int na = 0, n_runs = 0;
-	for (size_t i = 1; i < n && na < MAX_AXLES; i++) {
+	for (size_t i = 1; i < d->n && na < MAX_AXLES; i++) {
 		bool on = d->q[0][i] + d->q[1][i] > 1, was = d->q[0][i - 1] + d->q[1][i - 1] > 1;
 		if (on && !was)
 			a0[na] = i;
 		if (!on && was && n_runs++ % runs_m == runs_p)
 			a1[na++] = i;
 	}
-	/* crossing (total width + patch) at 90 km/h */
-	double slow_len = 0.84 / (90 / 3.6) * rate_hz;
+	return na;
+}
+
+/* samples of an axle's crossing (the joint's total width and a patch) at 90 km/h: shorter runs
+ * are the fast axles */
+static double slow_samples(double rate_hz)
+{
+	return 0.84 / (90 / 3.6) * rate_hz;
+}
+
+static void fit(const struct lane_data *d, const struct lane_data *train, int kind, const struct wim_mode *md,
+		int nm, double rate_hz, const char *poles)
+{
+	int ni, no = kind == 5 ? d->n_bear : 2, per = 1 + 2 * nm;
+	double **x = regressors(d, kind, md, nm, rate_hz, &ni),
+	       **xt = train ? regressors(train, kind, md, nm, rate_hz, &ni) : x;
+	int np = ni * per;
+	size_t n = d->n;
+	/* axles: runs of the applied load above 1 N; slow ones for the fit */
+	static size_t a0[MAX_AXLES], a1[MAX_AXLES];
+	int na = find_axles(d, a0, a1);
+	double slow_len = slow_samples(rate_hz);
+	/* the training windows: d's slow axles (or all), or train's hits */
+	static size_t w0[MAX_AXLES], w1[MAX_AXLES];
+	int nw = 0;
+	if (train) {
+		nw = hit_starts(train, w0, MAX_AXLES);
+		for (int h = 0; h < nw; h++)
+			w1[h] = w0[h] + HIT_LEN;
+		int kept = 0;
+		for (int h = 0; h < nw; h++)
+			if (w0[h] > BEFORE && w1[h] <= train->n) {
+				w0[kept] = w0[h] - BEFORE;
+				w1[kept++] = w1[h];
+			}
+		nw = kept;
+	} else {
+		for (int a = 0; a < na; a++)
+			if ((train_all || (double)(a1[a] - a0[a]) >= slow_len) && a0[a] > BEFORE &&
+			    a1[a] + AFTER < n) {
+				w0[nw] = a0[a] - BEFORE;
+				w1[nw++] = a1[a] + AFTER;
+			}
+	}
 	size_t rows = 0;
-	for (int a = 0; a < na; a++)
-		if ((train_all || (double)(a1[a] - a0[a]) >= slow_len) && a0[a] > BEFORE && a1[a] + AFTER < n)
-			rows += a1[a] + AFTER - (a0[a] - BEFORE);
+	for (int w = 0; w < nw; w++)
+		rows += w1[w] - w0[w];
 	if (rows < (size_t)np) {
-		printf("lane %d: too few slow axles\n", d->lane);
+		printf("lane %d: too few %s\n", d->lane, train ? "hits" : "slow axles");
 		goto out;
 	}
 	double *const *Y = no == 2 ? d->y : d->yb;
+	double *const *Yt = train ? (no == 2 ? train->y : train->yb) : Y;
 	double *A = malloc(rows * (size_t)np * sizeof(double)),
 	       *B = malloc(rows * (size_t)no * sizeof(double));
 	double *sv = malloc((size_t)np * sizeof(double));
 	size_t r = 0;
-	for (int a = 0; a < na; a++)
-		if ((train_all || (double)(a1[a] - a0[a]) >= slow_len) && a0[a] > BEFORE && a1[a] + AFTER < n)
-			for (size_t i = a0[a] - BEFORE; i < a1[a] + AFTER; i++, r++) {
-				for (int p = 0; p < np; p++)
-					A[r * (size_t)np + (size_t)p] = x[p][i];
-				for (int o = 0; o < no; o++)
-					B[(size_t)no * r + (size_t)o] = Y[o][i];
-			}
+	for (int w = 0; w < nw; w++)
+		for (size_t i = w0[w]; i < w1[w]; i++, r++) {
+			for (int p = 0; p < np; p++)
+				A[r * (size_t)np + (size_t)p] = xt[p][i];
+			for (int o = 0; o < no; o++)
+				B[(size_t)no * r + (size_t)o] = Yt[o][i];
+		}
 	lapack_int rank = 0;
 	LAPACKE_dgelsd(LAPACK_ROW_MAJOR, (lapack_int)rows, np, no, A, np, B, no, sv, 1e-10, &rank);
 	printf("lane %d, %s, %s poles (%d), fitted on %s: %zu rows, %d parameters, rank %d\n", d->lane,
@@ -1076,7 +1308,11 @@ static void fit(const struct lane_data *d, int kind, const struct wim_mode *md, 
 	       : kind == 3 ? "each side's lever sums over its place (quadratic)"
 	       : kind == 4 ? "each lamella's tyre loads over their places (quartic: the rig's structure)"
 			   : "the same, each bearing as an output",
-	       poles, nm, train_all ? "every axle" : "the axles below 90 km/h", rows, np, (int)rank);
+	       poles, nm,
+	       train	   ? "the hammer hits (noise added)"
+	       : train_all ? "every axle"
+			   : "the axles below 90 km/h",
+	       rows, np, (int)rank);
 	for (int o = 0; o < no; o++) {
 		double rs[2] = { 0 }, ps[2] = { 0 };
 		int cnt[2] = { 0 };
@@ -1106,21 +1342,248 @@ static void fit(const struct lane_data *d, int kind, const struct wim_mode *md, 
 		invert_model(d, kind, B, md, nm, rate_hz, a0, a1, na, slow_len);
 	if (invert && (kind == 4 || kind == 5))
 		invert4(d, no, B, md, nm, rate_hz, a0, a1, na, slow_len);
+	struct wim_response resp;
+	if (wiener_on && (kind == 4 || kind == 5) && !as_response(B, no, d->n_lam, md, nm, rate_hz, &resp)) {
+		wiener4(d, &resp, a0, a1, na, slow_len);
+		wim_response_free(&resp);
+	}
 	free(A);
 	free(B);
 	free(sv);
 out:
-	for (int p = 0; p < np; p++)
+	for (int p = 0; p < np; p++) {
 		free(x[p]);
+		if (train)
+			free(xt[p]);
+	}
 	free(x);
+	if (train)
+		free(xt);
+}
+
+/* Run a scenario's plan through the rig in memory into c (the loads sink): duration_s of it, or
+ * with hits_n > 0 a hits scenario with that many hammer impulses per lane of hits_ms each, as
+ * long as it takes to make them. The scenario is loaded into s. */
+static int run_scenario(const char *path, double duration_s, int n_hits, double hit_ms,
+			struct wim_scenario *s, struct collect *c)
+{
+	struct wim_diag d = { 0 };
+	if (wim_scenario_load(path, s, &d)) {
+		fprintf(stderr, "joint_model_fit: %s\n", d.msg);
+		return 1;
+	}
+	if (n_hits > 0) {
+		if (s->kind != WIM_SCEN_HITS) {
+			fprintf(stderr, "joint_model_fit: %s is not a hits scenario\n", path);
+			return 1;
+		}
+		s->impulses_per_lane = n_hits;
+		s->impulse_ms = hit_ms;
+		/* one hit in every quiet gap of more than 6 s between the runs */
+		duration_s = (n_hits + 2) * 1.5 * s->run_gap_s + 30;
+	}
+	s->duration_s = duration_s;
+	struct wim_plan plan;
+	struct wim_rig *rig;
+	if (wim_scenario_plan(s, &plan) || wim_rig_create(s, &plan, &rig, &d)) {
+		fprintf(stderr, "joint_model_fit: %s\n", d.msg);
+		return 1;
+	}
+	c->n_lanes = s->n_lanes < MAX_LANES ? s->n_lanes : MAX_LANES;
+	for (int i = 0; i < c->n_lanes; i++) {
+		const struct wim_joint_geometry *g = &s->lanes[i].joint.geom;
+		double gap = g->gap_nominal_m, l_bar = 2 * wim_joint_bearing_x_m(g, gap, WIM_END_REAR);
+		double pitch = g->lamella_width_m + gap;
+		c->d[i].lane = s->lanes[i].lane;
+		c->d[i].pitch_m = pitch;
+		c->d[i].lam_w_m = g->lamella_width_m;
+		c->d[i].total_w_m = wim_joint_total_width_m(g, gap);
+		c->d[i].y_mid_m = 0.5 * g->segment_length_m;
+		c->d[i].l_bar_m = l_bar;
+		for (int j = 0; j < g->n_lamellae && j < WIM_MAX_LAMELLAE; j++)
+			c->d[i].lever[j] =
+				0.5 + g->direction * (j - 0.5 * (g->n_lamellae - 1)) * pitch / l_bar;
+	}
+	struct wim_rig_sink sink = { .ctx = c, .loads = on_loads };
+	int e = wim_rig_run(rig, 0, &sink);
+	wim_rig_free(rig);
+	wim_plan_free(&plan);
+	if (e) {
+		fprintf(stderr, "joint_model_fit: the rig failed on %s\n", path);
+		return 1;
+	}
+	printf("%s, %.0f s at %u Hz%s\n", path, duration_s, (unsigned)s->sample_rate_hz,
+	       n_hits > 0 ? " (hammer hits)" : "");
+	return 0;
+}
+
+static void free_collect(struct collect *c)
+{
+	for (int i = 0; i < c->n_lanes; i++) {
+		for (int k = 0; k < 2; k++) {
+			free(c->d[i].y[k]);
+			free(c->d[i].q[k]);
+		}
+		for (int k = 0; k < WIM_MAX_LAMELLAE; k++)
+			free(c->d[i].u[k]);
+		for (int k = 0; k < 2 * WIM_MAX_LAMELLAE; k++)
+			free(c->d[i].w[k]);
+		for (int k = 0; k < 12; k++)
+			free(c->d[i].p[k]);
+		for (int k = 0; k < WIM_MAX_LAMELLAE * 5; k++)
+			free(c->d[i].e[k]);
+		for (int k = 0; k < WIM_JOINT_MAX_BEARINGS; k++)
+			free(c->d[i].yb[k]);
+	}
+	free(c);
+}
+
+/* --esprit ORDER: the joint's poles from the hits' free decays (what a site can identify):
+ * multi-channel ESPRIT on the six bearings from the end of each hit's impulse over HIT_DECAY
+ * samples, the poles of all hits clustered (wim_mode_cluster, 0.4 %); the clusters found in a
+ * third of the hits or more, printed and returned ascending in frequency. */
+static int hits_poles(const struct lane_data *d, double rate_hz, struct wim_mode *ret, int max)
+{
+	static size_t h0[MAX_AXLES];
+	int nh = hit_starts(d, h0, MAX_AXLES), no = d->n_bear, n_est = 0, n_dec = 0;
+	int skip = (int)ceil(hits_ms * 1e-3 * rate_hz) + 1;
+	struct wim_mode_estimate *est = malloc(sizeof(*est) * (size_t)nh * ESPRIT_MAX);
+	double *y = malloc(sizeof(double) * (size_t)no * HIT_DECAY);
+	struct wim_pole poles[ESPRIT_MAX];
+	for (int h = 0; h < nh; h++) {
+		if (h0[h] + (size_t)(skip + HIT_DECAY) > d->n)
+			continue;
+		for (int o = 0; o < no; o++)
+			memcpy(y + (size_t)o * HIT_DECAY, d->yb[o] + h0[h] + skip,
+			       sizeof(double) * HIT_DECAY);
+		int np = 0;
+		if (wim_esprit(y, no, HIT_DECAY, 1 / rate_hz, esprit_order, 0, poles, ESPRIT_MAX, &np))
+			continue;
+		double tot = 0;
+		for (int k = 0; k < np; k++)
+			for (int o = 0; o < no; o++)
+				tot += poles[k].energy[o];
+		for (int k = 0; k < np; k++) {
+			if (poles[k].f_hz < 40 || poles[k].f_hz > 0.45 * rate_hz || !(poles[k].zeta > 0) ||
+			    poles[k].zeta > 0.2)
+				continue;
+			double en = 0;
+			for (int o = 0; o < no; o++)
+				en += poles[k].energy[o];
+			est[n_est++] = (struct wim_mode_estimate){ .f_hz = poles[k].f_hz,
+								   .zeta = poles[k].zeta,
+								   .strength = en / tot,
+								   .decay = n_dec };
+		}
+		n_dec++;
+	}
+	struct wim_mode_cluster cl[MAX_MODES * 2];
+	int ncl = 0;
+	wim_mode_cluster(est, n_est, n_dec, 0.004, (n_dec + 2) / 3, cl, MAX_MODES * 2, &ncl);
+	int n = 0;
+	for (int k = 0; k < ncl && n < max; k++) {
+		memset(&ret[n], 0, sizeof(ret[n]));
+		ret[n].f_hz = cl[k].f_hz;
+		ret[n++].zeta = cl[k].zeta;
+	}
+	for (int a = 0; a < n; a++) /* ascending in frequency */
+		for (int b = a + 1; b < n; b++)
+			if (ret[b].f_hz < ret[a].f_hz) {
+				struct wim_mode t = ret[a];
+				ret[a] = ret[b];
+				ret[b] = t;
+			}
+	printf("lane %d: ESPRIT (order %d) on %d hits' decays, %d poles in a third of them or more:", d->lane,
+	       esprit_order, n_dec, n);
+	for (int k = 0; k < n; k++)
+		printf(" %.2f:%.4f", ret[k].f_hz, ret[k].zeta);
+	printf("\n");
+	free(est);
+	free(y);
+	return n;
+}
+
+/* --esprit-joint ORDER: one signal subspace over all the hits' decays and bearings at once
+ * (wim_esprit_acc: the sum of their Hankel matrices' Gram matrices, je_rows rows). A hit on one
+ * lamella excites some of the modes only, so per-hit estimates clustered over the hits
+ * (hits_poles) lose the modes that only a third of the hits or fewer excite; here every hit adds
+ * to the one subspace. */
+static int hits_poles_joint(const struct lane_data *d, double rate_hz, struct wim_mode *ret, int max)
+{
+	static size_t h0[MAX_AXLES];
+	int nh = hit_starts(d, h0, MAX_AXLES), no = d->n_bear, n = 0, np = 0;
+	int skip = (int)ceil(hits_ms * 1e-3 * rate_hz) + 1;
+	struct wim_esprit_acc *acc = NULL;
+	struct wim_pole poles[2 * MAX_MODES];
+	double ratio = 0;
+	if (wim_esprit_acc_create(je_rows, &acc))
+		return 0;
+	for (int h = 0; h < nh; h++)
+		if (h0[h] + (size_t)(skip + HIT_DECAY) <= d->n)
+			for (int o = 0; o < no; o++)
+				wim_esprit_acc_add(acc, d->yb[o] + h0[h] + skip, HIT_DECAY);
+	if (wim_esprit_acc_poles(acc, 1 / rate_hz, esprit_joint_order, poles, 2 * MAX_MODES, &np, &ratio))
+		np = 0;
+	for (int k = 0; k < np && n < max; k++) {
+		if (poles[k].f_hz < 40 || poles[k].f_hz > 0.45 * rate_hz || !(poles[k].zeta > 0) ||
+		    poles[k].zeta > 0.2)
+			continue;
+		memset(&ret[n], 0, sizeof(ret[n]));
+		ret[n].f_hz = poles[k].f_hz;
+		ret[n++].zeta = poles[k].zeta;
+	}
+	printf("lane %d: ESPRIT on one subspace of %d hits' decays (order %d, %d rows; singular value %d "
+	       "over %d: %.2e), %d poles:",
+	       d->lane, wim_esprit_acc_decays(acc) / no, esprit_joint_order, je_rows, esprit_joint_order + 1,
+	       esprit_joint_order, ratio, n);
+	for (int k = 0; k < n; k++)
+		printf(" %.2f:%.4f", ret[k].f_hz, ret[k].zeta);
+	printf("\n");
+	wim_esprit_acc_free(acc);
+	return n;
+}
+
+/* lane's model from a response file (one JSON line per lane) */
+static int load_response(const char *path, int lane, struct wim_response *r)
+{
+	FILE *f = fopen(path, "r");
+	if (!f) {
+		perror(path);
+		return 1;
+	}
+	char *line = NULL;
+	size_t cap = 0;
+	ssize_t len;
+	int found = 0, lineno = 0;
+	while (!found && (len = getline(&line, &cap, f)) > 0) {
+		struct wim_response_info info;
+		struct wim_diag d = { 0 };
+		lineno++;
+		if (wim_response_from_json(line, (size_t)len, r, &info, &d)) {
+			fprintf(stderr, "joint_model_fit: %s:%d: %s\n", path, lineno, d.msg);
+			break;
+		}
+		if (info.lane == lane)
+			found = 1;
+		else
+			wim_response_free(r);
+	}
+	free(line);
+	fclose(f);
+	if (!found)
+		fprintf(stderr, "joint_model_fit: no lane %d in %s\n", lane, path);
+	return !found;
 }
 
 int main(int argc, char **argv)
 {
 	if (argc < 2) {
-		fprintf(stderr, "usage: joint_model_fit SCENARIO [DURATION_S] [--modes F:ZETA,...] "
-				"[--train-all] [--runs P/M] [--invert LAMBDA NOISE_N] [--inv-places 0-3]\n"
-				"       [--kind K] [--passage-fit NOISE_N KNOTS] [--ringing-modes]\n");
+		fprintf(stderr,
+			"usage: joint_model_fit SCENARIO [DURATION_S] [--modes F:ZETA,...] "
+			"[--train-all] [--runs P/M] [--invert LAMBDA NOISE_N] [--inv-places 0-3]\n"
+			"       [--kind K] [--passage-fit NOISE_N KNOTS] [--ringing-modes]\n"
+			"       [--train-hits HITS N MS] [--esprit ORDER] [--esprit-joint ORDER[:ROWS]]\n"
+			"       [--found-only] [--wiener LAMBDA NOISE_N] [--wiener-len N] [--lane N]\n");
 		return 2;
 	}
 	double duration_s = 400;
@@ -1146,8 +1609,45 @@ int main(int argc, char **argv)
 			}
 		} else if (!strcmp(argv[i], "--inv-places") && i + 1 < argc) {
 			inv_places = atoi(argv[++i]);
+		} else if (!strcmp(argv[i], "--train-hits") && i + 3 < argc) {
+			hits_path = argv[++i];
+			hits_n = atoi(argv[++i]);
+			hits_ms = atof(argv[++i]);
+		} else if (!strcmp(argv[i], "--wiener") && i + 2 < argc) {
+			wiener_on = true;
+			inv_lambda = atof(argv[++i]);
+			inv_noise_n = atof(argv[++i]);
+		} else if (!strcmp(argv[i], "--esprit") && i + 1 < argc) {
+			esprit_order = atoi(argv[++i]);
+			if (esprit_order > ESPRIT_MAX) {
+				fprintf(stderr, "joint_model_fit: --esprit ORDER up to %d\n", ESPRIT_MAX);
+				return 2;
+			}
 		} else if (!strcmp(argv[i], "--ringing-modes")) {
 			ringing_modes_on = true;
+		} else if (!strcmp(argv[i], "--wiener-len") && i + 1 < argc) {
+			WF = atoi(argv[++i]);
+			if (WF < 256 || WF > 65536 || (WF & (WF - 1))) {
+				fprintf(stderr,
+					"joint_model_fit: --wiener-len N a power of two from 256 to 65536\n");
+				return 2;
+			}
+		} else if (!strcmp(argv[i], "--esprit-joint") && i + 1 < argc) {
+			sscanf(argv[++i], "%d:%d", &esprit_joint_order, &je_rows);
+			if (esprit_joint_order < 2 || esprit_joint_order > 2 * MAX_MODES ||
+			    je_rows > HIT_DECAY / 2 || esprit_joint_order >= je_rows - 1) {
+				fprintf(stderr,
+					"joint_model_fit: --esprit-joint ORDER[:ROWS], ORDER from 2 to %d, "
+					"ROWS above it and up to %d\n",
+					2 * MAX_MODES, HIT_DECAY / 2);
+				return 2;
+			}
+		} else if (!strcmp(argv[i], "--response") && i + 1 < argc) {
+			response_path = argv[++i];
+		} else if (!strcmp(argv[i], "--lane") && i + 1 < argc) {
+			only_lane = atoi(argv[++i]);
+		} else if (!strcmp(argv[i], "--found-only")) {
+			found_only = true;
 		} else if (!strcmp(argv[i], "--runs") && i + 1 < argc) {
 			if (sscanf(argv[++i], "%d/%d", &runs_p, &runs_m) != 2 || runs_m < 1 || runs_p < 0 ||
 			    runs_p >= runs_m) {
@@ -1165,42 +1665,40 @@ int main(int argc, char **argv)
 			duration_s = atof(argv[i]);
 		}
 	}
-	struct wim_scenario *s = calloc(1, sizeof(*s));
+	struct wim_scenario *s = calloc(1, sizeof(*s)), *sh = calloc(1, sizeof(*sh));
+	struct collect *c = calloc(1, sizeof(*c)), *ch = calloc(1, sizeof(*ch));
 	struct wim_diag d = { 0 };
-	if (wim_scenario_load(argv[1], s, &d)) {
-		fprintf(stderr, "joint_model_fit: %s\n", d.msg);
+	if (run_scenario(argv[1], duration_s, 0, 0, s, c))
 		return 1;
-	}
-	s->duration_s = duration_s;
-	struct wim_plan plan;
-	struct wim_rig *rig;
-	if (wim_scenario_plan(s, &plan) || wim_rig_create(s, &plan, &rig, &d)) {
-		fprintf(stderr, "joint_model_fit: %s\n", d.msg);
-		return 1;
-	}
-	struct collect *c = calloc(1, sizeof(*c));
-	c->n_lanes = s->n_lanes < MAX_LANES ? s->n_lanes : MAX_LANES;
-	for (int i = 0; i < c->n_lanes; i++) {
-		const struct wim_joint_geometry *g = &s->lanes[i].joint.geom;
-		double gap = g->gap_nominal_m, l_bar = 2 * wim_joint_bearing_x_m(g, gap, WIM_END_REAR);
-		double pitch = g->lamella_width_m + gap;
-		c->d[i].lane = s->lanes[i].lane;
-		c->d[i].pitch_m = pitch;
-		c->d[i].lam_w_m = g->lamella_width_m;
-		c->d[i].total_w_m = wim_joint_total_width_m(g, gap);
-		c->d[i].y_mid_m = 0.5 * g->segment_length_m;
-		c->d[i].l_bar_m = l_bar;
-		for (int j = 0; j < g->n_lamellae && j < WIM_MAX_LAMELLAE; j++)
-			c->d[i].lever[j] =
-				0.5 + g->direction * (j - 0.5 * (g->n_lamellae - 1)) * pitch / l_bar;
-	}
-	struct wim_rig_sink sink = { .ctx = c, .loads = on_loads };
-	if (wim_rig_run(rig, 0, &sink)) {
-		fprintf(stderr, "joint_model_fit: the rig failed\n");
-		return 1;
+	if (hits_path) {
+		if (run_scenario(hits_path, 0, hits_n, hits_ms, sh, ch))
+			return 1;
+		struct wim_rng rng;
+		wim_rng_seed(&rng, 11);
+		for (int i = 0; i < ch->n_lanes; i++)
+			if (compact_hits(&ch->d[i]))
+				return 1;
+		for (int i = 0; i < ch->n_lanes; i++)
+			for (int b = 0; b < ch->d[i].n_bear; b++)
+				for (size_t k = 0; k < ch->d[i].n; k++)
+					ch->d[i].yb[b][k] += hits_noise_n * wim_rng_normal(&rng);
 	}
 	printf("%s, %.0f s at %u Hz\n", argv[1], duration_s, (unsigned)s->sample_rate_hz);
-	for (int i = 0; i < c->n_lanes; i++) {
+	for (int i = 0; i < c->n_lanes && response_path; i++) {
+		if (only_lane && c->d[i].lane != only_lane)
+			continue;
+		struct wim_response r;
+		if (load_response(response_path, c->d[i].lane, &r))
+			return 1;
+		static size_t a0[MAX_AXLES], a1[MAX_AXLES];
+		int na = find_axles(&c->d[i], a0, a1);
+		printf("lane %d, the response of %s (%d modes):\n", c->d[i].lane, response_path, r.n_modes);
+		wiener4(&c->d[i], &r, a0, a1, na, slow_samples(s->sample_rate_hz));
+		wim_response_free(&r);
+	}
+	for (int i = 0; i < c->n_lanes && !response_path; i++) {
+		if (only_lane && c->d[i].lane != only_lane)
+			continue;
 		struct wim_joint *j;
 		struct wim_mode md[MAX_MODES];
 		int nm = 0;
@@ -1210,33 +1708,40 @@ int main(int argc, char **argv)
 			return 1;
 		}
 		wim_joint_free(j);
+		const struct lane_data *train = NULL;
+		struct wim_mode found[MAX_MODES];
+		int n_found = 0;
+		if (hits_path) {
+			for (int k = 0; k < ch->n_lanes; k++)
+				if (ch->d[k].lane == c->d[i].lane)
+					train = &ch->d[k];
+			if (!train) {
+				fprintf(stderr, "joint_model_fit: no lane %d in %s\n", c->d[i].lane,
+					hits_path);
+				return 1;
+			}
+			if (esprit_order)
+				n_found = hits_poles(train, s->sample_rate_hz, found, MAX_MODES);
+			else if (esprit_joint_order)
+				n_found = hits_poles_joint(train, s->sample_rate_hz, found, MAX_MODES);
+		}
 		for (int kind = 0; kind < 6; kind++) {
 			if (only_kind >= 0 && kind != only_kind)
 				continue;
-			fit(&c->d[i], kind, md, nm, s->sample_rate_hz, "the joint model's");
+			if (train && kind < 4)
+				continue;
+			if (!(found_only && n_found))
+				fit(&c->d[i], train, kind, md, nm, s->sample_rate_hz, "the joint model's");
 			if (n_given)
-				fit(&c->d[i], kind, given, n_given, s->sample_rate_hz, "the given");
+				fit(&c->d[i], train, kind, given, n_given, s->sample_rate_hz, "the given");
+			if (n_found)
+				fit(&c->d[i], train, kind, found, n_found, s->sample_rate_hz,
+				    "the hits' identified");
 		}
 	}
-	wim_rig_free(rig);
-	wim_plan_free(&plan);
 	free(s);
-	for (int i = 0; i < c->n_lanes; i++) {
-		for (int k = 0; k < 2; k++) {
-			free(c->d[i].y[k]);
-			free(c->d[i].q[k]);
-		}
-		for (int k = 0; k < WIM_MAX_LAMELLAE; k++)
-			free(c->d[i].u[k]);
-		for (int k = 0; k < 2 * WIM_MAX_LAMELLAE; k++)
-			free(c->d[i].w[k]);
-		for (int k = 0; k < 12; k++)
-			free(c->d[i].p[k]);
-		for (int k = 0; k < WIM_MAX_LAMELLAE * 5; k++)
-			free(c->d[i].e[k]);
-		for (int k = 0; k < WIM_JOINT_MAX_BEARINGS; k++)
-			free(c->d[i].yb[k]);
-	}
-	free(c);
+	free(sh);
+	free_collect(c);
+	free_collect(ch);
 	return 0;
 }
