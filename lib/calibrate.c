@@ -25,6 +25,31 @@ static int cmp_pole_f(const void *a, const void *b)
 	return (x->f_hz > y->f_hz) - (x->f_hz < y->f_hz);
 }
 
+/* ESPRIT's shift invariance: the first order columns of the signal subspace U (L rows, stride
+ * ldu) shifted by one row against themselves, solved by least squares; its eigenvalues are the
+ * poles z = e^{sΔt} (order of them into z) */
+static int shift_invariance(const double *U, int L, int ldu, int order, double complex *z)
+{
+	double *U1 = malloc(sizeof(double) * (size_t)(L - 1) * order);
+	double *U2 = malloc(sizeof(double) * (size_t)(L - 1) * order);
+	double *Phi = malloc(sizeof(double) * (size_t)order * order);
+	int r = -ENOMEM;
+	if (U1 && U2 && Phi) {
+		for (int i = 0; i < L - 1; i++)
+			for (int k = 0; k < order; k++) {
+				U1[(size_t)i * order + k] = U[(size_t)i * ldu + k];
+				U2[(size_t)i * order + k] = U[(size_t)(i + 1) * ldu + k];
+			}
+		r = wim_la_lstsq_multi(L - 1, order, order, U1, U2, Phi);
+		if (!r)
+			r = wim_la_eig(order, Phi, z, NULL);
+	}
+	free(U1);
+	free(U2);
+	free(Phi);
+	return r;
+}
+
 int wim_esprit(const double *x, int n_ch, int n, double dt_s, int order, int rows, struct wim_pole *ret,
 	       int max, int *ret_n)
 {
@@ -45,31 +70,19 @@ int wim_esprit(const double *x, int n_ch, int n, double dt_s, int order, int row
 	double *H = malloc(sizeof(double) * (size_t)L * cols);
 	int kmin = L < cols ? L : cols;
 	double *U = malloc(sizeof(double) * (size_t)L * kmin), *sv = malloc(sizeof(double) * (size_t)kmin);
-	double *U1 = malloc(sizeof(double) * (size_t)(L - 1) * order);
-	double *U2 = malloc(sizeof(double) * (size_t)(L - 1) * order);
-	double *Phi = malloc(sizeof(double) * (size_t)order * order);
 	double complex *z = malloc(sizeof(double complex) * (size_t)order);
 	double *A = malloc(sizeof(double) * (size_t)n * order);
 	double *B = malloc(sizeof(double) * (size_t)n * n_ch);
 	double *C = malloc(sizeof(double) * (size_t)order * n_ch);
 	int *col_of = malloc(sizeof(int) * (size_t)order);
-	if (!H || !U || !sv || !U1 || !U2 || !Phi || !z || !A || !B || !C || !col_of)
+	if (!H || !U || !sv || !z || !A || !B || !C || !col_of)
 		goto free_work;
 	/* block Hankel matrix [H_1 ... H_c]: the row shift is the time shift shared by all */
 	for (int i = 0; i < L; i++)
 		for (int c = 0; c < n_ch; c++)
 			memcpy(H + (size_t)i * cols + (size_t)c * K, x + (size_t)c * n + i,
 			       sizeof(double) * K);
-	if ((r = wim_la_svd_left(L, cols, H, sv, U)))
-		goto free_work;
-	for (int i = 0; i < L - 1; i++)
-		for (int k = 0; k < order; k++) {
-			U1[(size_t)i * order + k] = U[(size_t)i * kmin + k];
-			U2[(size_t)i * order + k] = U[(size_t)(i + 1) * kmin + k];
-		}
-	if ((r = wim_la_lstsq_multi(L - 1, order, order, U1, U2, Phi)))
-		goto free_work;
-	if ((r = wim_la_eig(order, Phi, z, NULL)))
+	if ((r = wim_la_svd_left(L, cols, H, sv, U)) || (r = shift_invariance(U, L, kmin, order, z)))
 		goto free_work;
 	/* amplitudes: real least squares on one column per real pole and two per pair (the pair's
 	 * upper member stands for both); growing poles are referred to the end so nothing overflows */
@@ -130,9 +143,6 @@ free_work:
 	free(H);
 	free(U);
 	free(sv);
-	free(U1);
-	free(U2);
-	free(Phi);
 	free(z);
 	free(A);
 	free(B);
@@ -220,23 +230,12 @@ int wim_esprit_acc_poles(const struct wim_esprit_acc *a, double dt_s, int order,
 		return -EINVAL;
 	int r = -ENOMEM, m = 0;
 	double *U = malloc(sizeof(double) * (size_t)L * L), *sv = malloc(sizeof(double) * (size_t)L);
-	double *U1 = malloc(sizeof(double) * (size_t)(L - 1) * order);
-	double *U2 = malloc(sizeof(double) * (size_t)(L - 1) * order);
-	double *Phi = malloc(sizeof(double) * (size_t)order * order);
 	double complex *z = malloc(sizeof(double complex) * (size_t)order);
-	if (!U || !sv || !U1 || !U2 || !Phi || !z)
+	if (!U || !sv || !z)
 		goto out;
 	/* the summed Gram matrix is symmetric positive semi-definite: its left singular vectors are
 	 * its eigenvectors, the signal subspace the first order of them */
-	if ((r = wim_la_svd_left(L, L, a->G, sv, U)))
-		goto out;
-	for (int i = 0; i < L - 1; i++)
-		for (int k = 0; k < order; k++) {
-			U1[(size_t)i * order + k] = U[(size_t)i * L + k];
-			U2[(size_t)i * order + k] = U[(size_t)(i + 1) * L + k];
-		}
-	if ((r = wim_la_lstsq_multi(L - 1, order, order, U1, U2, Phi)) ||
-	    (r = wim_la_eig(order, Phi, z, NULL)))
+	if ((r = wim_la_svd_left(L, L, a->G, sv, U)) || (r = shift_invariance(U, L, L, order, z)))
 		goto out;
 	for (int k = 0; k < order && m < max; k++) {
 		if (cimag(z[k]) <= 0 || cabs(z[k]) == 0)
@@ -256,9 +255,6 @@ int wim_esprit_acc_poles(const struct wim_esprit_acc *a, double dt_s, int order,
 out:
 	free(U);
 	free(sv);
-	free(U1);
-	free(U2);
-	free(Phi);
 	free(z);
 	return r;
 }
