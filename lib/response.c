@@ -381,7 +381,9 @@ struct wim_deconv {
 	fftw_complex *Y; /* n_out × nb */
 	fftw_complex *P; /* nb */
 	fftw_complex *S; /* n_lam × nb: the loads' spectra */
+	fftw_complex *M; /* n_out × nb: the model's outputs for them (the last run's) */
 	fftw_plan fwd, inv;
+	int have_run;
 };
 
 int wim_deconv_create(const struct wim_response *r, int n, double lambda, struct wim_deconv **ret)
@@ -403,7 +405,8 @@ int wim_deconv_create(const struct wim_response *r, int n, double lambda, struct
 	d->Y = fftw_malloc(sizeof(fftw_complex) * (size_t)r->n_out * d->nb);
 	d->P = fftw_malloc(sizeof(fftw_complex) * (size_t)d->nb);
 	d->S = fftw_malloc(sizeof(fftw_complex) * (size_t)r->n_lamellae * d->nb);
-	if (!d->H || !d->d2 || !d->buf || !d->Y || !d->P || !d->S) {
+	d->M = fftw_malloc(sizeof(fftw_complex) * (size_t)r->n_out * d->nb);
+	if (!d->H || !d->d2 || !d->buf || !d->Y || !d->P || !d->S || !d->M) {
 		wim_deconv_free(d);
 		return -ENOMEM;
 	}
@@ -451,11 +454,14 @@ void wim_deconv_free(struct wim_deconv *d)
 	fftw_free(d->Y);
 	fftw_free(d->P);
 	fftw_free(d->S);
+	fftw_free(d->M);
 	free(d);
 }
 
-int wim_deconv_run(struct wim_deconv *d, const double (*mom)[WIM_RESP_POWERS], const double *y, double *p)
+int wim_deconv_run(struct wim_deconv *d, const double (*mom)[WIM_RESP_POWERS], const double *y, double *p,
+		   double *ret_misfit)
 {
+	double misfit = 0;
 	int n = d->n, nb = d->nb, no = d->n_out, nl = d->n_lam, ni = WIM_RESP_POWERS * nl;
 	for (int o = 0; o < no; o++) {
 		memcpy(d->buf, y + (size_t)o * n, sizeof(double) * (size_t)n);
@@ -518,11 +524,41 @@ int wim_deconv_run(struct wim_deconv *d, const double (*mom)[WIM_RESP_POWERS], c
 		}
 		for (int j = 0; j < nl; j++)
 			d->S[(size_t)j * nb + k] = b[j] / n;
+		double e = 0;
+		for (int o = 0; o < no; o++) {
+			double complex mo = 0;
+			for (int j = 0; j < nl; j++)
+				mo += H[o][j] * b[j];
+			d->M[(size_t)o * nb + k] = mo / n;
+			double complex r = d->Y[(size_t)o * nb + k] - mo;
+			e += creal(r * conj(r));
+		}
+		/* Parseval: the half spectrum's inner bins stand for two */
+		misfit += (k == 0 || 2 * k == n ? 1 : 2) * e / n;
 	}
+	if (ret_misfit)
+		*ret_misfit = misfit;
+	d->have_run = 1;
 	for (int j = 0; j < nl; j++) {
 		memcpy(d->P, d->S + (size_t)j * nb, sizeof(fftw_complex) * (size_t)nb);
 		fftw_execute_dft_c2r(d->inv, d->P, d->buf);
 		memcpy(p + (size_t)j * n, d->buf, sizeof(double) * (size_t)n);
 	}
 	return 0;
+}
+
+double wim_deconv_misfit(struct wim_deconv *d, const double *y, int i0, int i1)
+{
+	if (!d->have_run || i0 < 0 || i1 > d->n || i1 <= i0)
+		return NAN;
+	double e = 0;
+	for (int o = 0; o < d->n_out; o++) {
+		memcpy(d->P, d->M + (size_t)o * d->nb, sizeof(fftw_complex) * (size_t)d->nb);
+		fftw_execute_dft_c2r(d->inv, d->P, d->buf);
+		for (int i = i0; i < i1; i++) {
+			double r = y[(size_t)o * d->n + i] - d->buf[i];
+			e += r * r;
+		}
+	}
+	return e;
 }

@@ -40,7 +40,8 @@
  *        [--runs P/M] [--invert LAMBDA NOISE_N] [--inv-places 0-3] [--kind K]
  *        [--passage-fit NOISE_N KNOTS] [--ringing-modes] [--train-hits HITS N MS]
  *        [--esprit ORDER] [--esprit-joint ORDER[:ROWS]] [--found-only] [--wiener LAMBDA NOISE_N]
- *        [--wiener-len N] [--lane N] [--response FILE] */
+ *        [--wiener-len N] [--lane N] [--response FILE]
+ *        (--inv-places 3 with --wiener: the half-track by the misfit over the crossing) */
 #include <lapacke.h>
 #include <math.h>
 #include <stdio.h>
@@ -531,7 +532,8 @@ static void wiener4(const struct lane_data *d, const struct wim_response *r, con
 		       "failed\n");
 		return;
 	}
-	double *y = malloc(sizeof(double) * (size_t)no * WF), *p = malloc(sizeof(double) * (size_t)nl * WF);
+	double *y = malloc(sizeof(double) * (size_t)no * WF), *p = malloc(sizeof(double) * (size_t)nl * WF),
+	       *pc = malloc(sizeof(double) * (size_t)nl * WF);
 	struct wim_rng rng;
 	wim_rng_seed(&rng, 7);
 	double t_run = 0;
@@ -546,29 +548,42 @@ static void wiener4(const struct lane_data *d, const struct wim_response *r, con
 					 mom[WIM_MAX_LAMELLAE][WIM_RESP_POWERS];
 		int n_on = side_places(d, mid, q_side, ys);
 		double yl = (q_side[0] * ys[0] + q_side[1] * ys[1]) / (q_side[0] + q_side[1]);
-		if (inv_places == 2)
-			for (int side = 0; side < 2; side++)
-				ys[side] = yl + (side ? 0.95 : -0.95);
 		axle_s_moments(d, mid, axle_mom);
-		for (int j = 0; j < nl; j++) {
-			double w0 = d->e[j * 5][mid];
-			for (int e = 0; e < 5; e++) {
-				if (inv_places) {
-					mom[j][e] = 0;
-					for (int side = 0; side < 2; side++)
-						if (q_side[side] > 0)
-							mom[j][e] += pow(ys[side] / seg, e) / n_on;
-				} else {
-					mom[j][e] = w0 > 1 ? d->e[j * 5 + e][mid] / w0 : axle_mom[e];
-				}
-			}
-		}
 		for (int o = 0; o < no; o++)
 			for (int i = 0; i < WF; i++)
 				y[(size_t)o * WF + i] = Y[o][c0 + (size_t)i] + noise_n * wim_rng_normal(&rng);
 		struct timespec t0, t1;
 		clock_gettime(CLOCK_MONOTONIC, &t0);
-		wim_deconv_run(dc, (const double(*)[WIM_RESP_POWERS])mom, y, p);
+		/* places 3: the half-track of 0.75-1.10 m whose loads explain the bearings best */
+		int n_cand = inv_places == 3 ? 15 : 1;
+		double best = INFINITY;
+		for (int cand = 0; cand < n_cand; cand++) {
+			double half_track = inv_places == 3 ? 0.75 + 0.025 * cand : 0.95, misfit = 0;
+			if (inv_places >= 2)
+				for (int side = 0; side < 2; side++)
+					ys[side] = yl + (side ? half_track : -half_track);
+			for (int j = 0; j < nl; j++) {
+				double w0 = d->e[j * 5][mid];
+				for (int e = 0; e < 5; e++) {
+					if (inv_places) {
+						mom[j][e] = 0;
+						for (int side = 0; side < 2; side++)
+							if (q_side[side] > 0)
+								mom[j][e] += pow(ys[side] / seg, e) / n_on;
+					} else {
+						mom[j][e] = w0 > 1 ? d->e[j * 5 + e][mid] / w0 : axle_mom[e];
+					}
+				}
+			}
+			wim_deconv_run(dc, (const double(*)[WIM_RESP_POWERS])mom, y, n_cand > 1 ? pc : p,
+				       NULL);
+			if (n_cand > 1) /* over the crossing and 50 ms after */
+				misfit = wim_deconv_misfit(dc, y, (int)(s0 - c0), (int)(s0 - c0) + m + 250);
+			if (n_cand > 1 && misfit < best) {
+				best = misfit;
+				memcpy(p, pc, sizeof(double) * (size_t)nl * WF);
+			}
+		}
 		clock_gettime(CLOCK_MONOTONIC, &t1);
 		t_run += (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
 		double *qf = calloc((size_t)m, sizeof(double)), *qr = calloc((size_t)m, sizeof(double));
@@ -590,6 +605,7 @@ static void wiener4(const struct lane_data *d, const struct wim_response *r, con
 	wim_deconv_free(dc);
 	free(y);
 	free(p);
+	free(pc);
 }
 
 /* fit()'s model (B, column o for output o) as a wim_response; -EINVAL if it does not fit one */

@@ -2,7 +2,8 @@
  * response to inputs agree; least squares on synthetic hammer hits recovers a known model's
  * coefficients (exactly without noise, closely with it) and refuses hits at too few places;
  * the deconvolution recovers the lamella loads of a passage from the bearings through the
- * model, and refuses windows that are not a power of two; the response file's lines round-trip
+ * model, its misfit (over the window and over the crossing) is far larger at wrong places, and
+ * it refuses windows that are not a power of two; the response file's lines round-trip
  * and broken ones are refused with a message. */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -232,11 +233,13 @@ static void deconv_recovers_loads(void **state)
 		yn[i] = y[i] + 20 * wim_rng_normal(&g);
 	/* unregularised on exact outputs: the loads exactly; regularised on noisy ones: closely,
 	 * and closer than unregularised */
-	double rel[3];
+	double rel[3], misfits[3];
 	for (int pass = 0; pass < 3; pass++) {
+		double misfit = -1;
 		assert_int_equal(wim_deconv_run(pass == 1 ? d : d0, (const double(*)[WIM_RESP_POWERS])mom,
-						pass ? yn : y, est),
+						pass ? yn : y, est, &misfit),
 				 0);
+		misfits[pass] = misfit;
 		/* over the axle's crossing (the window's middle) */
 		double se = 0, sp = 0;
 		for (int j = 0; j < 3; j++)
@@ -254,6 +257,35 @@ static void deconv_recovers_loads(void **state)
 	assert_true(rel[0] < 1e-5);
 	assert_true(rel[1] < 0.01);
 	assert_true(rel[2] > rel[1]);
+	/* wrong places explain the outputs worse */
+	double wrong[WIM_MAX_LAMELLAE][WIM_RESP_POWERS], mw = 0;
+	for (int j = 0; j < 3; j++)
+		for (int e = 0; e < WIM_RESP_POWERS; e++)
+			wrong[j][e] = 0.5 * pow(-0.1, e) + 0.5 * pow(0.45, e);
+	struct wim_deconv *fresh = NULL; /* no misfit before a run */
+	assert_int_equal(wim_deconv_create(&r, n, 0.1, &fresh), 0);
+	assert_true(isnan(wim_deconv_misfit(fresh, yn, 0, n)));
+	wim_deconv_free(fresh);
+	assert_int_equal(wim_deconv_run(d, (const double(*)[WIM_RESP_POWERS])mom, yn, est, NULL), 0);
+	/* over the axle's crossing only: the noise's (20 N on 6 × 400 samples) */
+	double local = wim_deconv_misfit(d, yn, n / 2 - 200, n / 2 + 200);
+	assert_true(local > 0.5 * 6 * 400 * 400 && local < 1.1 * 6 * 400 * 400);
+	assert_true(isnan(wim_deconv_misfit(d, yn, 10, 5)) && isnan(wim_deconv_misfit(d, yn, 0, n + 1)));
+	assert_int_equal(wim_deconv_run(d, (const double(*)[WIM_RESP_POWERS])wrong, yn, est, &mw), 0);
+	double local_wrong = wim_deconv_misfit(d, yn, n / 2 - 200, n / 2 + 200);
+	fprintf(stderr, "misfit over the crossing: %.3g at the places, %.3g at wrong places\n", local,
+		local_wrong);
+	assert_true(local_wrong > 10 * local);
+	double sy = 0;
+	for (int i = 0; i < 6 * n; i++)
+		sy += y[i] * y[i];
+	fprintf(stderr,
+		"misfit over the signal: exact %.3g, noisy %.3g, noisy at wrong places %.3g (noise %.3g)\n",
+		misfits[0] / sy, misfits[1] / sy, mw / sy, 6.0 * n * 400 / sy);
+	/* what the window's loads cannot explain is its edges (the signal is not periodic in it):
+	 * little; at wrong places far more */
+	assert_true(misfits[0] >= 0 && misfits[0] < 1e-3 * sy);
+	assert_true(mw > 10 * misfits[1]);
 	wim_deconv_free(d0);
 	free(yn);
 	wim_deconv_free(d);

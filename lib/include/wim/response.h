@@ -114,7 +114,12 @@ int wim_deconv_create(const struct wim_response *r, int n, double lambda, struct
 void wim_deconv_free(struct wim_deconv *d);
 /* The lamella loads p (n_lamellae × n) from the outputs y (n_out × n, channel-major) over one
  * window, for tyres whose places on lamella j have the load-weighted moments mom[j][e] (mean of
- * s^e over the tyres, weighted by their loads; Σ = 1 for e = 0). */
-int wim_deconv_run(struct wim_deconv *d, const double (*mom)[WIM_RESP_POWERS], const double *y, double *p);
+ * s^e over the tyres, weighted by their loads; Σ = 1 for e = 0). ret_misfit (may be NULL): the
+ * outputs' misfit Σ_o Σ_i (y − model(p))² over the window: which places explain the outputs. */
+int wim_deconv_run(struct wim_deconv *d, const double (*mom)[WIM_RESP_POWERS], const double *y, double *p,
+		   double *ret_misfit);
+/* The last run's misfit over samples [i0, i1) of the window only (the model's outputs for its
+ * loads back in time), y the outputs it was run on; NAN before a run or for a bad range. */
+double wim_deconv_misfit(struct wim_deconv *d, const double *y, int i0, int i1);
 
 #endif
