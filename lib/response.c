@@ -378,7 +378,8 @@ struct wim_deconv {
 	fftw_complex *H; /* H[((o · n_in) + in) · nb + k]: the model's frequency responses */
 	double *d2; /* per bin |D₂|² of the second difference */
 	double *buf;
-	fftw_complex *Y; /* n_out × nb */
+	double *y; /* n_out × n: the outputs set */
+	fftw_complex *Y; /* n_out × nb: their spectra */
 	fftw_complex *P; /* nb */
 	fftw_complex *S; /* n_lam × nb: the loads' spectra */
 	fftw_complex *M; /* n_out × nb: the model's outputs for them (the last run's) */
@@ -402,11 +403,12 @@ int wim_deconv_create(const struct wim_response *r, int n, double lambda, struct
 	d->H = fftw_malloc(sizeof(fftw_complex) * (size_t)r->n_out * ni * d->nb);
 	d->d2 = malloc(sizeof(double) * (size_t)d->nb);
 	d->buf = fftw_malloc(sizeof(double) * (size_t)n);
+	d->y = malloc(sizeof(double) * (size_t)r->n_out * n);
 	d->Y = fftw_malloc(sizeof(fftw_complex) * (size_t)r->n_out * d->nb);
 	d->P = fftw_malloc(sizeof(fftw_complex) * (size_t)d->nb);
 	d->S = fftw_malloc(sizeof(fftw_complex) * (size_t)r->n_lamellae * d->nb);
 	d->M = fftw_malloc(sizeof(fftw_complex) * (size_t)r->n_out * d->nb);
-	if (!d->H || !d->d2 || !d->buf || !d->Y || !d->P || !d->S || !d->M) {
+	if (!d->H || !d->d2 || !d->buf || !d->y || !d->Y || !d->P || !d->S || !d->M) {
 		wim_deconv_free(d);
 		return -ENOMEM;
 	}
@@ -451,6 +453,7 @@ void wim_deconv_free(struct wim_deconv *d)
 	fftw_free(d->H);
 	free(d->d2);
 	fftw_free(d->buf);
+	free(d->y);
 	fftw_free(d->Y);
 	fftw_free(d->P);
 	fftw_free(d->S);
@@ -458,15 +461,29 @@ void wim_deconv_free(struct wim_deconv *d)
 	free(d);
 }
 
-int wim_deconv_run(struct wim_deconv *d, const double (*mom)[WIM_RESP_POWERS], const double *y, double *p,
-		   double *ret_misfit)
+void wim_deconv_set_outputs(struct wim_deconv *d, const double *y)
 {
-	double misfit = 0;
-	int n = d->n, nb = d->nb, no = d->n_out, nl = d->n_lam, ni = WIM_RESP_POWERS * nl;
-	for (int o = 0; o < no; o++) {
+	int n = d->n, nb = d->nb;
+	memcpy(d->y, y, sizeof(double) * (size_t)d->n_out * n);
+	for (int o = 0; o < d->n_out; o++) {
 		memcpy(d->buf, y + (size_t)o * n, sizeof(double) * (size_t)n);
 		fftw_execute_dft_r2c(d->fwd, d->buf, d->Y + (size_t)o * nb);
 	}
+	d->have_run = 0;
+}
+
+int wim_deconv_run(struct wim_deconv *d, const double (*mom)[WIM_RESP_POWERS], const double *y, double *p,
+		   double *ret_misfit)
+{
+	wim_deconv_set_outputs(d, y);
+	return wim_deconv_solve(d, mom, p, ret_misfit);
+}
+
+int wim_deconv_solve(struct wim_deconv *d, const double (*mom)[WIM_RESP_POWERS], double *p,
+		     double *ret_misfit)
+{
+	double misfit = 0;
+	int n = d->n, nb = d->nb, no = d->n_out, nl = d->n_lam, ni = WIM_RESP_POWERS * nl;
 	/* per bin: p = (HᴴH + λ|D₂|² + ε)⁻¹ Hᴴ y, H the outputs' response to each lamella's tyres
 	 * (its five inputs weighted by their moments); Cholesky of the small Hermitian matrix */
 	for (int k = 0; k < nb; k++) {
@@ -539,7 +556,7 @@ int wim_deconv_run(struct wim_deconv *d, const double (*mom)[WIM_RESP_POWERS], c
 	if (ret_misfit)
 		*ret_misfit = misfit;
 	d->have_run = 1;
-	for (int j = 0; j < nl; j++) {
+	for (int j = 0; p && j < nl; j++) {
 		memcpy(d->P, d->S + (size_t)j * nb, sizeof(fftw_complex) * (size_t)nb);
 		fftw_execute_dft_c2r(d->inv, d->P, d->buf);
 		memcpy(p + (size_t)j * n, d->buf, sizeof(double) * (size_t)n);
@@ -547,8 +564,9 @@ int wim_deconv_run(struct wim_deconv *d, const double (*mom)[WIM_RESP_POWERS], c
 	return 0;
 }
 
-double wim_deconv_misfit(struct wim_deconv *d, const double *y, int i0, int i1)
+double wim_deconv_misfit(struct wim_deconv *d, int i0, int i1)
 {
+	const double *y = d->y;
 	if (!d->have_run || i0 < 0 || i1 > d->n || i1 <= i0)
 		return NAN;
 	double e = 0;

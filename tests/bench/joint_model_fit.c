@@ -41,7 +41,8 @@
  *        [--passage-fit NOISE_N KNOTS] [--ringing-modes] [--train-hits HITS N MS]
  *        [--esprit ORDER] [--esprit-joint ORDER[:ROWS]] [--found-only] [--wiener LAMBDA NOISE_N]
  *        [--wiener-len N] [--lane N] [--response FILE]
- *        (--inv-places 3 with --wiener: the half-track by the misfit over the crossing) */
+ *        [--bars-place] (--inv-places 3 with --wiener: the half-track by the misfit over the
+ *        crossing; --bars-place: the axle's place from the bars, not the truth) */
 #include <lapacke.h>
 #include <math.h>
 #include <stdio.h>
@@ -99,6 +100,9 @@ static bool found_only; /* --found-only: with identified poles, not the joint mo
 /* --response FILE: no fit; the lanes' models from a response file (wim-calibrate response),
  * deconvolved as --wiener does */
 static const char *response_path;
+/* --bars-place: wiener4 takes the axle's place across the lane from the bars (their force
+ * integrals over the crossing, moment equilibrium) instead of the truth's */
+static bool bars_place;
 #define ESPRIT_MAX 64
 
 struct lane_data {
@@ -118,6 +122,7 @@ struct lane_data {
 	double *e[WIM_MAX_LAMELLAE * 5];
 	double lever[WIM_MAX_LAMELLAE]; /* the rear bearings' share of lamella j's load */
 	double pitch_m, l_bar_m, y_mid_m, lam_w_m, total_w_m;
+	double bar_y_m[WIM_MAX_BARS]; /* the bars' places across the segment, from its middle */
 	int n_lam;
 };
 
@@ -532,11 +537,11 @@ static void wiener4(const struct lane_data *d, const struct wim_response *r, con
 		       "failed\n");
 		return;
 	}
-	double *y = malloc(sizeof(double) * (size_t)no * WF), *p = malloc(sizeof(double) * (size_t)nl * WF),
-	       *pc = malloc(sizeof(double) * (size_t)nl * WF);
+	double *y = malloc(sizeof(double) * (size_t)no * WF), *p = malloc(sizeof(double) * (size_t)nl * WF);
 	struct wim_rng rng;
 	wim_rng_seed(&rng, 7);
-	double t_run = 0;
+	double t_run = 0, place_se = 0;
+	int n_place = 0;
 	for (int a = 0; a < na; a++) {
 		if ((double)(a1[a] - a0[a]) >= slow_len || a0[a] < (size_t)WF / 2 + 40 ||
 		    a1[a] + (size_t)WF / 2 > d->n)
@@ -552,36 +557,70 @@ static void wiener4(const struct lane_data *d, const struct wim_response *r, con
 		for (int o = 0; o < no; o++)
 			for (int i = 0; i < WF; i++)
 				y[(size_t)o * WF + i] = Y[o][c0 + (size_t)i] + noise_n * wim_rng_normal(&rng);
+		if (bars_place && no == 2 * (no / 2)) {
+			/* Σ y_b ∫B_b / Σ ∫B_b over the crossing, from the noisy bearings */
+			double num = 0, den = 0;
+			for (int b = 0; b < no / 2; b++) {
+				double A = 0;
+				for (int k = 0; k < m; k++)
+					A += y[(size_t)(2 * b) * WF + (s0 - c0) + (size_t)k] +
+					     y[(size_t)(2 * b + 1) * WF + (s0 - c0) + (size_t)k];
+				num += d->bar_y_m[b] * A;
+				den += A;
+			}
+			double yb = den > 0 ? num / den : yl;
+			place_se += (yb - yl) * (yb - yl);
+			n_place++;
+			yl = yb;
+		}
 		struct timespec t0, t1;
 		clock_gettime(CLOCK_MONOTONIC, &t0);
 		/* places 3: the half-track of 0.75-1.10 m whose loads explain the bearings best */
 		int n_cand = inv_places == 3 ? 15 : 1;
-		double best = INFINITY;
-		for (int cand = 0; cand < n_cand; cand++) {
-			double half_track = inv_places == 3 ? 0.75 + 0.025 * cand : 0.95, misfit = 0;
+		double best = INFINITY, best_half = 0.95;
+		wim_deconv_set_outputs(dc, y);
+		for (int cand = 0; cand <= n_cand; cand++) {
+			/* the candidates' misfits, then the best one's loads (one candidate: those) */
+			bool last = cand == n_cand;
+			if (last && n_cand == 1)
+				break;
+			double half_track = last	      ? best_half
+					    : inv_places == 3 ? 0.75 + 0.025 * cand
+							      : 0.95,
+			       misfit = 0;
 			if (inv_places >= 2)
 				for (int side = 0; side < 2; side++)
 					ys[side] = yl + (side ? half_track : -half_track);
+			/* with the bars' place nothing of the truth: a side is on the segment where its
+			 * place is */
+			bool on[2];
+			int n_side = 0;
+			for (int side = 0; side < 2; side++) {
+				on[side] = bars_place ? fabs(ys[side] / seg) <= 0.5 : q_side[side] > 0;
+				n_side += on[side];
+			}
 			for (int j = 0; j < nl; j++) {
 				double w0 = d->e[j * 5][mid];
 				for (int e = 0; e < 5; e++) {
 					if (inv_places) {
 						mom[j][e] = 0;
 						for (int side = 0; side < 2; side++)
-							if (q_side[side] > 0)
-								mom[j][e] += pow(ys[side] / seg, e) / n_on;
+							if (on[side])
+								mom[j][e] += pow(ys[side] / seg, e) /
+									     (bars_place ? n_side : n_on);
 					} else {
 						mom[j][e] = w0 > 1 ? d->e[j * 5 + e][mid] / w0 : axle_mom[e];
 					}
 				}
 			}
-			wim_deconv_run(dc, (const double(*)[WIM_RESP_POWERS])mom, y, n_cand > 1 ? pc : p,
-				       NULL);
-			if (n_cand > 1) /* over the crossing and 50 ms after */
-				misfit = wim_deconv_misfit(dc, y, (int)(s0 - c0), (int)(s0 - c0) + m + 250);
-			if (n_cand > 1 && misfit < best) {
-				best = misfit;
-				memcpy(p, pc, sizeof(double) * (size_t)nl * WF);
+			bool want_p = last || n_cand == 1;
+			wim_deconv_solve(dc, (const double(*)[WIM_RESP_POWERS])mom, want_p ? p : NULL, NULL);
+			if (!want_p) { /* over the crossing and 50 ms after */
+				misfit = wim_deconv_misfit(dc, (int)(s0 - c0), (int)(s0 - c0) + m + 250);
+				if (misfit < best) {
+					best = misfit;
+					best_half = half_track;
+				}
 			}
 		}
 		clock_gettime(CLOCK_MONOTONIC, &t1);
@@ -602,10 +641,12 @@ static void wiener4(const struct lane_data *d, const struct wim_response *r, con
 	       "%.2f ms per axle\n",
 	       WF, inv_lambda, inv_noise_n, inv_places, n_ok, n_fast, n_in,
 	       n_ok ? 100 * sqrt(se2 / n_ok) : 0.0, n_fast ? 1e3 * t_run / n_fast : 0.0);
+	if (n_place)
+		printf("  the axles' places from the bars: rms %.1f mm from the truth's\n",
+		       1e3 * sqrt(place_se / n_place));
 	wim_deconv_free(dc);
 	free(y);
 	free(p);
-	free(pc);
 }
 
 /* fit()'s model (B, column o for output o) as a wim_response; -EINVAL if it does not fit one */
@@ -1415,6 +1456,8 @@ static int run_scenario(const char *path, double duration_s, int n_hits, double 
 		c->d[i].lam_w_m = g->lamella_width_m;
 		c->d[i].total_w_m = wim_joint_total_width_m(g, gap);
 		c->d[i].y_mid_m = 0.5 * g->segment_length_m;
+		for (int b = 0; b < g->n_bars && b < WIM_MAX_BARS; b++)
+			c->d[i].bar_y_m[b] = g->bar_y_m[b] - 0.5 * g->segment_length_m;
 		c->d[i].l_bar_m = l_bar;
 		for (int j = 0; j < g->n_lamellae && j < WIM_MAX_LAMELLAE; j++)
 			c->d[i].lever[j] =
@@ -1599,7 +1642,8 @@ int main(int argc, char **argv)
 			"[--train-all] [--runs P/M] [--invert LAMBDA NOISE_N] [--inv-places 0-3]\n"
 			"       [--kind K] [--passage-fit NOISE_N KNOTS] [--ringing-modes]\n"
 			"       [--train-hits HITS N MS] [--esprit ORDER] [--esprit-joint ORDER[:ROWS]]\n"
-			"       [--found-only] [--wiener LAMBDA NOISE_N] [--wiener-len N] [--lane N]\n");
+			"       [--found-only] [--wiener LAMBDA NOISE_N] [--wiener-len N] [--lane N]\n"
+			"       [--response FILE] [--bars-place]\n");
 		return 2;
 	}
 	double duration_s = 400;
@@ -1658,6 +1702,8 @@ int main(int argc, char **argv)
 					2 * MAX_MODES, HIT_DECAY / 2);
 				return 2;
 			}
+		} else if (!strcmp(argv[i], "--bars-place")) {
+			bars_place = true;
 		} else if (!strcmp(argv[i], "--response") && i + 1 < argc) {
 			response_path = argv[++i];
 		} else if (!strcmp(argv[i], "--lane") && i + 1 < argc) {

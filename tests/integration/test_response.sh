@@ -5,8 +5,9 @@
 # whose modes include the rig joint's main ones and whose misfit over the hits is the load
 # cells' noise; that model, deconvolved over the fast axles of seeded class B traffic (the
 # product's wim_deconv in joint_model_fit --response), puts the load centroid's speed within
-# 1 % of the exact centroid's for most of them (an accuracy regression: 56 of 61 on
-# 2026-12-25); bad input exits 1 with a message, usage errors 2.
+# 1 % of the exact centroid's for most of them (an accuracy regression: 55 of 61 with the
+# tyres' places from the truth, 52 with the axle's place from the bars and the track by the
+# misfit, on 2026-12-25); bad input exits 1 with a message, usage errors 2.
 # Usage: test_response.sh WIM_SIM WIM_CALIBRATE JOINT_MODEL_FIT SOURCE_ROOT
 set -euo pipefail
 sim=$1
@@ -80,18 +81,25 @@ PY
 grep -Eq "misfit over the hits' signal [0-9.]+ % \(rms; the load cells' idle noise over it" "$tmp/resp.out" ||
 	fail "no misfit report"
 
-# the identified model inverted over seeded traffic's fast axles
-"$jmf" "$src/config/scenarios/bench-class-b.yaml" 150 --wiener 0.1 35 --wiener-len 2048 \
-	--response "$tmp/response.jsonl" >"$tmp/deconv.out"
-cat "$tmp/deconv.out"
-python3 - "$tmp/deconv.out" <<'PY' || fail "deconvolution accuracy"
+# the identified model inverted over seeded traffic's fast axles: with the tyres' places from
+# the truth, and with nothing of it (the axle's place from the bars, the track by the misfit)
+check_deconv() { # check_deconv MIN_SHARE ARGS...
+	local share=$1
+	shift
+	"$jmf" "$src/config/scenarios/bench-class-b.yaml" 150 --wiener 0.1 35 --wiener-len 2048 \
+		--response "$tmp/response.jsonl" "$@" >"$tmp/deconv.out"
+	cat "$tmp/deconv.out"
+	python3 - "$tmp/deconv.out" "$share" <<'PY' || fail "deconvolution accuracy ($*)"
 import re, sys
 tot = ok = 0
 for m in re.finditer(r"(\d+) of (\d+) axles above 90 km/h with both passages, (\d+) within 1 %", open(sys.argv[1]).read()):
     tot += int(m.group(2))
     ok += int(m.group(3))
 assert tot >= 55, tot
-assert ok >= 0.82 * tot, (ok, tot)
+assert ok >= float(sys.argv[2]) * tot, (ok, tot)
 print("fast axles within 1 %% of the exact centroid's speed: %d of %d" % (ok, tot))
 PY
+}
+check_deconv 0.82
+check_deconv 0.75 --inv-places 3 --bars-place
 echo "response: ok"

@@ -264,15 +264,15 @@ static void deconv_recovers_loads(void **state)
 			wrong[j][e] = 0.5 * pow(-0.1, e) + 0.5 * pow(0.45, e);
 	struct wim_deconv *fresh = NULL; /* no misfit before a run */
 	assert_int_equal(wim_deconv_create(&r, n, 0.1, &fresh), 0);
-	assert_true(isnan(wim_deconv_misfit(fresh, yn, 0, n)));
+	assert_true(isnan(wim_deconv_misfit(fresh, 0, n)));
 	wim_deconv_free(fresh);
 	assert_int_equal(wim_deconv_run(d, (const double(*)[WIM_RESP_POWERS])mom, yn, est, NULL), 0);
 	/* over the axle's crossing only: the noise's (20 N on 6 × 400 samples) */
-	double local = wim_deconv_misfit(d, yn, n / 2 - 200, n / 2 + 200);
+	double local = wim_deconv_misfit(d, n / 2 - 200, n / 2 + 200);
 	assert_true(local > 0.5 * 6 * 400 * 400 && local < 1.1 * 6 * 400 * 400);
-	assert_true(isnan(wim_deconv_misfit(d, yn, 10, 5)) && isnan(wim_deconv_misfit(d, yn, 0, n + 1)));
+	assert_true(isnan(wim_deconv_misfit(d, 10, 5)) && isnan(wim_deconv_misfit(d, 0, n + 1)));
 	assert_int_equal(wim_deconv_run(d, (const double(*)[WIM_RESP_POWERS])wrong, yn, est, &mw), 0);
-	double local_wrong = wim_deconv_misfit(d, yn, n / 2 - 200, n / 2 + 200);
+	double local_wrong = wim_deconv_misfit(d, n / 2 - 200, n / 2 + 200);
 	fprintf(stderr, "misfit over the crossing: %.3g at the places, %.3g at wrong places\n", local,
 		local_wrong);
 	assert_true(local_wrong > 10 * local);

@@ -118,8 +118,13 @@ void wim_deconv_free(struct wim_deconv *d);
  * outputs' misfit Σ_o Σ_i (y − model(p))² over the window: which places explain the outputs. */
 int wim_deconv_run(struct wim_deconv *d, const double (*mom)[WIM_RESP_POWERS], const double *y, double *p,
 		   double *ret_misfit);
-/* The last run's misfit over samples [i0, i1) of the window only (the model's outputs for its
- * loads back in time), y the outputs it was run on; NAN before a run or for a bad range. */
-double wim_deconv_misfit(struct wim_deconv *d, const double *y, int i0, int i1);
+/* The same in two steps, for several places on one window: the outputs once (copied, and
+ * transformed), then a solve per set of places (p may be NULL: only the misfit). */
+void wim_deconv_set_outputs(struct wim_deconv *d, const double *y);
+int wim_deconv_solve(struct wim_deconv *d, const double (*mom)[WIM_RESP_POWERS], double *p,
+		     double *ret_misfit);
+/* The last solve's misfit over samples [i0, i1) of the window only (the model's outputs for its
+ * loads back in time); NAN before a solve or for a bad range. */
+double wim_deconv_misfit(struct wim_deconv *d, int i0, int i1);
 
 #endif
