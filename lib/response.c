@@ -375,7 +375,8 @@ out:
 struct wim_deconv {
 	int n, nb, n_out, n_lam;
 	double lambda;
-	fftw_complex *H; /* H[((o · n_in) + in) · nb + k]: the model's frequency responses */
+	fftw_complex *H; /* H[(k · n_out + o) · n_in + in]: the model's frequency responses, bin-major
+			  * (a bin's solve reads them in a row) */
 	double *d2; /* per bin |D₂|² of the second difference */
 	double *buf;
 	double *y; /* n_out × n: the outputs set */
@@ -433,7 +434,7 @@ int wim_deconv_create(const struct wim_response *r, int n, double lambda, struct
 				double complex h = b[0];
 				for (int m = 0; m < r->n_modes; m++)
 					h += sec[m] * (b[1 + 2 * m] + b[2 + 2 * m] * zi);
-				d->H[((size_t)o * ni + in) * d->nb + k] = h;
+				d->H[((size_t)k * r->n_out + o) * ni + in] = h;
 			}
 		double sn = sin(M_PI * k / n);
 		d->d2[k] = 16 * sn * sn * sn * sn;
@@ -493,10 +494,10 @@ int wim_deconv_solve(struct wim_deconv *d, const double (*mom)[WIM_RESP_POWERS],
 		for (int o = 0; o < no; o++)
 			for (int j = 0; j < nl; j++) {
 				const fftw_complex *h =
-					d->H + ((size_t)o * ni + j * WIM_RESP_POWERS) * nb + k;
+					d->H + ((size_t)k * no + o) * ni + j * WIM_RESP_POWERS;
 				double complex acc = 0;
 				for (int e = 0; e < WIM_RESP_POWERS; e++)
-					acc += mom[j][e] * h[(size_t)e * nb];
+					acc += mom[j][e] * h[e];
 				H[o][j] = acc;
 				norm += creal(acc * conj(acc));
 			}

@@ -37,12 +37,13 @@
  * hammer campaign's capture: the product's identification) and are only deconvolved.
  *
  * usage: joint_model_fit SCENARIO [DURATION_S] [--modes F:ZETA,F:ZETA,...] [--train-all]
- *        [--runs P/M] [--invert LAMBDA NOISE_N] [--inv-places 0-3] [--kind K]
+ *        [--runs P/M] [--invert LAMBDA NOISE_N] [--inv-places 0-4] [--kind K]
  *        [--passage-fit NOISE_N KNOTS] [--ringing-modes] [--train-hits HITS N MS]
  *        [--esprit ORDER] [--esprit-joint ORDER[:ROWS]] [--found-only] [--wiener LAMBDA NOISE_N]
  *        [--wiener-len N] [--lane N] [--response FILE]
  *        [--bars-place] (--inv-places 3 with --wiener: the half-track by the misfit over the
- *        crossing; --bars-place: the axle's place from the bars, not the truth) */
+ *        crossing on a grid, 4: by golden-section search; --bars-place: the axle's place from
+ *        the bars, not the truth) */
 #include <lapacke.h>
 #include <math.h>
 #include <stdio.h>
@@ -526,6 +527,51 @@ static void invert4(const struct lane_data *d, int no, const double *B, const st
  * deconvolution takes them as what they are, loads of the past. Prints the tally and the time
  * per axle. */
 static int WF = 8192; /* --wiener-len N: samples of wiener4's window (a power of two) */
+
+/* One axle's deconvolution for a half-track: its tyres' moments (the truth's with places 0,
+ * each side's place with 1, the axle's place ± half from 2 on; with --bars-place a side counts
+ * where its place is on the segment), solved on the outputs set; the misfit over [lo, hi) when
+ * p is NULL, else the loads into p. */
+struct track_try {
+	struct wim_deconv *dc;
+	const struct lane_data *d;
+	size_t mid;
+	double yl, q_side[2], ys[2];
+	int n_on;
+	double seg, axle_mom[5];
+	int lo, hi;
+};
+
+static double try_track(const struct track_try *t, double half, double *p)
+{
+	const struct lane_data *d = t->d;
+	double ys[2] = { t->ys[0], t->ys[1] }, mom[WIM_MAX_LAMELLAE][WIM_RESP_POWERS];
+	if (inv_places >= 2)
+		for (int side = 0; side < 2; side++)
+			ys[side] = t->yl + (side ? half : -half);
+	bool on[2];
+	int n_side = 0;
+	for (int side = 0; side < 2; side++) {
+		on[side] = bars_place ? fabs(ys[side] / t->seg) <= 0.5 : t->q_side[side] > 0;
+		n_side += on[side];
+	}
+	for (int j = 0; j < d->n_lam; j++) {
+		double w0 = d->e[j * 5][t->mid];
+		for (int e = 0; e < 5; e++) {
+			if (inv_places) {
+				mom[j][e] = 0;
+				for (int side = 0; side < 2; side++)
+					if (on[side])
+						mom[j][e] += pow(ys[side] / t->seg, e) /
+							     (bars_place ? n_side : t->n_on);
+			} else {
+				mom[j][e] = w0 > 1 ? d->e[j * 5 + e][t->mid] / w0 : t->axle_mom[e];
+			}
+		}
+	}
+	wim_deconv_solve(t->dc, (const double(*)[WIM_RESP_POWERS])mom, p, NULL);
+	return p ? 0 : wim_deconv_misfit(t->dc, t->lo, t->hi);
+}
 static void wiener4(const struct lane_data *d, const struct wim_response *r, const size_t *a0,
 		    const size_t *a1, int na, double slow_len)
 {
@@ -549,8 +595,7 @@ static void wiener4(const struct lane_data *d, const struct wim_response *r, con
 		n_fast++;
 		size_t s0 = a0[a] - 40, mid = a0[a] + (a1[a] - a0[a]) / 2, c0 = mid - WF / 2;
 		int m = (int)(a1[a] + 10 - s0);
-		double q_side[2], ys[2], seg = 2 * d->y_mid_m, axle_mom[5],
-					 mom[WIM_MAX_LAMELLAE][WIM_RESP_POWERS];
+		double q_side[2], ys[2], seg = 2 * d->y_mid_m, axle_mom[5];
 		int n_on = side_places(d, mid, q_side, ys);
 		double yl = (q_side[0] * ys[0] + q_side[1] * ys[1]) / (q_side[0] + q_side[1]);
 		axle_s_moments(d, mid, axle_mom);
@@ -575,54 +620,52 @@ static void wiener4(const struct lane_data *d, const struct wim_response *r, con
 		}
 		struct timespec t0, t1;
 		clock_gettime(CLOCK_MONOTONIC, &t0);
-		/* places 3: the half-track of 0.75-1.10 m whose loads explain the bearings best */
-		int n_cand = inv_places == 3 ? 15 : 1;
-		double best = INFINITY, best_half = 0.95;
+		/* places 3: the half-track of 0.75-1.10 m whose loads explain the bearings best (a
+		 * grid of 15), places 4: the same by golden-section search */
+		struct track_try tt = { dc,
+					d,
+					mid,
+					yl,
+					{ q_side[0], q_side[1] },
+					{ ys[0], ys[1] },
+					n_on,
+					seg,
+					{ axle_mom[0], axle_mom[1], axle_mom[2], axle_mom[3], axle_mom[4] },
+					(int)(s0 - c0),
+					(int)(s0 - c0) + m + 250 };
 		wim_deconv_set_outputs(dc, y);
-		for (int cand = 0; cand <= n_cand; cand++) {
-			/* the candidates' misfits, then the best one's loads (one candidate: those) */
-			bool last = cand == n_cand;
-			if (last && n_cand == 1)
-				break;
-			double half_track = last	      ? best_half
-					    : inv_places == 3 ? 0.75 + 0.025 * cand
-							      : 0.95,
-			       misfit = 0;
-			if (inv_places >= 2)
-				for (int side = 0; side < 2; side++)
-					ys[side] = yl + (side ? half_track : -half_track);
-			/* with the bars' place nothing of the truth: a side is on the segment where its
-			 * place is */
-			bool on[2];
-			int n_side = 0;
-			for (int side = 0; side < 2; side++) {
-				on[side] = bars_place ? fabs(ys[side] / seg) <= 0.5 : q_side[side] > 0;
-				n_side += on[side];
-			}
-			for (int j = 0; j < nl; j++) {
-				double w0 = d->e[j * 5][mid];
-				for (int e = 0; e < 5; e++) {
-					if (inv_places) {
-						mom[j][e] = 0;
-						for (int side = 0; side < 2; side++)
-							if (on[side])
-								mom[j][e] += pow(ys[side] / seg, e) /
-									     (bars_place ? n_side : n_on);
-					} else {
-						mom[j][e] = w0 > 1 ? d->e[j * 5 + e][mid] / w0 : axle_mom[e];
-					}
+		double half = 0.95;
+		if (inv_places == 3) {
+			double best = INFINITY;
+			for (int cand = 0; cand < 15; cand++) {
+				double h = 0.75 + 0.025 * cand, f = try_track(&tt, h, NULL);
+				if (f < best) {
+					best = f;
+					half = h;
 				}
 			}
-			bool want_p = last || n_cand == 1;
-			wim_deconv_solve(dc, (const double(*)[WIM_RESP_POWERS])mom, want_p ? p : NULL, NULL);
-			if (!want_p) { /* over the crossing and 50 ms after */
-				misfit = wim_deconv_misfit(dc, (int)(s0 - c0), (int)(s0 - c0) + m + 250);
-				if (misfit < best) {
-					best = misfit;
-					best_half = half_track;
+		} else if (inv_places == 4) {
+			const double g = 0.5 * (sqrt(5.0) - 1);
+			double lo = 0.75, hi = 1.10, x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
+			double f1 = try_track(&tt, x1, NULL), f2 = try_track(&tt, x2, NULL);
+			while (hi - lo > 0.01) {
+				if (f1 < f2) {
+					hi = x2;
+					x2 = x1;
+					f2 = f1;
+					x1 = hi - g * (hi - lo);
+					f1 = try_track(&tt, x1, NULL);
+				} else {
+					lo = x1;
+					x1 = x2;
+					f1 = f2;
+					x2 = lo + g * (hi - lo);
+					f2 = try_track(&tt, x2, NULL);
 				}
 			}
+			half = f1 < f2 ? x1 : x2;
 		}
+		try_track(&tt, half, p);
 		clock_gettime(CLOCK_MONOTONIC, &t1);
 		t_run += (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
 		double *qf = calloc((size_t)m, sizeof(double)), *qr = calloc((size_t)m, sizeof(double));
@@ -1639,7 +1682,7 @@ int main(int argc, char **argv)
 	if (argc < 2) {
 		fprintf(stderr,
 			"usage: joint_model_fit SCENARIO [DURATION_S] [--modes F:ZETA,...] "
-			"[--train-all] [--runs P/M] [--invert LAMBDA NOISE_N] [--inv-places 0-3]\n"
+			"[--train-all] [--runs P/M] [--invert LAMBDA NOISE_N] [--inv-places 0-4]\n"
 			"       [--kind K] [--passage-fit NOISE_N KNOTS] [--ringing-modes]\n"
 			"       [--train-hits HITS N MS] [--esprit ORDER] [--esprit-joint ORDER[:ROWS]]\n"
 			"       [--found-only] [--wiener LAMBDA NOISE_N] [--wiener-len N] [--lane N]\n"
