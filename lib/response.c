@@ -386,11 +386,13 @@ struct wim_deconv {
 	fftw_complex *M; /* n_out × nb: the model's outputs for them (the last run's) */
 	fftw_plan fwd, inv;
 	int have_run;
+	int kmax; /* bins solved */
 };
 
-int wim_deconv_create(const struct wim_response *r, int n, double lambda, struct wim_deconv **ret)
+int wim_deconv_create(const struct wim_response *r, int n, double lambda, double f_max_hz,
+		      struct wim_deconv **ret)
 {
-	if (n < 256 || n > 65536 || (n & (n - 1)) || !(lambda >= 0))
+	if (n < 256 || n > 65536 || (n & (n - 1)) || !(lambda >= 0) || !(f_max_hz >= 0))
 		return -EINVAL;
 	struct wim_deconv *d = calloc(1, sizeof(*d));
 	if (!d)
@@ -398,6 +400,10 @@ int wim_deconv_create(const struct wim_response *r, int n, double lambda, struct
 	int ni = wim_response_n_in(r), per = wim_response_per_input(r);
 	d->n = n;
 	d->nb = n / 2 + 1;
+	/* the bins solved: up to f_max_hz (0: all); the loads' spectra are zero above */
+	d->kmax = d->nb;
+	if (f_max_hz > 0 && f_max_hz * n / r->rate_hz + 1 < d->nb)
+		d->kmax = (int)ceil(f_max_hz * n / r->rate_hz) + 1;
 	d->n_out = r->n_out;
 	d->n_lam = r->n_lamellae;
 	d->lambda = lambda;
@@ -486,8 +492,20 @@ int wim_deconv_solve(struct wim_deconv *d, const double (*mom)[WIM_RESP_POWERS],
 	double misfit = 0;
 	int n = d->n, nb = d->nb, no = d->n_out, nl = d->n_lam, ni = WIM_RESP_POWERS * nl;
 	/* per bin: p = (HᴴH + λ|D₂|² + ε)⁻¹ Hᴴ y, H the outputs' response to each lamella's tyres
-	 * (its five inputs weighted by their moments); Cholesky of the small Hermitian matrix */
-	for (int k = 0; k < nb; k++) {
+	 * (its five inputs weighted by their moments); Cholesky of the small Hermitian matrix. Above
+	 * kmax the loads are taken as zero and the outputs as unexplained. */
+	for (int k = d->kmax; k < nb; k++) {
+		for (int j = 0; j < nl; j++)
+			d->S[(size_t)j * nb + k] = 0;
+		double e = 0;
+		for (int o = 0; o < no; o++) {
+			d->M[(size_t)o * nb + k] = 0;
+			double complex r = d->Y[(size_t)o * nb + k];
+			e += creal(r * conj(r));
+		}
+		misfit += (k == 0 || 2 * k == n ? 1 : 2) * e / n;
+	}
+	for (int k = 0; k < d->kmax; k++) {
 		double complex H[WIM_RESP_MAX_OUT][WIM_MAX_LAMELLAE], A[WIM_MAX_LAMELLAE][WIM_MAX_LAMELLAE],
 			b[WIM_MAX_LAMELLAE];
 		double norm = 0;

@@ -37,13 +37,13 @@
  * hammer campaign's capture: the product's identification) and are only deconvolved.
  *
  * usage: joint_model_fit SCENARIO [DURATION_S] [--modes F:ZETA,F:ZETA,...] [--train-all]
- *        [--runs P/M] [--invert LAMBDA NOISE_N] [--inv-places 0-4] [--kind K]
+ *        [--runs P/M] [--invert LAMBDA NOISE_N] [--inv-places 0-5] [--kind K]
  *        [--passage-fit NOISE_N KNOTS] [--ringing-modes] [--train-hits HITS N MS]
  *        [--esprit ORDER] [--esprit-joint ORDER[:ROWS]] [--found-only] [--wiener LAMBDA NOISE_N]
- *        [--wiener-len N] [--lane N] [--response FILE]
+ *        [--wiener-len N] [--wiener-fmax HZ] [--lane N] [--response FILE]
  *        [--bars-place] (--inv-places 3 with --wiener: the half-track by the misfit over the
- *        crossing on a grid, 4: by golden-section search; --bars-place: the axle's place from
- *        the bars, not the truth) */
+ *        crossing on a grid, 4: by golden-section search, 5: place and track from the bars'
+ *        static shares; --bars-place: the axle's place from the bars, not the truth) */
 #include <lapacke.h>
 #include <math.h>
 #include <stdio.h>
@@ -527,6 +527,7 @@ static void invert4(const struct lane_data *d, int no, const double *B, const st
  * deconvolution takes them as what they are, loads of the past. Prints the tally and the time
  * per axle. */
 static int WF = 8192; /* --wiener-len N: samples of wiener4's window (a power of two) */
+static double wiener_fmax_hz; /* --wiener-fmax HZ: the loads solved up to there (0: all) */
 
 /* One axle's deconvolution for a half-track: its tyres' moments (the truth's with places 0,
  * each side's place with 1, the axle's place ± half from 2 on; with --bars-place a side counts
@@ -578,12 +579,26 @@ static void wiener4(const struct lane_data *d, const struct wim_response *r, con
 	int no = r->n_out, nl = d->n_lam, n_ok = 0, n_in = 0, n_fast = 0;
 	double *const *Y = no == 2 ? d->y : d->yb, noise_n = inv_noise_n / sqrt(no / 2.0), se2 = 0;
 	struct wim_deconv *dc = NULL;
-	if (r->n_lamellae != nl || wim_deconv_create(r, WF, inv_lambda, &dc)) {
+	if (r->n_lamellae != nl || wim_deconv_create(r, WF, inv_lambda, wiener_fmax_hz, &dc)) {
 		printf("  deconvolved (Wiener): the model does not fit the lane, or wim_deconv_create "
 		       "failed\n");
 		return;
 	}
 	double *y = malloc(sizeof(double) * (size_t)no * WF), *p = malloc(sizeof(double) * (size_t)nl * WF);
+	/* the model's static gains (bin 0), for --inv-places 5 */
+	int ni = 5 * nl, per = 1 + 2 * r->n_modes;
+	double *gain = malloc(sizeof(double) * (size_t)no * ni);
+	for (int o = 0; o < no; o++)
+		for (int in = 0; in < ni; in++) {
+			const double *c = r->coef + ((size_t)o * ni + in) * per;
+			double g = c[0];
+			for (int k = 0; k < r->n_modes; k++) {
+				double s1, s2;
+				wim_response_section(r, k, &s1, &s2);
+				g += WIM_RESP_SECTION_GAIN * (c[1 + 2 * k] + c[2 + 2 * k]) / (1 + s1 + s2);
+			}
+			gain[(size_t)o * ni + in] = g;
+		}
 	struct wim_rng rng;
 	wim_rng_seed(&rng, 7);
 	double t_run = 0, place_se = 0;
@@ -602,6 +617,7 @@ static void wiener4(const struct lane_data *d, const struct wim_response *r, con
 		for (int o = 0; o < no; o++)
 			for (int i = 0; i < WF; i++)
 				y[(size_t)o * WF + i] = Y[o][c0 + (size_t)i] + noise_n * wim_rng_normal(&rng);
+		double Ab[WIM_MAX_BARS] = { 0 };
 		if (bars_place && no == 2 * (no / 2)) {
 			/* Σ y_b ∫B_b / Σ ∫B_b over the crossing, from the noisy bearings */
 			double num = 0, den = 0;
@@ -612,6 +628,7 @@ static void wiener4(const struct lane_data *d, const struct wim_response *r, con
 					     y[(size_t)(2 * b + 1) * WF + (s0 - c0) + (size_t)k];
 				num += d->bar_y_m[b] * A;
 				den += A;
+				Ab[b] = A;
 			}
 			double yb = den > 0 ? num / den : yl;
 			place_se += (yb - yl) * (yb - yl);
@@ -644,6 +661,43 @@ static void wiener4(const struct lane_data *d, const struct wim_response *r, con
 					half = h;
 				}
 			}
+		} else if (inv_places == 5 && bars_place) {
+			/* the bars' shares of the crossing's force against the model's static ones for
+			 * two tyres at yl' ± h (equal halves, summed over the lamellae): the place and
+			 * the track that agree best, no solve */
+			double tot = 0, best = INFINITY, y_best = yl;
+			for (int b = 0; b < no / 2; b++)
+				tot += Ab[b];
+			for (double yc = yl - 0.3; tot > 0 && yc <= yl + 0.3; yc += 0.01)
+				for (double h = 0.75; h <= 1.1001; h += 0.0125) {
+					double G[WIM_MAX_BARS] = { 0 }, gt = 0, e2 = 0;
+					for (int side = 0; side < 2; side++) {
+						double sp = (yc + (side ? h : -h)) / seg;
+						if (fabs(sp) > 0.5)
+							continue;
+						for (int b = 0; b < no / 2; b++)
+							for (int j = 0; j < nl; j++) {
+								double sk = 1;
+								for (int e = 0; e < 5; e++, sk *= sp)
+									G[b] += sk * (gain[(2 * b) * ni +
+											   j * 5 + e] +
+										      gain[(2 * b + 1) * ni +
+											   j * 5 + e]);
+							}
+					}
+					for (int b = 0; b < no / 2; b++)
+						gt += G[b];
+					if (!(gt > 0))
+						continue;
+					for (int b = 0; b < no / 2; b++)
+						e2 += (Ab[b] / tot - G[b] / gt) * (Ab[b] / tot - G[b] / gt);
+					if (e2 < best) {
+						best = e2;
+						y_best = yc;
+						half = h;
+					}
+				}
+			tt.yl = y_best;
 		} else if (inv_places == 4) {
 			const double g = 0.5 * (sqrt(5.0) - 1);
 			double lo = 0.75, hi = 1.10, x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
@@ -690,6 +744,7 @@ static void wiener4(const struct lane_data *d, const struct wim_response *r, con
 	wim_deconv_free(dc);
 	free(y);
 	free(p);
+	free(gain);
 }
 
 /* fit()'s model (B, column o for output o) as a wim_response; -EINVAL if it does not fit one */
@@ -1682,11 +1737,11 @@ int main(int argc, char **argv)
 	if (argc < 2) {
 		fprintf(stderr,
 			"usage: joint_model_fit SCENARIO [DURATION_S] [--modes F:ZETA,...] "
-			"[--train-all] [--runs P/M] [--invert LAMBDA NOISE_N] [--inv-places 0-4]\n"
+			"[--train-all] [--runs P/M] [--invert LAMBDA NOISE_N] [--inv-places 0-5]\n"
 			"       [--kind K] [--passage-fit NOISE_N KNOTS] [--ringing-modes]\n"
 			"       [--train-hits HITS N MS] [--esprit ORDER] [--esprit-joint ORDER[:ROWS]]\n"
 			"       [--found-only] [--wiener LAMBDA NOISE_N] [--wiener-len N] [--lane N]\n"
-			"       [--response FILE] [--bars-place]\n");
+			"       [--response FILE] [--bars-place] [--wiener-fmax HZ]\n");
 		return 2;
 	}
 	double duration_s = 400;
@@ -1728,6 +1783,8 @@ int main(int argc, char **argv)
 			}
 		} else if (!strcmp(argv[i], "--ringing-modes")) {
 			ringing_modes_on = true;
+		} else if (!strcmp(argv[i], "--wiener-fmax") && i + 1 < argc) {
+			wiener_fmax_hz = atof(argv[++i]);
 		} else if (!strcmp(argv[i], "--wiener-len") && i + 1 < argc) {
 			WF = atoi(argv[++i]);
 			if (WF < 256 || WF > 65536 || (WF & (WF - 1))) {

@@ -28,7 +28,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	struct wim_response_info info;
 	if (wim_response_from_json(line, size - 1, &r, &info, &d) == 0) {
 		struct wim_deconv *dc = NULL;
-		if (wim_deconv_create(&r, 256, 0.1, &dc) == 0)
+		if (wim_deconv_create(&r, 256, 0.1, 0, &dc) == 0)
 			wim_deconv_free(dc);
 		double *h = malloc(sizeof(double) * (size_t)r.n_out * wim_response_n_in(&r) * 16);
 		if (h)

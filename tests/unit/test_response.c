@@ -222,10 +222,10 @@ static void deconv_recovers_loads(void **state)
 					p[(size_t)j * n + i] * mom[j][e];
 	wim_response_apply(&r, u, n, y);
 	struct wim_deconv *d = NULL, *d0 = NULL;
-	assert_int_equal(wim_deconv_create(&r, 3000, 0.1, &d), -EINVAL);
-	assert_int_equal(wim_deconv_create(&r, n, -1, &d), -EINVAL);
-	assert_int_equal(wim_deconv_create(&r, n, 0, &d0), 0);
-	assert_int_equal(wim_deconv_create(&r, n, 0.1, &d), 0);
+	assert_int_equal(wim_deconv_create(&r, 3000, 0.1, 0, &d), -EINVAL);
+	assert_int_equal(wim_deconv_create(&r, n, -1, 0, &d), -EINVAL);
+	assert_int_equal(wim_deconv_create(&r, n, 0, 0, &d0), 0);
+	assert_int_equal(wim_deconv_create(&r, n, 0.1, 0, &d), 0);
 	struct wim_rng g;
 	wim_rng_seed(&g, 5);
 	double *yn = malloc(sizeof(double) * 6 * n);
@@ -263,7 +263,7 @@ static void deconv_recovers_loads(void **state)
 		for (int e = 0; e < WIM_RESP_POWERS; e++)
 			wrong[j][e] = 0.5 * pow(-0.1, e) + 0.5 * pow(0.45, e);
 	struct wim_deconv *fresh = NULL; /* no misfit before a run */
-	assert_int_equal(wim_deconv_create(&r, n, 0.1, &fresh), 0);
+	assert_int_equal(wim_deconv_create(&r, n, 0.1, 0, &fresh), 0);
 	assert_true(isnan(wim_deconv_misfit(fresh, 0, n)));
 	wim_deconv_free(fresh);
 	assert_int_equal(wim_deconv_run(d, (const double(*)[WIM_RESP_POWERS])mom, yn, est, NULL), 0);
@@ -286,6 +286,21 @@ static void deconv_recovers_loads(void **state)
 	 * little; at wrong places far more */
 	assert_true(misfits[0] >= 0 && misfits[0] < 1e-3 * sy);
 	assert_true(mw > 10 * misfits[1]);
+	/* the loads solved up to 800 Hz only: as close (the patch carries nothing there) */
+	struct wim_deconv *dlow = NULL;
+	assert_int_equal(wim_deconv_create(&r, n, 0.1, -1, &dlow), -EINVAL);
+	assert_int_equal(wim_deconv_create(&r, n, 0.1, 800, &dlow), 0);
+	assert_int_equal(wim_deconv_run(dlow, (const double(*)[WIM_RESP_POWERS])mom, yn, est, NULL), 0);
+	double se = 0, sp = 0;
+	for (int j = 0; j < 3; j++)
+		for (int i = n / 2 - 200; i < n / 2 + 200; i++) {
+			double e = est[(size_t)j * n + i] - p[(size_t)j * n + i];
+			se += e * e;
+			sp += p[(size_t)j * n + i] * p[(size_t)j * n + i];
+		}
+	fprintf(stderr, "deconvolution up to 800 Hz: loads over the crossing within %.2e\n", sqrt(se / sp));
+	assert_true(sqrt(se / sp) < 0.01);
+	wim_deconv_free(dlow);
 	wim_deconv_free(d0);
 	free(yn);
 	wim_deconv_free(d);

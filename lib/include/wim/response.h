@@ -109,8 +109,11 @@ int wim_response_from_json(const char *line, size_t len, struct wim_response *r,
 
 struct wim_deconv;
 /* For windows of n samples (a power of two, 256..65536) and regularisation lambda on the
- * loads' second differences. Precomputes the model's frequency responses. */
-int wim_deconv_create(const struct wim_response *r, int n, double lambda, struct wim_deconv **ret);
+ * loads' second differences, the loads solved up to f_max_hz (0: to Nyquist; the tyres' loads
+ * carry nothing near 1 kHz, and each bin solved costs the same). Precomputes the model's
+ * frequency responses. */
+int wim_deconv_create(const struct wim_response *r, int n, double lambda, double f_max_hz,
+		      struct wim_deconv **ret);
 void wim_deconv_free(struct wim_deconv *d);
 /* The lamella loads p (n_lamellae × n) from the outputs y (n_out × n, channel-major) over one
  * window, for tyres whose places on lamella j have the load-weighted moments mom[j][e] (mean of
