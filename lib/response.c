@@ -8,6 +8,7 @@
 #include <fftw3.h>
 #include <jansson.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -367,6 +368,36 @@ out:
 	if (e)
 		wim_response_free(r);
 	json_decref(root);
+	return e;
+}
+
+int wim_response_read_file(const char *path, int lane, struct wim_response *r, struct wim_response_info *info,
+			   struct wim_diag *d)
+{
+	memset(r, 0, sizeof(*r));
+	FILE *f = fopen(path, "r");
+	if (!f)
+		return wim_diag_set(d, -errno, path, 0, 0, "%s", strerror(errno));
+	char *line = NULL;
+	size_t cap = 0;
+	ssize_t len;
+	int lineno = 0, e = -ENOENT;
+	while (e == -ENOENT && (len = getline(&line, &cap, f)) > 0) {
+		lineno++;
+		if (len <= 1)
+			continue;
+		struct wim_diag ld = { 0 };
+		if (wim_response_from_json(line, (size_t)len, r, info, &ld)) {
+			e = wim_diag_set(d, -EINVAL, path, lineno, ld.column, "%s", ld.msg);
+			break;
+		}
+		if (info->lane == lane)
+			e = 0;
+		else
+			wim_response_free(r);
+	}
+	free(line);
+	fclose(f);
 	return e;
 }
 

@@ -1700,38 +1700,6 @@ static int hits_poles_joint(const struct lane_data *d, double rate_hz, struct wi
 	return n;
 }
 
-/* lane's model from a response file (one JSON line per lane) */
-static int load_response(const char *path, int lane, struct wim_response *r)
-{
-	FILE *f = fopen(path, "r");
-	if (!f) {
-		perror(path);
-		return 1;
-	}
-	char *line = NULL;
-	size_t cap = 0;
-	ssize_t len;
-	int found = 0, lineno = 0;
-	while (!found && (len = getline(&line, &cap, f)) > 0) {
-		struct wim_response_info info;
-		struct wim_diag d = { 0 };
-		lineno++;
-		if (wim_response_from_json(line, (size_t)len, r, &info, &d)) {
-			fprintf(stderr, "joint_model_fit: %s:%d: %s\n", path, lineno, d.msg);
-			break;
-		}
-		if (info.lane == lane)
-			found = 1;
-		else
-			wim_response_free(r);
-	}
-	free(line);
-	fclose(f);
-	if (!found)
-		fprintf(stderr, "joint_model_fit: no lane %d in %s\n", lane, path);
-	return !found;
-}
-
 int main(int argc, char **argv)
 {
 	if (argc < 2) {
@@ -1850,8 +1818,16 @@ int main(int argc, char **argv)
 		if (only_lane && c->d[i].lane != only_lane)
 			continue;
 		struct wim_response r;
-		if (load_response(response_path, c->d[i].lane, &r))
+		struct wim_response_info info;
+		struct wim_diag rd = { 0 };
+		int re = wim_response_read_file(response_path, c->d[i].lane, &r, &info, &rd);
+		if (re) {
+			char buf[700];
+			fprintf(stderr, "joint_model_fit: %s\n",
+				re == -ENOENT ? "no such lane in the response file"
+					      : wim_diag_format(&rd, buf, sizeof(buf)));
 			return 1;
+		}
 		static size_t a0[MAX_AXLES], a1[MAX_AXLES];
 		int na = find_axles(&c->d[i], a0, a1);
 		printf("lane %d, the response of %s (%d modes):\n", c->d[i].lane, response_path, r.n_modes);

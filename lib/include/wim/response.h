@@ -9,8 +9,8 @@
  * lamella loads from the bearing forces over a window, by a regularised stationary
  * deconvolution per frequency bin (FFTW), for given places of the tyres: what the load
  * centroid's passages need at motorway speeds, where moving averages span the crossing.
- * Pure: no I/O (the response file's lines are parsed and formatted here, read and written by
- * the tools); wim_deconv_run allocates nothing. */
+ * Pure but for reading a response file (wim_response_read_file, as the configuration reads its
+ * site file); wim_deconv_run allocates nothing. */
 #ifndef WIM_RESPONSE_H
 #define WIM_RESPONSE_H
 
@@ -104,6 +104,11 @@ char *wim_response_to_json(const struct wim_response *r, const struct wim_respon
  * message for a line that is not a consistent wim-response/1 model. */
 int wim_response_from_json(const char *line, size_t len, struct wim_response *r,
 			   struct wim_response_info *info, struct wim_diag *d);
+
+/* The line of lane in a response file, parsed into r (free with wim_response_free); -ENOENT
+ * (no message) if the file has none for it, another error with file:line:column. */
+int wim_response_read_file(const char *path, int lane, struct wim_response *r, struct wim_response_info *info,
+			   struct wim_diag *d);
 
 /* ---- the inverse ---- */
 
