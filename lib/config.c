@@ -301,6 +301,8 @@ void wim_config_defaults(struct wim_config *c)
 	p->level_speed_max_kmh = 70.0;
 	p->level_blend_max_kmh = 100.0;
 	p->level_fit_min_kmh = 55.0;
+	p->deconv_min_kmh = 90.0;
+	p->deconv_fmax_hz = 800.0;
 
 	classification_defaults(&c->classification);
 	limits_defaults(&c->limits);
@@ -732,6 +734,8 @@ static void parse_processing(struct parse *ps, const struct wim_ynode *n, struct
 	p->level_blend_max_kmh =
 		wim_y_num(y, n, "level_blend_max_kmh", false, p->level_blend_max_kmh, 0, 300);
 	p->level_fit_min_kmh = wim_y_num(y, n, "level_fit_min_kmh", false, p->level_fit_min_kmh, 0, 300);
+	p->deconv_min_kmh = wim_y_num(y, n, "deconv_min_kmh", false, p->deconv_min_kmh, 0, 300);
+	p->deconv_fmax_hz = wim_y_num(y, n, "deconv_fmax_hz", false, p->deconv_fmax_hz, 100, 100000);
 	wim_y_check_unused(y, n);
 }
 
@@ -1169,6 +1173,7 @@ static void parse_root(struct parse *ps, const struct wim_ynode *root, struct wi
 	ps->pos->root = at(root);
 	ps->pos->site_file = key_at(root, "site_file");
 	read_path(ps, root, "site_file", false, !ps->site_optional, c->site_file, sizeof(c->site_file));
+	read_path(ps, root, "response_file", false, true, c->response_file, sizeof(c->response_file));
 	parse_station(ps, wim_y_map(y, root, "station", true), &c->station);
 	const struct wim_ynode *lanes = wim_y_seq(y, root, "lanes", true);
 	if (lanes && !y->err && lanes->n == 0)

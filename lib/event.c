@@ -822,6 +822,121 @@ static double level_fit_speed(const struct pl_lane *l, const struct centroid *ce
 	return level_fit(l, y + w0, s + w0, w1 - w0, cen->peak, v0, t0 - w0, work);
 }
 
+/* The lamella loads deconvolved from the bearings over the lane's window around sample kc, for
+ * two tyres with equal halves at the axle's place ± half a track across the segment (s units):
+ * the misfit of the bearings over [lo, hi) (window samples) when p is NULL, else the loads into
+ * the lane's dc_p. */
+static double deconv_try(struct pl_lane *l, double s_c, double half_s, int lo, int hi, bool loads)
+{
+	double mom[WIM_MAX_LAMELLAE][WIM_RESP_POWERS] = { { 0 } }, side_s[2] = { s_c - half_s, s_c + half_s };
+	int n_on = 0;
+	for (int side = 0; side < 2; side++)
+		n_on += fabs(side_s[side]) <= 0.5;
+	for (int side = 0; side < 2 && n_on; side++) {
+		if (!(fabs(side_s[side]) <= 0.5))
+			continue;
+		double sk = 1;
+		for (int e = 0; e < WIM_RESP_POWERS; e++, sk *= side_s[side])
+			for (int j = 0; j < l->resp.n_lamellae; j++)
+				mom[j][e] += sk / n_on;
+	}
+	if (!n_on) /* the axle is not on this segment: the middle stands in */
+		for (int j = 0; j < l->resp.n_lamellae; j++)
+			mom[j][0] = 1;
+	wim_deconv_solve(l->dc, (const double(*)[WIM_RESP_POWERS])mom, loads ? l->dc_p : NULL, NULL);
+	return loads ? 0 : wim_deconv_misfit(l->dc, lo, hi);
+}
+
+#define DECONV_HALF_MIN_M 0.75 /* the half-tracks searched: 1.5-2.2 m tracks */
+#define DECONV_HALF_MAX_M 1.10
+#define DECONV_HALF_TOL_M 0.01
+#define DECONV_TAIL_S 0.05 /* the misfit is taken over the crossing and this long after it */
+#define DECONV_EDGE 8 /* samples the crossing must stay clear of the window's edges */
+#define DECONV_SD_REL 0.004 /* the deconvolved centroid's expected scatter (bench: rms 0.5 %) */
+
+/* The load centroid's speed from the lamella loads deconvolved from the bearings (the lane's
+ * response, wim/response.h): the window of dc_n samples centred on the axle's centre kc (or
+ * ending at the newest sample), the tyres at the bars' place s_c ± the half-track whose loads
+ * explain the bearings best over the crossing [klo, khi) (golden-section search), then the
+ * centroid Σ x_j p_j / Σ p_j along the direction of travel and its passages of ∓pitch/2 (the
+ * gap centres of the middle lamella's pitch), pitch / v apart. As level_speed's centroid the
+ * tyre force cancels in it, but nothing needs smoothing: the joint's ringing is in the model.
+ * Returns m/s, 0 where the window does not fit the ring or a passage is missing. */
+static double deconv_speed(struct pl_lane *l, int64_t kc, int64_t klo, int64_t khi, double y_seg_m,
+			   double pitch)
+{
+	const struct wim_joint_geometry *g = &l->cfg->geom;
+	int n = l->dc_n, no = l->n_bearings, nl = l->resp.n_lamellae;
+	if (!l->dc || l->rate_hz != (uint32_t)lround(l->resp.rate_hz))
+		return 0;
+	int64_t start = kc - n / 2, oldest = l->k - (int64_t)l->ring_n + 1;
+	if (start + n > l->k)
+		start = l->k - n;
+	if (start < oldest || klo < start + DECONV_EDGE || khi > start + n - DECONV_EDGE)
+		return 0;
+	for (int i = 0; i < n; i++) {
+		const float *c = l->cond + pl_ring_pos(l, start + i) * (size_t)l->n_slots;
+		for (int o = 0; o < no; o++)
+			l->dc_y[(size_t)o * n + i] = c[o];
+	}
+	wim_deconv_set_outputs(l->dc, l->dc_y);
+	double L = g->segment_length_m, s_c = y_seg_m / L - 0.5;
+	int lo = (int)(klo - start), hi = (int)(khi - start) + (int)(DECONV_TAIL_S * l->rate_hz);
+	hi = hi < n ? hi : n;
+	const double gr = 0.5 * (sqrt(5.0) - 1);
+	double a = DECONV_HALF_MIN_M, b = DECONV_HALF_MAX_M, x1 = b - gr * (b - a), x2 = a + gr * (b - a);
+	double f1 = deconv_try(l, s_c, x1 / L, lo, hi, false), f2 = deconv_try(l, s_c, x2 / L, lo, hi, false);
+	while (b - a > DECONV_HALF_TOL_M) {
+		if (f1 < f2) {
+			b = x2;
+			x2 = x1;
+			f2 = f1;
+			x1 = b - gr * (b - a);
+			f1 = deconv_try(l, s_c, x1 / L, lo, hi, false);
+		} else {
+			a = x1;
+			x1 = x2;
+			f1 = f2;
+			x2 = a + gr * (b - a);
+			f2 = deconv_try(l, s_c, x2 / L, lo, hi, false);
+		}
+	}
+	deconv_try(l, s_c, (f1 < f2 ? x1 : x2) / L, lo, hi, true);
+	/* the centroid along the direction of travel where the loads are above LEVEL_S_MIN_REL of
+	 * their peak over the crossing, and its first rising passages of -pitch/2 and +pitch/2 */
+	int c0 = (int)(klo - start), c1 = (int)(khi - start);
+	double peak = 0;
+	for (int i = c0; i < c1; i++) {
+		double t = 0;
+		for (int j = 0; j < nl; j++)
+			t += l->dc_p[(size_t)j * n + i];
+		peak = fmax(peak, t);
+	}
+	if (!(peak > 0))
+		return 0;
+	double t_pass[2] = { -1, -1 }, xp = NAN;
+	int want = 0;
+	for (int i = c0; i < c1 && want < 2; i++) {
+		double t = 0, m = 0;
+		for (int j = 0; j < nl; j++) {
+			double pj = l->dc_p[(size_t)j * n + i];
+			t += pj;
+			m += pj * g->direction * (j - 0.5 * (nl - 1)) * pitch;
+		}
+		if (!(t > LEVEL_S_MIN_REL * peak)) {
+			xp = NAN;
+			continue;
+		}
+		double x = m / t, lev = (want - 0.5) * pitch;
+		if (!isnan(xp) && xp < lev && x >= lev)
+			t_pass[want++] = i - 1 + (lev - xp) / (x - xp);
+		xp = x;
+	}
+	if (want < 2 || !(t_pass[1] > t_pass[0]))
+		return 0;
+	return pitch / ((t_pass[1] - t_pass[0]) * l->dt);
+}
+
 /* the moments' speed (m/s) from a window's corrected integrals A and first moments M of the
  * front and rear sums (signals 0 and 1): K over the rear's first-moment time less the front's, 0
  * where that is not positive */
@@ -1280,9 +1395,30 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 			v = vl;
 			ax.level_speed = true;
 		}
+		/* lateral centroid by moment equilibrium over the bars */
+		double sb = 0, syb = 0;
+		for (int b = 0; b < nb; b++) {
+			sb += A[2 + b];
+			syb += A[2 + b] * g->bar_y_m[b];
+		}
+		double yc = sb > 0 ? syb / sb : 0.5 * g->segment_length_m;
+		/* from deconv_min_kmh on, with the lane's response: the centroid of the lamella loads
+		 * deconvolved from the bearings (deconv_speed), where it agrees with the moments */
+		bool deconv = false;
+		if (l->dc && !borrowed && !hopping && pc->deconv_min_kmh > 0 &&
+		    v_mom * 3.6 >= pc->deconv_min_kmh) {
+			double vd = deconv_speed(l, k0 + (int64_t)lround(tc / l->dt), k0 + hu[a].lo,
+						 k0 + hu[a].hi, yc, pitch);
+			if (vd > 0 && fabs(vd / v_mom - 1) < LEVEL_TOL_REL) {
+				v = vd;
+				ax.level_speed = deconv = true;
+			}
+		}
 		ax.force_var = force_variation(ss, n, tc / l->dt, v, wt_m, l->dt);
 		if (ax.level_speed) {
-			ax.speed_sd_rel = fitted ? level_fit_sd_rel(v * 3.6) : level_sd_rel(v * 3.6);
+			ax.speed_sd_rel = deconv   ? DECONV_SD_REL
+					  : fitted ? level_fit_sd_rel(v * 3.6)
+						   : level_sd_rel(v * 3.6);
 		} else {
 			v *= wim_speed_factor(&lc->cal, v * 3.6);
 			/* uncalibrated, a scale; an implausible speed (flagged below) must not make the
@@ -1414,13 +1550,6 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 		ax.b_eff_m = pc->method == WIM_METHOD_AREA ? b_eff : 0;
 		ax.cal_at_speed = wim_calibration_factor(&lc->cal, ax.speed_kmh);
 		ax.load_kn = w_method * ax.cal_at_speed;
-		/* lateral centroid by moment equilibrium over the bars */
-		double sb = 0, syb = 0;
-		for (int b = 0; b < nb; b++) {
-			sb += A[2 + b];
-			syb += A[2 + b] * g->bar_y_m[b];
-		}
-		double yc = sb > 0 ? syb / sb : 0.5 * g->segment_length_m;
 		ax.y_road_m = g->segment_y0_m + yc;
 		ax.left_kn = ax.right_kn = 0.5 * ax.load_kn;
 		double u_rel = lc->cal.residual_rel > 0 ? lc->cal.residual_rel : 0.05;

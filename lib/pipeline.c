@@ -31,12 +31,50 @@ void wim_pipeline_free(struct wim_pipeline *p)
 		free(p->lanes[l].cond);
 		free(p->lanes[l].raw);
 		free(p->lanes[l].bad);
+		wim_deconv_free(p->lanes[l].dc);
+		wim_response_free(&p->lanes[l].resp);
+		free(p->lanes[l].dc_y);
+		free(p->lanes[l].dc_p);
 	}
 	for (int i = 0; i < p->n_snips; i++)
 		free(p->snips[i].buf);
 	free(p->snips);
 	free(p->work);
 	free(p);
+}
+
+/* The lane's line of the response file and its inverse; a lane the file does not name keeps
+ * the other speed estimates. A model that does not fit the lane's joint is refused. */
+static int lane_response(struct wim_pipeline *p, struct pl_lane *l, struct wim_diag *diag)
+{
+	const struct wim_config *cfg = p->cfg;
+	const struct wim_joint_geometry *g = &l->cfg->geom;
+	struct wim_response_info info;
+	int e = wim_response_read_file(cfg->response_file, l->lane, &l->resp, &info, diag);
+	if (e == -ENOENT)
+		return 0;
+	if (e)
+		return e;
+	if (l->resp.n_out != l->n_bearings || l->resp.n_lamellae != g->n_lamellae ||
+	    fabs(info.segment_length_m - g->segment_length_m) > 1e-3)
+		return wim_diag_set(
+			diag, -EINVAL, cfg->response_file, 0, 0,
+			"lane %d: the response is of %d bearings, %d lamellae and a %.3f m segment, "
+			"the lane has %d, %d and %.3f m",
+			l->lane, l->resp.n_out, l->resp.n_lamellae, info.segment_length_m, l->n_bearings,
+			g->n_lamellae, g->segment_length_m);
+	int n = 256;
+	while (n < PL_DECONV_WINDOW_S * l->resp.rate_hz && n < 65536)
+		n *= 2;
+	l->dc_n = n;
+	l->dc_y = malloc(sizeof(double) * (size_t)n * l->n_bearings);
+	l->dc_p = malloc(sizeof(double) * (size_t)n * g->n_lamellae);
+	if (!l->dc_y || !l->dc_p)
+		return -ENOMEM;
+	if ((e = wim_deconv_create(&l->resp, n, PL_DECONV_LAMBDA, cfg->processing.deconv_fmax_hz, &l->dc)))
+		return wim_diag_set(diag, e, cfg->response_file, 0, 0, "lane %d: the response's inverse: %s",
+				    l->lane, wim_strerror(e));
+	return 0;
 }
 
 int wim_pipeline_create(const struct wim_config *cfg, const struct wim_pipeline_sink *sink,
@@ -141,6 +179,9 @@ int wim_pipeline_create(const struct wim_config *cfg, const struct wim_pipeline_
 					     l->lane, s / 2 + 1, s % 2 ? "rear" : "front");
 				goto fail;
 			}
+		if (cfg->response_file[0] && (e = lane_response(p, l, diag)))
+			goto fail;
+		e = -EINVAL;
 	}
 	*ret = p;
 	return 0;

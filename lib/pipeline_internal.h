@@ -5,6 +5,7 @@
 #define WIM_PIPELINE_INTERNAL_H
 
 #include "wim/pipeline.h"
+#include "wim/response.h"
 
 #define PL_MAX_SLOTS (2 * WIM_MAX_BARS + 1) /* bearings then the gap sensor */
 #define PL_RING_S 0.5 /* history kept per lane beyond the longest event */
@@ -20,6 +21,8 @@
 #define PL_ZERO_CLIP2 64.0 /* idle deviations beyond 8 sigma are clipped in the zero tracking */
 #define PL_ZERO_SD_MIN2 (0.005 * 0.005) /* kN^2: the noise floor of that sigma */
 #define PL_FAULT_HOLD_S 1.0 /* clean data a faulty channel must give before it counts as ok again */
+#define PL_DECONV_WINDOW_S 0.4 /* the deconvolution's window: the next power of two of samples */
+#define PL_DECONV_LAMBDA 0.1 /* its regularisation on the loads' second differences */
 
 struct pl_channel {
 	int cfg_index;
@@ -146,6 +149,12 @@ struct pl_lane {
 	/* steer-axle drift tracking: recent steer loads of loaded articulated trucks */
 	double steer_hist[64];
 	int n_steer;
+	/* the joint's response (the configuration's response_file) and its inverse, with their
+	 * buffers: the bearings over a window and the lamella loads (event.c, deconv_speed) */
+	struct wim_response resp;
+	struct wim_deconv *dc;
+	int dc_n;
+	double *dc_y, *dc_p;
 };
 
 struct pl_vehicle_open {

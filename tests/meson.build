@@ -137,8 +137,8 @@ test('calibrate', find_program('integration/test_calibrate.sh'),
   depends : [wim_sim, wim_calibrate, wim_process], suite : 'integration', timeout : 300)
 test('calibrate-response', find_program('integration/test_response.sh'),
   args : [wim_sim.full_path(), wim_calibrate.full_path(), joint_model_fit.full_path(),
-    meson.project_source_root()],
-  depends : [wim_sim, wim_calibrate, joint_model_fit], suite : 'integration', timeout : 300)
+    wim_process.full_path(), meson.project_source_root()],
+  depends : [wim_sim, wim_calibrate, joint_model_fit, wim_process], suite : 'integration', timeout : 300)
 # golden outputs of the correction stage and wim-process's handling of bad input
 test('golden', find_program('golden/check.sh'),
   args : [wim_sim.full_path(), wim_process.full_path(), meson.project_source_root()],

@@ -7,13 +7,17 @@
 # product's wim_deconv in joint_model_fit --response), puts the load centroid's speed within
 # 1 % of the exact centroid's for most of them (an accuracy regression: 55 of 61 with the
 # tyres' places from the truth, 52 with the axle's place from the bars and the track by the
-# misfit, on 2026-12-25); bad input exits 1 with a message, usage errors 2.
-# Usage: test_response.sh WIM_SIM WIM_CALIBRATE JOINT_MODEL_FIT SOURCE_ROOT
+# misfit, on 2026-12-25); and through wim-process with the configuration's response_file the
+# vehicles above 90 km/h on 150 s of class B traffic are within 1 % of their speed for 85 % or
+# more (93.3 % when written), 30 points above the same without it (uncalibrated, 20.0 %); bad
+# input exits 1 with a message, usage errors 2.
+# Usage: test_response.sh WIM_SIM WIM_CALIBRATE JOINT_MODEL_FIT WIM_PROCESS SOURCE_ROOT
 set -euo pipefail
 sim=$1
 cal=$2
 jmf=$3
-src=$4
+proc=$4
+src=$5
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
@@ -102,4 +106,28 @@ PY
 }
 check_deconv 0.82
 check_deconv 0.75 --inv-places 3 --bars-place
+
+# the correction stage with the response (the configuration's response_file): the vehicles
+# above 90 km/h take the deconvolved centroid's speed
+"$sim" traffic "$src/config/scenarios/bench-class-b.yaml" --duration 150 -o "$tmp/b.wcap" -t "$tmp/b.truth.jsonl"
+{ cat "$cfg"; echo "response_file: $tmp/response.jsonl"; } >"$tmp/resp.yaml"
+"$proc" "$tmp/b.wcap" --config "$tmp/resp.yaml" -o "$tmp/b-resp.jsonl" --quiet
+"$proc" "$tmp/b.wcap" --config "$cfg" -o "$tmp/b-plain.jsonl" --quiet
+python3 "$src/tests/bench/speed_errors.py" --min-kmh 90 "$tmp/b.truth.jsonl" "$tmp/b-resp.jsonl" >"$tmp/se-resp.txt"
+python3 "$src/tests/bench/speed_errors.py" --min-kmh 90 "$tmp/b.truth.jsonl" "$tmp/b-plain.jsonl" >"$tmp/se-plain.txt"
+within() { awk '$1 == "all" { sub("%", "", $5); print $5 }' "$1"; }
+w_resp=$(within "$tmp/se-resp.txt")
+w_plain=$(within "$tmp/se-plain.txt")
+echo "vehicles above 90 km/h within 1 %: $w_resp % with the response, $w_plain % without"
+awk -v a="$w_resp" -v b="$w_plain" 'BEGIN { exit !(a >= 85 && a > b + 30) }' ||
+	fail "with the response $w_resp %, without $w_plain %"
+# a lane the response does not fit, a broken line, a missing file: refused with a message
+sed 's/"segment_length_m":[0-9.e+-]*/"segment_length_m":9.9/' "$tmp/response.jsonl" >"$tmp/bad-resp.jsonl"
+{ cat "$cfg"; echo "response_file: $tmp/bad-resp.jsonl"; } >"$tmp/bad.yaml"
+expect_rc 1 "bad-resp.jsonl.*9.900 m segment" "$proc" "$tmp/b.wcap" --config "$tmp/bad.yaml" -o "$tmp/x.jsonl"
+head -c 100 "$tmp/response.jsonl" >"$tmp/cut-resp.jsonl"
+{ cat "$cfg"; echo "response_file: $tmp/cut-resp.jsonl"; } >"$tmp/cut.yaml"
+expect_rc 1 "cut-resp.jsonl:1:" "$proc" "$tmp/b.wcap" --config "$tmp/cut.yaml" -o "$tmp/x.jsonl"
+{ cat "$cfg"; echo "response_file: $tmp/none.jsonl"; } >"$tmp/none.yaml"
+expect_rc 1 "none.jsonl" "$proc" "$tmp/b.wcap" --config "$tmp/none.yaml" -o "$tmp/x.jsonl"
 echo "response: ok"

@@ -134,6 +134,11 @@ struct wim_processing_cfg {
 	 * smoothing rather than read off its passages; in the blend zone only for axles of 12 kN or
 	 * more; at or above level_blend_max_kmh: never */
 	double level_fit_min_kmh;
+	/* with the configuration's response_file: from this speed (the moments') on, the axle's
+	 * speed is the load centroid's of the lamella loads deconvolved from the bearings (event.c);
+	 * 0: never */
+	double deconv_min_kmh;
+	double deconv_fmax_hz; /* the loads solved up to this frequency */
 };
 
 /* ---- classification ---- */
@@ -258,6 +263,9 @@ struct wim_config {
 	/* the site file (identified modes and calibration per lane, written by wim-calibrate),
 	 * resolved against the configuration's directory; "" when there is none */
 	char site_file[WIM_CFG_PATH_LEN];
+	/* the joint's response per lane (wim-calibrate response, wim/response.h), resolved against
+	 * the configuration's directory; "" when there is none */
+	char response_file[WIM_CFG_PATH_LEN];
 	struct wim_station_cfg station;
 	int n_lanes;
 	struct wim_lane_cfg lanes[WIM_MAX_LANES];
