@@ -695,8 +695,12 @@ def cmd_doc(a):
     w("- Traffic: two lanes, every type at speeds uniform over 5–130 km/h, lateral offsets with a 0.25 m "
       "standard deviation, 2 % of the vehicles straddling the two lane segments, no braking.\n")
     w("- Station: `config/bench.yaml` (the rig's two lane segments, as in `config/demo.yaml`), with "
-      "`processing: method:` set per method and `site_file:` pointing at that method's site file.\n")
-    w("- Site set-up: `wim-sim hits` → `wim-calibrate joint` (the modes of each lane segment, once); per "
+      "`processing: method:` set per method, `site_file:` pointing at that method's site file and "
+      "`response_file:` at the joint's response.\n")
+    w("- Site set-up: `wim-sim hits` → `wim-calibrate joint` (the modes of each lane segment, once); "
+      "`wim-sim hits config/scenarios/hammer.yaml` (a hammer campaign, 120 hits per lane, with the "
+      "hammer's log) → `wim-calibrate response` (each lane segment's response: the axles from 90 km/h "
+      "take the speed of the load centroid deconvolved from the bearings, docs/correction.md; once); per "
       "method `wim-sim reference --loads` (`config/scenarios/reference.yaml`: two reference trucks, each "
       "loaded and at a part load, at 5, 10, 30, 50, 70, 90, 110 and 130 km/h, five passes each, both lanes, "
       "class A road) → `wim-calibrate reference` (load factor over speed, speed factor, heavy-vehicle "
