@@ -15,6 +15,11 @@ station:
 # site; they override the lanes' own below. Must exist if given; default: none.
 # site_file: site.yaml
 
+# The joint's response per lane, from a hammer campaign (wim-calibrate response): with it the
+# axles from processing.deconv_min_kmh on take the speed of the load centroid deconvolved from
+# the bearings. Must exist if given; default: none.
+# response_file: response.jsonl
+
 # One entry per lane segment of the joint (1..8 lanes). Required.
 lanes:
   - lane: 1                    # required, 1..8, unique; the slow lane
@@ -104,6 +109,9 @@ processing:
   ghost_max_kn: 3.0            # a lone axle lighter than this is a ghost suspect, 0..100 kN
   level_speed_max_kmh: 70      # slower axles: speed from the load centroid's passage, 0..300 km/h (0: off)
   level_blend_max_kmh: 100     # up to here: the centroid's and the moments' speeds together (>= the above)
+  level_fit_min_kmh: 55        # from here the centroid is fitted, 0..300 km/h
+  deconv_min_kmh: 90           # with response_file: from here the deconvolved centroid, 0..300 km/h (0: off)
+  deconv_fmax_hz: 800          # the deconvolution's loads solved up to here, 100..100000 Hz
 
 # Classification rule tables. The defaults (TLS 8+1 with its TLS 5+1 groups, FHWA 13; listed
 # in docs/configuration.md) suit European motorway traffic; a table given here replaces the
