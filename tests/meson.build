@@ -135,10 +135,12 @@ test('calibrate', find_program('integration/test_calibrate.sh'),
   args : [wim_sim.full_path(), wim_calibrate.full_path(), wim_process.full_path(),
     meson.project_source_root()],
   depends : [wim_sim, wim_calibrate, wim_process], suite : 'integration', timeout : 300)
+# also in 'regression', so that the sanitizer build runs the response's path end to end
 test('calibrate-response', find_program('integration/test_response.sh'),
   args : [wim_sim.full_path(), wim_calibrate.full_path(), joint_model_fit.full_path(),
     wim_process.full_path(), meson.project_source_root()],
-  depends : [wim_sim, wim_calibrate, joint_model_fit, wim_process], suite : 'integration', timeout : 300)
+  depends : [wim_sim, wim_calibrate, joint_model_fit, wim_process],
+  suite : ['integration', 'regression'], timeout : 600)
 # golden outputs of the correction stage and wim-process's handling of bad input
 test('golden', find_program('golden/check.sh'),
   args : [wim_sim.full_path(), wim_process.full_path(), meson.project_source_root()],

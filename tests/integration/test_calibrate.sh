@@ -13,22 +13,11 @@ proc=$3
 src=$4
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+. "$(dirname "$0")/common.sh" # fail, expect_rc
 
 # the station's configuration: the demo's lanes, and the site file next to it
 sed -n '1,/^sources:/p' "$src/config/demo.yaml" | grep -v '^sources:' >"$tmp/wimd.yaml"
 echo "site_file: site.yaml" >>"$tmp/wimd.yaml"
-
-expect_rc() { # expect_rc RC PATTERN COMMAND...: exit code and a message on stderr
-	local want=$1 pattern=$2
-	shift 2
-	set +e
-	"$@" >"$tmp/out" 2>"$tmp/err"
-	local rc=$?
-	set -e
-	[ $rc -eq "$want" ] || fail "'$*' exited $rc, want $want: $(cat "$tmp/err")"
-	grep -Eq "$pattern" "$tmp/err" || fail "'$*': no '$pattern' in: $(cat "$tmp/err")"
-}
 
 # usage errors: exit 2 with the usage
 expect_rc 2 usage "$cal"

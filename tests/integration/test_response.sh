@@ -20,18 +20,7 @@ proc=$4
 src=$5
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
-
-expect_rc() { # expect_rc RC PATTERN COMMAND...: exit code and a message on stderr
-	local want=$1 pattern=$2
-	shift 2
-	set +e
-	"$@" >"$tmp/out" 2>"$tmp/err"
-	local rc=$?
-	set -e
-	[ $rc -eq "$want" ] || fail "'$*' exited $rc, want $want: $(cat "$tmp/err")"
-	grep -Eq "$pattern" "$tmp/err" || fail "'$*': no '$pattern' in: $(cat "$tmp/err")"
-}
+. "$(dirname "$0")/common.sh" # fail, expect_rc
 
 cfg=$src/config/bench.yaml
 "$sim" hits "$src/config/scenarios/hammer.yaml" --duration 450 -o "$tmp/hammer.wcap"

@@ -197,6 +197,19 @@ static void passage_loads(double *p, int n, int c0, double v_mps, double load_n)
 		}
 }
 
+/* the estimated loads' rms error over the axle's crossing (the window's middle), relative */
+static double crossing_error(const double *est, const double *p, int n)
+{
+	double se = 0, sp = 0;
+	for (int j = 0; j < 3; j++)
+		for (int i = n / 2 - 200; i < n / 2 + 200; i++) {
+			double e = est[(size_t)j * n + i] - p[(size_t)j * n + i];
+			se += e * e;
+			sp += p[(size_t)j * n + i] * p[(size_t)j * n + i];
+		}
+	return sqrt(se / sp);
+}
+
 static void deconv_recovers_loads(void **state)
 {
 	struct wim_response r;
@@ -240,15 +253,7 @@ static void deconv_recovers_loads(void **state)
 						pass ? yn : y, est, &misfit),
 				 0);
 		misfits[pass] = misfit;
-		/* over the axle's crossing (the window's middle) */
-		double se = 0, sp = 0;
-		for (int j = 0; j < 3; j++)
-			for (int i = n / 2 - 200; i < n / 2 + 200; i++) {
-				double e = est[(size_t)j * n + i] - p[(size_t)j * n + i];
-				se += e * e;
-				sp += p[(size_t)j * n + i] * p[(size_t)j * n + i];
-			}
-		rel[pass] = sqrt(se / sp);
+		rel[pass] = crossing_error(est, p, n);
 	}
 	fprintf(stderr,
 		"deconvolution, loads over the crossing within (rms): %.2e exact, %.2e with 20 N noise and "
@@ -291,15 +296,9 @@ static void deconv_recovers_loads(void **state)
 	assert_int_equal(wim_deconv_create(&r, n, 0.1, -1, &dlow), -EINVAL);
 	assert_int_equal(wim_deconv_create(&r, n, 0.1, 800, &dlow), 0);
 	assert_int_equal(wim_deconv_run(dlow, (const double(*)[WIM_RESP_POWERS])mom, yn, est, NULL), 0);
-	double se = 0, sp = 0;
-	for (int j = 0; j < 3; j++)
-		for (int i = n / 2 - 200; i < n / 2 + 200; i++) {
-			double e = est[(size_t)j * n + i] - p[(size_t)j * n + i];
-			se += e * e;
-			sp += p[(size_t)j * n + i] * p[(size_t)j * n + i];
-		}
-	fprintf(stderr, "deconvolution up to 800 Hz: loads over the crossing within %.2e\n", sqrt(se / sp));
-	assert_true(sqrt(se / sp) < 0.01);
+	double rel_low = crossing_error(est, p, n);
+	fprintf(stderr, "deconvolution up to 800 Hz: loads over the crossing within %.2e\n", rel_low);
+	assert_true(rel_low < 0.01);
 	wim_deconv_free(dlow);
 	wim_deconv_free(d0);
 	free(yn);
