@@ -1403,10 +1403,12 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 		}
 		double yc = sb > 0 ? syb / sb : 0.5 * g->segment_length_m;
 		/* from deconv_min_kmh on, with the lane's response: the centroid of the lamella loads
-		 * deconvolved from the bearings (deconv_speed), where it agrees with the moments */
+		 * deconvolved from the bearings (deconv_speed), where it agrees with the moments; not
+		 * with a faulty or missing bearing sample in the event (the model needs all six) */
 		bool deconv = false;
 		if (l->dc && !borrowed && !hopping && pc->deconv_min_kmh > 0 &&
-		    v_mom * 3.6 >= pc->deconv_min_kmh) {
+		    v_mom * 3.6 >= pc->deconv_min_kmh &&
+		    !(ax.flags & (WIM_FLAG_SENSOR_FAULT | WIM_FLAG_DATA_GAP))) {
 			double vd = deconv_speed(l, k0 + (int64_t)lround(tc / l->dt), k0 + hu[a].lo,
 						 k0 + hu[a].hi, yc, pitch);
 			if (vd > 0 && fabs(vd / v_mom - 1) < LEVEL_TOL_REL) {
