@@ -822,31 +822,6 @@ static double level_fit_speed(const struct pl_lane *l, const struct centroid *ce
 	return level_fit(l, y + w0, s + w0, w1 - w0, cen->peak, v0, t0 - w0, work);
 }
 
-/* The lamella loads deconvolved from the bearings over the lane's window around sample kc, for
- * two tyres with equal halves at the axle's place ± half a track across the segment (s units):
- * the misfit of the bearings over [lo, hi) (window samples) when p is NULL, else the loads into
- * the lane's dc_p. */
-static double deconv_try(struct pl_lane *l, double s_c, double half_s, int lo, int hi, bool loads)
-{
-	double mom[WIM_MAX_LAMELLAE][WIM_RESP_POWERS] = { { 0 } }, side_s[2] = { s_c - half_s, s_c + half_s };
-	int n_on = 0;
-	for (int side = 0; side < 2; side++)
-		n_on += fabs(side_s[side]) <= 0.5;
-	for (int side = 0; side < 2 && n_on; side++) {
-		if (!(fabs(side_s[side]) <= 0.5))
-			continue;
-		double sk = 1;
-		for (int e = 0; e < WIM_RESP_POWERS; e++, sk *= side_s[side])
-			for (int j = 0; j < l->resp.n_lamellae; j++)
-				mom[j][e] += sk / n_on;
-	}
-	if (!n_on) /* the axle is not on this segment: the middle stands in */
-		for (int j = 0; j < l->resp.n_lamellae; j++)
-			mom[j][0] = 1;
-	wim_deconv_solve(l->dc, (const double(*)[WIM_RESP_POWERS])mom, loads ? l->dc_p : NULL, NULL);
-	return loads ? 0 : wim_deconv_misfit(l->dc, lo, hi);
-}
-
 #define DECONV_HALF_MIN_M 0.75 /* the half-tracks searched: 1.5-2.2 m tracks */
 #define DECONV_HALF_MAX_M 1.10
 #define DECONV_HALF_TOL_M 0.01
@@ -883,25 +858,8 @@ static double deconv_speed(struct pl_lane *l, int64_t kc, int64_t klo, int64_t k
 	double L = g->segment_length_m, s_c = y_seg_m / L - 0.5;
 	int lo = (int)(klo - start), hi = (int)(khi - start) + (int)(DECONV_TAIL_S * l->rate_hz);
 	hi = hi < n ? hi : n;
-	const double gr = 0.5 * (sqrt(5.0) - 1);
-	double a = DECONV_HALF_MIN_M, b = DECONV_HALF_MAX_M, x1 = b - gr * (b - a), x2 = a + gr * (b - a);
-	double f1 = deconv_try(l, s_c, x1 / L, lo, hi, false), f2 = deconv_try(l, s_c, x2 / L, lo, hi, false);
-	while (b - a > DECONV_HALF_TOL_M) {
-		if (f1 < f2) {
-			b = x2;
-			x2 = x1;
-			f2 = f1;
-			x1 = b - gr * (b - a);
-			f1 = deconv_try(l, s_c, x1 / L, lo, hi, false);
-		} else {
-			a = x1;
-			x1 = x2;
-			f1 = f2;
-			x2 = a + gr * (b - a);
-			f2 = deconv_try(l, s_c, x2 / L, lo, hi, false);
-		}
-	}
-	deconv_try(l, s_c, (f1 < f2 ? x1 : x2) / L, lo, hi, true);
+	wim_deconv_track(l->dc, s_c, DECONV_HALF_MIN_M / L, DECONV_HALF_MAX_M / L, DECONV_HALF_TOL_M / L, lo,
+			 hi, l->dc_p);
 	/* the centroid along the direction of travel where the loads are above LEVEL_S_MIN_REL of
 	 * their peak over the crossing, and its first rising passages of -pitch/2 and +pitch/2 */
 	int c0 = (int)(klo - start), c1 = (int)(khi - start);

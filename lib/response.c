@@ -630,3 +630,60 @@ double wim_deconv_misfit(struct wim_deconv *d, int i0, int i1)
 	}
 	return e;
 }
+
+int wim_deconv_two_tyres_moments(int n_lamellae, double s_left, double s_right,
+				 double (*mom)[WIM_RESP_POWERS])
+{
+	double side_s[2] = { s_left, s_right };
+	int n_on = 0;
+	memset(mom, 0, sizeof(*mom) * (size_t)n_lamellae);
+	for (int side = 0; side < 2; side++)
+		n_on += fabs(side_s[side]) <= 0.5;
+	for (int side = 0; side < 2 && n_on; side++) {
+		if (!(fabs(side_s[side]) <= 0.5))
+			continue;
+		double sk = 1;
+		for (int e = 0; e < WIM_RESP_POWERS; e++, sk *= side_s[side])
+			for (int j = 0; j < n_lamellae; j++)
+				mom[j][e] += sk / n_on;
+	}
+	if (!n_on) /* the axle is not on this segment: the middle stands in */
+		for (int j = 0; j < n_lamellae; j++)
+			mom[j][0] = 1;
+	return n_on;
+}
+
+/* the misfit over [lo, hi) of the loads for two tyres at s_c ± half_s (p NULL), or those loads */
+static double two_tyres(struct wim_deconv *d, double s_c, double half_s, int lo, int hi, double *p)
+{
+	double mom[WIM_MAX_LAMELLAE][WIM_RESP_POWERS];
+	wim_deconv_two_tyres_moments(d->n_lam, s_c - half_s, s_c + half_s, mom);
+	wim_deconv_solve(d, (const double(*)[WIM_RESP_POWERS])mom, p, NULL);
+	return p ? 0 : wim_deconv_misfit(d, lo, hi);
+}
+
+double wim_deconv_track(struct wim_deconv *d, double s_c, double half_min_s, double half_max_s, double tol_s,
+			int lo, int hi, double *p)
+{
+	const double gr = 0.5 * (sqrt(5.0) - 1);
+	double a = half_min_s, b = half_max_s, x1 = b - gr * (b - a), x2 = a + gr * (b - a);
+	double f1 = two_tyres(d, s_c, x1, lo, hi, NULL), f2 = two_tyres(d, s_c, x2, lo, hi, NULL);
+	while (b - a > tol_s) {
+		if (f1 < f2) {
+			b = x2;
+			x2 = x1;
+			f2 = f1;
+			x1 = b - gr * (b - a);
+			f1 = two_tyres(d, s_c, x1, lo, hi, NULL);
+		} else {
+			a = x1;
+			x1 = x2;
+			f1 = f2;
+			x2 = a + gr * (b - a);
+			f2 = two_tyres(d, s_c, x2, lo, hi, NULL);
+		}
+	}
+	double half = f1 < f2 ? x1 : x2;
+	two_tyres(d, s_c, half, lo, hi, p);
+	return half;
+}

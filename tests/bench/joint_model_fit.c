@@ -42,8 +42,9 @@
  *        [--esprit ORDER] [--esprit-joint ORDER[:ROWS]] [--found-only] [--wiener LAMBDA NOISE_N]
  *        [--wiener-len N] [--wiener-fmax HZ] [--lane N] [--response FILE]
  *        [--bars-place] (--inv-places 3 with --wiener: the half-track by the misfit over the
- *        crossing on a grid, 4: by golden-section search, 5: place and track from the bars'
- *        static shares; --bars-place: the axle's place from the bars, not the truth) */
+ *        crossing on a grid, 4: by the correction stage's golden-section search (wim_deconv_track),
+ *        5: place and track from the bars' static shares; --bars-place: the axle's place from the bars, not
+ * the truth) */
 #include <lapacke.h>
 #include <math.h>
 #include <stdio.h>
@@ -698,28 +699,11 @@ static void wiener4(const struct lane_data *d, const struct wim_response *r, con
 					}
 				}
 			tt.yl = y_best;
-		} else if (inv_places == 4) {
-			const double g = 0.5 * (sqrt(5.0) - 1);
-			double lo = 0.75, hi = 1.10, x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
-			double f1 = try_track(&tt, x1, NULL), f2 = try_track(&tt, x2, NULL);
-			while (hi - lo > 0.01) {
-				if (f1 < f2) {
-					hi = x2;
-					x2 = x1;
-					f2 = f1;
-					x1 = hi - g * (hi - lo);
-					f1 = try_track(&tt, x1, NULL);
-				} else {
-					lo = x1;
-					x1 = x2;
-					f1 = f2;
-					x2 = lo + g * (hi - lo);
-					f2 = try_track(&tt, x2, NULL);
-				}
-			}
-			half = f1 < f2 ? x1 : x2;
 		}
-		try_track(&tt, half, p);
+		if (inv_places == 4) /* the correction stage's own search (a side counts by its place) */
+			wim_deconv_track(dc, yl / seg, 0.75 / seg, 1.10 / seg, 0.01 / seg, tt.lo, tt.hi, p);
+		else
+			try_track(&tt, half, p);
 		clock_gettime(CLOCK_MONOTONIC, &t1);
 		t_run += (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
 		double *qf = calloc((size_t)m, sizeof(double)), *qr = calloc((size_t)m, sizeof(double));

@@ -135,4 +135,15 @@ int wim_deconv_solve(struct wim_deconv *d, const double (*mom)[WIM_RESP_POWERS],
  * loads back in time); NAN before a solve or for a bad range. */
 double wim_deconv_misfit(struct wim_deconv *d, int i0, int i1);
 
+/* The moments of two tyres with equal halves at s_left and s_right (each counted where it is on
+ * the segment, |s| ≤ 1/2; neither: the segment's middle stands in), alike on every lamella;
+ * returns how many are on it. */
+int wim_deconv_two_tyres_moments(int n_lamellae, double s_left, double s_right,
+				 double (*mom)[WIM_RESP_POWERS]);
+/* On the outputs set: the loads p (n_lamellae × n) of two tyres at s_c ± the half-track in
+ * [half_min_s, half_max_s] (s units, to tol_s by golden-section search) whose loads leave the
+ * least misfit over [lo, hi); returns that half-track. */
+double wim_deconv_track(struct wim_deconv *d, double s_c, double half_min_s, double half_max_s, double tol_s,
+			int lo, int hi, double *p);
+
 #endif
