@@ -2,7 +2,8 @@
  * response to inputs agree; least squares on synthetic hammer hits recovers a known model's
  * coefficients (exactly without noise, closely with it) and refuses hits at too few places;
  * the deconvolution recovers the lamella loads of a passage from the bearings through the
- * model, its misfit (over the window and over the crossing) is far larger at wrong places, and
+ * model, its misfit (over the window and over the crossing) is far larger at wrong places, the
+ * track search finds two tyres' half-track, and
  * it refuses windows that are not a power of two; the response file's lines round-trip
  * and broken ones are refused with a message. */
 #include <setjmp.h>
@@ -352,6 +353,51 @@ static void file_round_trip(void **state)
 	wim_response_free(&r);
 }
 
+/* the track search: two tyres with equal halves at s 0.05 ± 0.27 (a 1.9 m track on a 3.5 m
+ * segment); the half-track that explains the bearings best is theirs, and the loads follow */
+static void track_search(void **state)
+{
+	struct wim_response r;
+	known_model(&r, 7);
+	int n = 4096, ni = wim_response_n_in(&r);
+	double mom[WIM_MAX_LAMELLAE][WIM_RESP_POWERS];
+	assert_int_equal(wim_deconv_two_tyres_moments(3, 0.05 - 0.27, 0.05 + 0.27, mom), 2);
+	double *p = malloc(sizeof(double) * 3 * n), *u = calloc((size_t)ni * n, sizeof(double)),
+	       *y = malloc(sizeof(double) * 6 * n), *est = malloc(sizeof(double) * 3 * n);
+	passage_loads(p, n, n / 2, 30, 50e3);
+	for (int j = 0; j < 3; j++)
+		for (int e = 0; e < WIM_RESP_POWERS; e++)
+			for (int i = 0; i < n; i++)
+				u[(size_t)(j * WIM_RESP_POWERS + e) * n + i] =
+					p[(size_t)j * n + i] * mom[j][e];
+	wim_response_apply(&r, u, n, y);
+	struct wim_rng g;
+	wim_rng_seed(&g, 8);
+	for (int i = 0; i < 6 * n; i++)
+		y[i] += 20 * wim_rng_normal(&g);
+	struct wim_deconv *d = NULL;
+	assert_int_equal(wim_deconv_create(&r, n, 0.1, 800, &d), 0);
+	wim_deconv_set_outputs(d, y);
+	double half =
+		wim_deconv_track(d, 0.05, 0.75 / 3.5, 1.10 / 3.5, 0.01 / 3.5, n / 2 - 200, n / 2 + 450, est);
+	fprintf(stderr, "track search: half-track %.4f (true 0.27), loads within %.2e\n", half,
+		crossing_error(est, p, n));
+	assert_true(fabs(half - 0.27) < 0.01);
+	assert_true(crossing_error(est, p, n) < 0.01);
+	/* a tyre beyond the segment's end does not count; none on it: the middle stands in */
+	assert_int_equal(wim_deconv_two_tyres_moments(3, 0.3, 0.7, mom), 1);
+	assert_float_equal(mom[2][1], 0.3, 1e-12);
+	assert_int_equal(wim_deconv_two_tyres_moments(3, 0.6, 0.9, mom), 0);
+	assert_float_equal(mom[0][0], 1, 1e-12);
+	assert_float_equal(mom[0][1], 0, 1e-12);
+	wim_deconv_free(d);
+	free(p);
+	free(u);
+	free(y);
+	free(est);
+	wim_response_free(&r);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -359,6 +405,7 @@ int main(void)
 		cmocka_unit_test(fit_recovers_model),
 		cmocka_unit_test(fit_refuses_too_few_places),
 		cmocka_unit_test(deconv_recovers_loads),
+		cmocka_unit_test(track_search),
 		cmocka_unit_test(file_round_trip),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
