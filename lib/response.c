@@ -417,7 +417,8 @@ struct wim_deconv {
 	fftw_complex *M; /* n_out × nb: the model's outputs for them (the last run's) */
 	fftw_plan fwd, inv;
 	int have_run;
-	int kmax; /* bins solved */
+	int kmax; /* bins solved; above, the loads and the model's outputs are zero */
+	double misfit_high; /* the outputs' energy above kmax (set with them): unexplained by any loads */
 };
 
 int wim_deconv_create(const struct wim_response *r, int n, double lambda, double f_max_hz,
@@ -446,6 +447,10 @@ int wim_deconv_create(const struct wim_response *r, int n, double lambda, double
 	d->P = fftw_malloc(sizeof(fftw_complex) * (size_t)d->nb);
 	d->S = fftw_malloc(sizeof(fftw_complex) * (size_t)r->n_lamellae * d->nb);
 	d->M = fftw_malloc(sizeof(fftw_complex) * (size_t)r->n_out * d->nb);
+	if (d->S && d->M) { /* the bins above kmax stay zero */
+		memset(d->S, 0, sizeof(fftw_complex) * (size_t)r->n_lamellae * d->nb);
+		memset(d->M, 0, sizeof(fftw_complex) * (size_t)r->n_out * d->nb);
+	}
 	if (!d->H || !d->d2 || !d->buf || !d->y || !d->Y || !d->P || !d->S || !d->M) {
 		wim_deconv_free(d);
 		return -ENOMEM;
@@ -507,6 +512,16 @@ void wim_deconv_set_outputs(struct wim_deconv *d, const double *y)
 		memcpy(d->buf, y + (size_t)o * n, sizeof(double) * (size_t)n);
 		fftw_execute_dft_r2c(d->fwd, d->buf, d->Y + (size_t)o * nb);
 	}
+	/* Parseval: the half spectrum's inner bins stand for two */
+	d->misfit_high = 0;
+	for (int k = d->kmax; k < nb; k++) {
+		double e = 0;
+		for (int o = 0; o < d->n_out; o++) {
+			double complex r = d->Y[(size_t)o * nb + k];
+			e += creal(r * conj(r));
+		}
+		d->misfit_high += (2 * k == n ? 1 : 2) * e / n;
+	}
 	d->have_run = 0;
 }
 
@@ -520,22 +535,11 @@ int wim_deconv_run(struct wim_deconv *d, const double (*mom)[WIM_RESP_POWERS], c
 int wim_deconv_solve(struct wim_deconv *d, const double (*mom)[WIM_RESP_POWERS], double *p,
 		     double *ret_misfit)
 {
-	double misfit = 0;
+	double misfit = d->misfit_high;
 	int n = d->n, nb = d->nb, no = d->n_out, nl = d->n_lam, ni = WIM_RESP_POWERS * nl;
 	/* per bin: p = (HᴴH + λ|D₂|² + ε)⁻¹ Hᴴ y, H the outputs' response to each lamella's tyres
 	 * (its five inputs weighted by their moments); Cholesky of the small Hermitian matrix. Above
-	 * kmax the loads are taken as zero and the outputs as unexplained. */
-	for (int k = d->kmax; k < nb; k++) {
-		for (int j = 0; j < nl; j++)
-			d->S[(size_t)j * nb + k] = 0;
-		double e = 0;
-		for (int o = 0; o < no; o++) {
-			d->M[(size_t)o * nb + k] = 0;
-			double complex r = d->Y[(size_t)o * nb + k];
-			e += creal(r * conj(r));
-		}
-		misfit += (k == 0 || 2 * k == n ? 1 : 2) * e / n;
-	}
+	 * kmax the loads are zero and the outputs unexplained (misfit_high). */
 	for (int k = 0; k < d->kmax; k++) {
 		double complex H[WIM_RESP_MAX_OUT][WIM_MAX_LAMELLAE], A[WIM_MAX_LAMELLAE][WIM_MAX_LAMELLAE],
 			b[WIM_MAX_LAMELLAE];
