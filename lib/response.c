@@ -119,15 +119,14 @@ void wim_response_apply(const struct wim_response *r, const double *u, int n, do
 
 /* ---- identification ---- */
 
-#define FIT_MAX_PLACES 64
-
 struct wim_response_fit {
 	struct wim_response model; /* its modes (coef not used) */
 	int n_out, n_lam, per, dim; /* dim: unknowns per lamella and output, 5·per */
 	double *N; /* per lamella the dim × dim normal matrix (the same for every output) */
 	double *rhs; /* per lamella dim × n_out */
-	int *n_places; /* per lamella: distinct places hit (up to FIT_MAX_PLACES counted) */
-	double *places;
+	/* per lamella: the distinct places hit, up to the WIM_RESP_POWERS the solve needs */
+	int n_places[WIM_MAX_LAMELLAE];
+	double places[WIM_MAX_LAMELLAE][WIM_RESP_POWERS];
 	int cap_n;
 	double *phi; /* per × cap_n */
 	double *gram, *cross;
@@ -147,11 +146,9 @@ int wim_response_fit_create(const struct wim_response *r, struct wim_response_fi
 	size_t nn = (size_t)f->dim * f->dim;
 	f->N = calloc(nn * f->n_lam, sizeof(double));
 	f->rhs = calloc((size_t)f->dim * f->n_out * f->n_lam, sizeof(double));
-	f->n_places = calloc((size_t)f->n_lam, sizeof(int));
-	f->places = calloc((size_t)f->n_lam * FIT_MAX_PLACES, sizeof(double));
 	f->gram = malloc(sizeof(double) * (size_t)f->per * f->per);
 	f->cross = malloc(sizeof(double) * (size_t)f->per * f->n_out);
-	if (!f->N || !f->rhs || !f->n_places || !f->places || !f->gram || !f->cross) {
+	if (!f->N || !f->rhs || !f->gram || !f->cross) {
 		wim_response_fit_free(f);
 		return -ENOMEM;
 	}
@@ -165,8 +162,6 @@ void wim_response_fit_free(struct wim_response_fit *f)
 		return;
 	free(f->N);
 	free(f->rhs);
-	free(f->n_places);
-	free(f->places);
 	free(f->phi);
 	free(f->gram);
 	free(f->cross);
@@ -221,10 +216,10 @@ int wim_response_fit_add_hit(struct wim_response_fit *f, int lamella, double s, 
 				rhs[(size_t)row * no + o] += se[e] * f->cross[c * no + o];
 		}
 	int *np = &f->n_places[lamella], k = 0;
-	double *pl = f->places + (size_t)lamella * FIT_MAX_PLACES;
+	double *pl = f->places[lamella];
 	while (k < *np && fabs(pl[k] - s) > 1e-3)
 		k++;
-	if (k == *np && *np < FIT_MAX_PLACES)
+	if (k == *np && *np < WIM_RESP_POWERS)
 		pl[(*np)++] = s;
 	return 0;
 }
