@@ -1719,13 +1719,13 @@ static void resp_event(void *ctx, int lane, int n_axles, const struct wim_snippe
 	int k = -1, n_in = 0;
 	for (int i = 0; i < c->n_log; i++)
 		if (c->log[i].lane == lane && c->log[i].t_ns >= s->t0_ns && c->log[i].t_ns < t_end) {
+			c->used[i] = true; /* in an event: not "in no event" whatever becomes of it */
 			n_in++;
 			if (k < 0)
 				k = i;
 		}
 	if (k < 0)
 		return;
-	c->used[k] = true;
 	if (n_in > 1) { /* two hits in one event: their responses overlap */
 		rl->n_double++;
 		return;
