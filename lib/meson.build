@@ -9,6 +9,7 @@ wim_lib_sources = files(
   'classify.c',
   'common.c',
   'config.c',
+  'deconv.c',
   'event.c',
   'linalg.c',
   'meta.c',
