@@ -13,6 +13,7 @@ add_project_arguments(cc.get_supported_arguments([
 
 m_dep = cc.find_library('m')
 zlib_dep = dependency('zlib')
+deflate_dep = dependency('libdeflate')
 zstd_dep = dependency('libzstd')
 jansson_dep = dependency('jansson')
 yaml_dep = dependency('yaml-0.1')

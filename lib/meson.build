@@ -21,7 +21,7 @@ wim_lib_sources = files(
 )
 subdir('sim')
 
-wim_lib_deps = [m_dep, zlib_dep, jansson_dep, yaml_dep, fftw_dep, lapacke_dep, lapack_dep]
+wim_lib_deps = [m_dep, zlib_dep, deflate_dep, jansson_dep, yaml_dep, fftw_dep, lapacke_dep, lapack_dep]
 wim_lib = static_library('wim', wim_lib_sources,
   include_directories : [wim_inc, build_inc],
   dependencies : wim_lib_deps)

@@ -2,8 +2,8 @@
 #include "wim/stream.h"
 
 #include <errno.h>
+#include <libdeflate.h>
 #include <string.h>
-#include <zlib.h>
 
 static inline uint16_t rd16(const uint8_t *p)
 {
@@ -114,7 +114,7 @@ enum wim_decode_status wim_frame_decode(const uint8_t *buf, size_t len, struct w
 			*ret_need = need;
 		return WIM_DECODE_SHORT;
 	}
-	uint32_t crc = (uint32_t)crc32(0L, buf, (uInt)(need - WIM_FRAME_TRAILER_LEN));
+	uint32_t crc = libdeflate_crc32(0, buf, need - WIM_FRAME_TRAILER_LEN);
 	if (crc != rd32(buf + need - WIM_FRAME_TRAILER_LEN))
 		return WIM_DECODE_BAD_CRC;
 	ret->h = h;
@@ -156,7 +156,7 @@ int wim_frame_encode(const struct wim_frame_header *h, const void *payload, uint
 	wr32(buf + 36, h->payload_len);
 	if (h->payload_len)
 		memcpy(buf + WIM_FRAME_HEADER_LEN, payload, h->payload_len);
-	wr32(buf + n - WIM_FRAME_TRAILER_LEN, (uint32_t)crc32(0L, buf, (uInt)(n - WIM_FRAME_TRAILER_LEN)));
+	wr32(buf + n - WIM_FRAME_TRAILER_LEN, libdeflate_crc32(0, buf, n - WIM_FRAME_TRAILER_LEN));
 	*ret_len = n;
 	return 0;
 }

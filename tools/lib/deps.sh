@@ -2,7 +2,7 @@
 # tools/run-tests and tools/demo). Installs only what is missing; needs root to install.
 WIM_DEBIAN_PACKAGES=(
 	meson ninja-build pkg-config gcc clang libclang-rt-14-dev clang-format
-	libcmocka-dev liblapacke-dev liblapack-dev libblas-dev libfftw3-dev zlib1g-dev libzstd-dev
+	libcmocka-dev liblapacke-dev liblapack-dev libblas-dev libfftw3-dev zlib1g-dev libdeflate-dev libzstd-dev
 	libjansson-dev libyaml-dev libsqlite3-dev sqlite3 libmosquitto-dev mosquitto
 	mosquitto-clients cyclonedds-dev cyclonedds-tools libsystemd-dev systemd python3
 )
