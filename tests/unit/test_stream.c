@@ -1,4 +1,5 @@
-/* test_stream.c: round trip and graded failures of the frame codec and the splitter. */
+/* test_stream.c: round trip (its CRC zlib's) and graded failures of the frame codec and the
+ * splitter. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -6,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <cmocka.h>
+#include <zlib.h>
 
 #include "wim/capture.h"
 #include "wim/stream.h"
@@ -37,6 +39,10 @@ static void round_trip(void **state)
 	uint8_t buf[8192];
 	size_t n = make_frame(buf, sizeof(buf), 42, 7, 10);
 	assert_int_equal(n, WIM_FRAME_HEADER_LEN + 7 * 10 * 4 + 4);
+	/* the trailer is the CRC-32 any zlib reader computes (docs/stream-format.md) */
+	uint32_t crc = (uint32_t)crc32(0L, buf, (uInt)(n - 4));
+	assert_true(buf[n - 4] == (crc & 0xff) && buf[n - 3] == ((crc >> 8) & 0xff) &&
+		    buf[n - 2] == ((crc >> 16) & 0xff) && buf[n - 1] == crc >> 24);
 	struct wim_frame_view v;
 	size_t need;
 	assert_int_equal(wim_frame_decode(buf, n, &v, &need), WIM_DECODE_OK);
