@@ -111,7 +111,7 @@ processing:
   level_blend_max_kmh: 100     # up to here: the centroid's and the moments' speeds together (>= the above)
   level_fit_min_kmh: 55        # from here the centroid is fitted, 0..300 km/h
   deconv_min_kmh: 90           # with response_file: from here the deconvolved centroid, 0..300 km/h (0: off)
-  deconv_fmax_hz: 800          # the deconvolution's loads solved up to here, 100..100000 Hz
+  deconv_fmax_hz: 400          # the deconvolution's loads solved up to here, 100..100000 Hz
 
 # Classification rule tables. The defaults (TLS 8+1 with its TLS 5+1 groups, FHWA 13; listed
 # in docs/configuration.md) suit European motorway traffic; a table given here replaces the

@@ -302,7 +302,7 @@ void wim_config_defaults(struct wim_config *c)
 	p->level_blend_max_kmh = 100.0;
 	p->level_fit_min_kmh = 55.0;
 	p->deconv_min_kmh = 90.0;
-	p->deconv_fmax_hz = 800.0;
+	p->deconv_fmax_hz = 400.0;
 
 	classification_defaults(&c->classification);
 	limits_defaults(&c->limits);

@@ -832,7 +832,7 @@ static double level_fit_speed(const struct pl_lane *l, const struct centroid *ce
 /* The load centroid's speed from the lamella loads deconvolved from the bearings (the lane's
  * response, wim/response.h): the window of dc_n samples centred on the axle's centre kc (or
  * ending at the newest sample), the tyres at the bars' place s_c ± the half-track whose loads
- * explain the bearings best over the crossing [klo, khi) (golden-section search), then the
+ * explain the bearings best over the crossing [klo, khi) (a grid and parabolic steps), then the
  * centroid Σ x_j p_j / Σ p_j along the direction of travel and its passages of ∓pitch/2 (the
  * gap centres of the middle lamella's pitch), pitch / v apart. As level_speed's centroid the
  * tyre force cancels in it, but nothing needs smoothing: the joint's ringing is in the model.

@@ -42,7 +42,7 @@
  *        [--esprit ORDER] [--esprit-joint ORDER[:ROWS]] [--found-only] [--wiener LAMBDA NOISE_N]
  *        [--wiener-len N] [--wiener-fmax HZ] [--lane N] [--response FILE]
  *        [--bars-place] (--inv-places 3 with --wiener: the half-track by the misfit over the
- *        crossing on a grid, 4: by the correction stage's golden-section search (wim_deconv_track),
+ *        crossing on a grid, 4: by the correction stage's track search (wim_deconv_track),
  *        5: place and track from the bars' static shares; --bars-place: the axle's place from the bars, not
  * the truth) */
 #include <lapacke.h>
@@ -639,7 +639,7 @@ static void wiener4(const struct lane_data *d, const struct wim_response *r, con
 		struct timespec t0, t1;
 		clock_gettime(CLOCK_MONOTONIC, &t0);
 		/* places 3: the half-track of 0.75-1.10 m whose loads explain the bearings best (a
-		 * grid of 15), places 4: the same by golden-section search */
+		 * grid of 15), places 4: the same by the correction stage's track search */
 		struct track_try tt = { dc,
 					d,
 					mid,

@@ -134,15 +134,20 @@ int wim_deconv_solve(struct wim_deconv *d, const double (*mom)[WIM_RESP_POWERS],
 /* The last solve's misfit over samples [i0, i1) of the window only (the model's outputs for its
  * loads back in time); NAN before a solve or for a bad range. */
 double wim_deconv_misfit(struct wim_deconv *d, int i0, int i1);
+/* The same for the band solved only (below f_max_hz; above it no loads explain the outputs),
+ * from every dec-th sample of [i0, i1) times dec, dec the largest power of two that keeps the
+ * band below the Nyquist frequency (4 at 400 Hz of 5 kHz): the track search's criterion. */
+double wim_deconv_misfit_band(struct wim_deconv *d, int i0, int i1);
 
 /* The moments of two tyres with equal halves at s_left and s_right (each counted where it is on
  * the segment, |s| ≤ 1/2; neither: the segment's middle stands in), alike on every lamella;
  * returns how many are on it. */
 int wim_deconv_two_tyres_moments(int n_lamellae, double s_left, double s_right,
 				 double (*mom)[WIM_RESP_POWERS]);
-/* On the outputs set: the loads p (n_lamellae × n) of two tyres at s_c ± the half-track in
- * [half_min_s, half_max_s] (s units, to tol_s by golden-section search) whose loads leave the
- * least misfit over [lo, hi); returns that half-track. */
+/* On the outputs set: the loads p (n_lamellae × n; may be NULL) of two tyres at s_c ± the
+ * half-track in [half_min_s, half_max_s] (s units) whose loads leave the least misfit in the band
+ * over [lo, hi) (wim_deconv_misfit_band): a grid over the range, then parabolic steps until one
+ * is shorter than about tol_s; returns that half-track. */
 double wim_deconv_track(struct wim_deconv *d, double s_c, double half_min_s, double half_max_s, double tol_s,
 			int lo, int hi, double *p);
 
