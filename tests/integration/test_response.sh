@@ -8,9 +8,9 @@
 # 1 % of the exact centroid's for most of them (an accuracy regression: 55 of 61 with the
 # tyres' places from the truth, 52 with the axle's place from the bars and the track by the
 # misfit, on 2026-12-25); and through wim-process with the configuration's response_file the
-# vehicles above 90 km/h on 150 s of class B traffic are within 1 % of their speed for 85 % or
-# more (93.3 % when written), 30 points above the same without it (uncalibrated, 20.0 %); bad
-# input exits 1 with a message, usage errors 2.
+# vehicles above 90 km/h on 300 s of class B traffic (30 of them) are within 1 % of their speed
+# for 85 % or more (96.7 % when written), 30 points above the same without it (uncalibrated,
+# 23.3 %); bad input exits 1 with a message, usage errors 2.
 # Usage: test_response.sh WIM_SIM WIM_CALIBRATE JOINT_MODEL_FIT WIM_PROCESS SOURCE_ROOT
 set -euo pipefail
 sim=$1
@@ -98,7 +98,7 @@ check_deconv 0.75 --inv-places 3 --bars-place
 
 # the correction stage with the response (the configuration's response_file): the vehicles
 # above 90 km/h take the deconvolved centroid's speed
-"$sim" traffic "$src/config/scenarios/bench-class-b.yaml" --duration 150 -o "$tmp/b.wcap" -t "$tmp/b.truth.jsonl"
+"$sim" traffic "$src/config/scenarios/bench-class-b.yaml" --duration 300 -o "$tmp/b.wcap" -t "$tmp/b.truth.jsonl"
 { cat "$cfg"; echo "response_file: $tmp/response.jsonl"; } >"$tmp/resp.yaml"
 "$proc" "$tmp/b.wcap" --config "$tmp/resp.yaml" -o "$tmp/b-resp.jsonl" --quiet
 "$proc" "$tmp/b.wcap" --config "$cfg" -o "$tmp/b-plain.jsonl" --quiet
