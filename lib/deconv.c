@@ -19,6 +19,15 @@
 #define DC_ALIGN (DC_KB * sizeof(double))
 typedef double dc_vec __attribute__((vector_size(DC_KB * sizeof(double))));
 
+/* z = re + i im, exactly (C11 lays a complex out as its two parts; CMPLX is not in every
+ * compiler's complex.h) */
+static inline void set_complex(fftw_complex *z, double re, double im)
+{
+	double *p = (double *)z;
+	p[0] = re;
+	p[1] = im;
+}
+
 struct wim_deconv {
 	int n, nb, n_out, n_lam, n_in;
 	int kmax; /* bins solved; above, the loads and the model's outputs are zero */
@@ -280,19 +289,19 @@ static void solve_block(struct wim_deconv *d, int blk, const dc_vec (*mv)[WIM_RE
 		fftw_complex *R = d->R + (size_t)o * nb + k0;
 		if (nq == DC_KB)
 			for (int q = 0; q < DC_KB; q++)
-				R[q] = CMPLX(rr[q] * d->inv_n, ri[q] * d->inv_n);
+				set_complex(&R[q], rr[q] * d->inv_n, ri[q] * d->inv_n);
 		else
 			for (int q = 0; q < nq; q++)
-				R[q] = CMPLX(rr[q] * d->inv_n, ri[q] * d->inv_n);
+				set_complex(&R[q], rr[q] * d->inv_n, ri[q] * d->inv_n);
 	}
 	for (int j = 0; j < nl; j++) {
 		fftw_complex *S = d->S + (size_t)j * nb + k0;
 		if (nq == DC_KB)
 			for (int q = 0; q < DC_KB; q++)
-				S[q] = CMPLX(br[j][q] * d->inv_n, bi[j][q] * d->inv_n);
+				set_complex(&S[q], br[j][q] * d->inv_n, bi[j][q] * d->inv_n);
 		else
 			for (int q = 0; q < nq; q++)
-				S[q] = CMPLX(br[j][q] * d->inv_n, bi[j][q] * d->inv_n);
+				set_complex(&S[q], br[j][q] * d->inv_n, bi[j][q] * d->inv_n);
 	}
 	*ret_e = e;
 }
