@@ -318,6 +318,21 @@ static void warn_restart_only(const struct wim_config *a, const struct wim_confi
 		log_warning("main", "reload: the publishers keep station id %s until restart", a->station.id);
 }
 
+/* which site set-up is in force: an operator reads it from the start and from each reload */
+static void log_site(const struct wim_config *c)
+{
+	if (c->site_file[0])
+		log_info("main", "site file %s (the joint's modes and the calibration)", c->site_file);
+	else
+		log_info("main", "no site file: the joint's modes and the calibration are the defaults");
+	if (c->response_file[0] && c->processing.deconv_min_kmh > 0)
+		log_info("main", "joint response %s: the speed of axles from %.0f km/h deconvolved",
+			 c->response_file, c->processing.deconv_min_kmh);
+	else if (c->response_file[0])
+		log_info("main", "joint response %s, not used (processing.deconv_min_kmh 0)",
+			 c->response_file);
+}
+
 static void reload(struct daemon *d)
 {
 	sd_notifyf(0, "RELOADING=1\nMONOTONIC_USEC=%" PRIu64 "\nSTATUS=reloading %s",
@@ -368,6 +383,7 @@ static void reload(struct daemon *d)
 	free(text);
 	log_notice("main", "configuration reloaded (%d lanes, %d sources%s)", c->n_lanes, c->n_sources,
 		   new_sources ? ", sources restarted" : "");
+	log_site(c);
 done:
 	set_state(d, "running");
 	notify_status(d, "READY=1\n");
@@ -464,6 +480,7 @@ static int start(struct daemon *d)
 	wimd_log_init(d->cfg->logging.target, d->cfg->logging.level);
 	log_info("main", "wimd %s: station %s, %d lanes, %d sources, configuration %s", WIM_VERSION,
 		 d->cfg->station.id, d->cfg->n_lanes, d->cfg->n_sources, d->config_path);
+	log_site(d->cfg);
 	char *text = read_text(d->config_path);
 	int e = wimd_outputs_open(d->cfg, text, &d->out, msg, sizeof(msg));
 	free(text);
