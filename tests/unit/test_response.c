@@ -2,8 +2,8 @@
  * response to inputs agree; least squares on synthetic hammer hits recovers a known model's
  * coefficients (exactly without noise, closely with it) and refuses hits at too few places;
  * the deconvolution recovers the lamella loads of a passage from the bearings through the
- * model, its misfit (over the window and over the crossing) is far larger at wrong places, the
- * track search finds two tyres' half-track, and
+ * model, its misfit (over the window and over the crossing, and the band's) is far larger at
+ * wrong places, the track search finds two tyres' half-track (also near the range's end), and
  * it refuses windows that are not a power of two; the response file's lines round-trip
  * and broken ones are refused with a message. */
 #include <setjmp.h>
@@ -353,15 +353,14 @@ static void file_round_trip(void **state)
 	wim_response_free(&r);
 }
 
-/* the track search: two tyres with equal halves at s 0.05 ± 0.27 (a 1.9 m track on a 3.5 m
- * segment); the half-track that explains the bearings best is theirs, and the loads follow */
-static void track_search(void **state)
+/* the track search on a passage of two tyres with equal halves at s_c ± half_s (3.5 m segment),
+ * the loads solved up to f_max_hz: the half-track that explains the bearings best is theirs,
+ * and the loads follow */
+static void track_case(const struct wim_response *r, double s_c, double half_s, double f_max_hz)
 {
-	struct wim_response r;
-	known_model(&r, 7);
-	int n = 4096, ni = wim_response_n_in(&r);
+	int n = 4096, ni = wim_response_n_in(r);
 	double mom[WIM_MAX_LAMELLAE][WIM_RESP_POWERS];
-	assert_int_equal(wim_deconv_two_tyres_moments(3, 0.05 - 0.27, 0.05 + 0.27, mom), 2);
+	assert_int_equal(wim_deconv_two_tyres_moments(3, s_c - half_s, s_c + half_s, mom), 2);
 	double *p = malloc(sizeof(double) * 3 * n), *u = calloc((size_t)ni * n, sizeof(double)),
 	       *y = malloc(sizeof(double) * 6 * n), *est = malloc(sizeof(double) * 3 * n);
 	passage_loads(p, n, n / 2, 30, 50e3);
@@ -370,31 +369,60 @@ static void track_search(void **state)
 			for (int i = 0; i < n; i++)
 				u[(size_t)(j * WIM_RESP_POWERS + e) * n + i] =
 					p[(size_t)j * n + i] * mom[j][e];
-	wim_response_apply(&r, u, n, y);
+	wim_response_apply(r, u, n, y);
 	struct wim_rng g;
 	wim_rng_seed(&g, 8);
 	for (int i = 0; i < 6 * n; i++)
 		y[i] += 20 * wim_rng_normal(&g);
 	struct wim_deconv *d = NULL;
-	assert_int_equal(wim_deconv_create(&r, n, 0.1, 800, &d), 0);
+	assert_int_equal(wim_deconv_create(r, n, 0.1, f_max_hz, &d), 0);
 	wim_deconv_set_outputs(d, y);
+	assert_true(isnan(wim_deconv_misfit_band(d, 0, n))); /* before a solve */
 	double half =
-		wim_deconv_track(d, 0.05, 0.75 / 3.5, 1.10 / 3.5, 0.01 / 3.5, n / 2 - 200, n / 2 + 450, est);
-	fprintf(stderr, "track search: half-track %.4f (true 0.27), loads within %.2e\n", half,
-		crossing_error(est, p, n));
-	assert_true(fabs(half - 0.27) < 0.01);
-	assert_true(crossing_error(est, p, n) < 0.01);
+		wim_deconv_track(d, s_c, 0.75 / 3.5, 1.10 / 3.5, 0.01 / 3.5, n / 2 - 200, n / 2 + 450, est);
+	fprintf(stderr, "track search at %.0f Hz: half-track %.4f (true %.4f), loads within %.2e\n", f_max_hz,
+		half, half_s, crossing_error(est, p, n));
+	assert_true(fabs(half - half_s) < 0.01 / 3.5);
+	/* the loads as close as those solved at the tyres' places (up to 400 Hz the patch's pulse
+	 * at 30 m/s is not all there: 1 % off the loads' own) */
+	double *at_places = malloc(sizeof(double) * 3 * n);
+	wim_deconv_solve(d, (const double(*)[WIM_RESP_POWERS])mom, at_places, NULL);
+	double e_search = crossing_error(est, p, n), e_places = crossing_error(at_places, p, n);
+	free(at_places);
+	assert_true(e_places < 0.011);
+	assert_true(e_search < 1.1 * e_places + 1e-3);
+	/* the band's misfit over the crossing: the noise's at the tyres' places, far more 5 cm off */
+	double at = wim_deconv_misfit_band(d, n / 2 - 200, n / 2 + 450);
+	assert_int_equal(
+		wim_deconv_two_tyres_moments(3, s_c - half_s - 0.05 / 3.5, s_c + half_s + 0.05 / 3.5, mom),
+		2);
+	wim_deconv_solve(d, (const double(*)[WIM_RESP_POWERS])mom, NULL, NULL);
+	double off = wim_deconv_misfit_band(d, n / 2 - 200, n / 2 + 450);
+	fprintf(stderr, "band misfit over the crossing: %.3g at the places, %.3g 5 cm off\n", at, off);
+	assert_true(off > 3 * at);
+	assert_true(isnan(wim_deconv_misfit_band(d, 10, 5)) && isnan(wim_deconv_misfit_band(d, 0, n + 1)));
+	wim_deconv_free(d);
+	free(p);
+	free(u);
+	free(y);
+	free(est);
+}
+
+/* a 1.9 m track (the middle of the range searched), and a car's 1.56 m, 3 cm above the range's
+ * lower end, where the least lies between the end and the grid's next point */
+static void track_search(void **state)
+{
+	struct wim_response r;
+	known_model(&r, 7);
+	track_case(&r, 0.05, 0.27, 800);
+	track_case(&r, -0.03, 0.78 / 3.5, 400);
+	double mom[WIM_MAX_LAMELLAE][WIM_RESP_POWERS];
 	/* a tyre beyond the segment's end does not count; none on it: the middle stands in */
 	assert_int_equal(wim_deconv_two_tyres_moments(3, 0.3, 0.7, mom), 1);
 	assert_float_equal(mom[2][1], 0.3, 1e-12);
 	assert_int_equal(wim_deconv_two_tyres_moments(3, 0.6, 0.9, mom), 0);
 	assert_float_equal(mom[0][0], 1, 1e-12);
 	assert_float_equal(mom[0][1], 0, 1e-12);
-	wim_deconv_free(d);
-	free(p);
-	free(u);
-	free(y);
-	free(est);
 	wim_response_free(&r);
 }
 
