@@ -1886,11 +1886,14 @@ static char *health_json(const struct wimd_health *h)
 	json_t *lanes = json_array();
 	for (int i = 0; i < h->pipeline.n_lanes && i < WIM_MAX_LANES; i++) {
 		const struct wim_lane_health *l = &h->pipeline.lanes[i];
-		json_array_append_new(lanes, json_pack("{s:i,s:I,s:I,s:I,s:f,s:i,s:I}", "lane", l->lane,
-						       "vehicles", (json_int_t)l->vehicles, "axles",
+		json_array_append_new(lanes, json_pack("{s:i,s:I,s:I,s:I,s:f,s:i,s:I,s:I,s:I,s:f}", "lane",
+						       l->lane, "vehicles", (json_int_t)l->vehicles, "axles",
 						       (json_int_t)l->axles, "flagged",
 						       (json_int_t)l->flagged, "gap_mm", l->gap_mm, "gap_ok",
-						       l->gap_ok, "zero_resets", (json_int_t)l->zero_resets));
+						       l->gap_ok, "zero_resets", (json_int_t)l->zero_resets,
+						       "deconv_used", (json_int_t)l->deconv_used,
+						       "deconv_refused", (json_int_t)l->deconv_refused,
+						       "deconv_fit_ratio", l->deconv_fit_ratio));
 	}
 	json_t *ch = json_array();
 	for (int i = 0; i < h->pipeline.n_channels && i < WIM_CFG_MAX_CHANNELS; i++) {

@@ -189,6 +189,9 @@ static void fill_health(struct dds_sink *d, const struct wimd_health *h)
 			.steer_drift_factor = l->steer_drift_factor,
 			.channels_faulty = faulty,
 			.zero_resets = l->zero_resets,
+			.deconv_used = l->deconv_used,
+			.deconv_refused = l->deconv_refused,
+			.deconv_fit_ratio = l->deconv_fit_ratio,
 		};
 	}
 	o->lanes._length = n;

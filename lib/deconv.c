@@ -429,8 +429,13 @@ static double two_tyres(struct wim_deconv *d, double s_c, double half_s, int lo,
 	return f;
 }
 
+double wim_deconv_band_share(const struct wim_deconv *d)
+{
+	return (2.0 * d->kmax - 1) / d->n;
+}
+
 double wim_deconv_track(struct wim_deconv *d, double s_c, double half_min_s, double half_max_s, double tol_s,
-			int lo, int hi, double *p)
+			int lo, int hi, double *p, double *ret_misfit)
 {
 	double xs[DC_TRACK_GRID + DC_TRACK_STEPS], fs[DC_TRACK_GRID + DC_TRACK_STEPS], best = NAN, half = NAN;
 	int nx = 0;
@@ -475,5 +480,7 @@ double wim_deconv_track(struct wim_deconv *d, double s_c, double half_min_s, dou
 		fftw_execute_dft_c2r(d->inv, d->P, d->buf);
 		memcpy(p + (size_t)j * d->n, d->buf, sizeof(double) * (size_t)d->n);
 	}
+	if (ret_misfit)
+		*ret_misfit = best;
 	return half;
 }

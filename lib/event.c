@@ -828,6 +828,7 @@ static double level_fit_speed(const struct pl_lane *l, const struct centroid *ce
 #define DECONV_TAIL_S 0.05 /* the misfit is taken over the crossing and this long after it */
 #define DECONV_EDGE 8 /* samples the crossing must stay clear of the window's edges */
 #define DECONV_SD_REL 0.004 /* the deconvolved centroid's expected scatter (bench: rms 0.5 %) */
+#define DECONV_FIT_AXLES 32 /* the health's fit ratio: a running geometric mean over about these */
 
 /* The load centroid's speed from the lamella loads deconvolved from the bearings (the lane's
  * response, wim/response.h): the window of dc_n samples centred on the axle's centre kc (or
@@ -858,8 +859,23 @@ static double deconv_speed(struct pl_lane *l, int64_t kc, int64_t klo, int64_t k
 	double L = g->segment_length_m, s_c = y_seg_m / L - 0.5;
 	int lo = (int)(klo - start), hi = (int)(khi - start) + (int)(DECONV_TAIL_S * l->rate_hz);
 	hi = hi < n ? hi : n;
+	double misfit = NAN;
 	wim_deconv_track(l->dc, s_c, DECONV_HALF_MIN_M / L, DECONV_HALF_MAX_M / L, DECONV_HALF_TOL_M / L, lo,
-			 hi, l->dc_p);
+			 hi, l->dc_p, &misfit);
+	/* how well the response explains the crossing: the misfit over what the load cells' idle
+	 * noise leaves in the band, its geometric mean over about the last DECONV_FIT_AXLES axles
+	 * in the lane's health (a response that no longer fits the joint shows there first) */
+	double noise = 0;
+	for (int o = 0; o < no; o++)
+		noise += l->chp[o]->var_kn2;
+	noise *= wim_deconv_band_share(l->dc) * (hi - lo);
+	if (misfit > 0 && noise > 0 && isfinite(misfit / noise)) {
+		double a = l->dc_fit_n < DECONV_FIT_AXLES ? 1.0 / (double)(l->dc_fit_n + 1)
+							  : 1.0 / DECONV_FIT_AXLES;
+		l->dc_fit_log += a * (log(misfit / noise) - l->dc_fit_log);
+		l->dc_fit_n++;
+		l->h.deconv_fit_ratio = exp(l->dc_fit_log);
+	}
 	/* the centroid along the direction of travel where the loads are above LEVEL_S_MIN_REL of
 	 * their peak over the crossing, and its first rising passages of -pitch/2 and +pitch/2 */
 	int c0 = (int)(klo - start), c1 = (int)(khi - start);
@@ -1372,6 +1388,9 @@ int pl_event_analyse(struct wim_pipeline *p, struct pl_lane *l, int64_t k0, int6
 			if (vd > 0 && fabs(vd / v_mom - 1) < LEVEL_TOL_REL) {
 				v = vd;
 				ax.level_speed = deconv = true;
+				l->h.deconv_used++;
+			} else {
+				l->h.deconv_refused++;
 			}
 		}
 		ax.force_var = force_variation(ss, n, tc / l->dt, v, wt_m, l->dt);

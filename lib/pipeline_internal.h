@@ -153,6 +153,8 @@ struct pl_lane {
 	 * buffers: the bearings over a window and the lamella loads (event.c, deconv_speed) */
 	struct wim_response resp;
 	struct wim_deconv *dc;
+	double dc_fit_log; /* the fit ratio's running mean of its logarithm (event.c) */
+	uint64_t dc_fit_n;
 	int dc_n;
 	double *dc_y, *dc_p;
 };

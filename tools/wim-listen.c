@@ -110,12 +110,14 @@ static void print_health(const wim_StationHealth *s)
 		const wim_LaneHealth *l = &s->lanes._buffer[i];
 		json_array_append_new(
 			lanes,
-			json_pack("{s:i,s:b,s:f,s:b,s:I,s:I,s:I,s:I,s:f,s:i,s:I}", "lane", l->lane,
-				  "in_event", l->in_event, "gap_mm", l->gap_mm, "gap_ok", l->gap_ok, "events",
-				  (json_int_t)l->events, "axles", (json_int_t)l->axles, "vehicles",
+			json_pack("{s:i,s:b,s:f,s:b,s:I,s:I,s:I,s:I,s:f,s:i,s:I,s:I,s:I,s:f}", "lane",
+				  l->lane, "in_event", l->in_event, "gap_mm", l->gap_mm, "gap_ok", l->gap_ok,
+				  "events", (json_int_t)l->events, "axles", (json_int_t)l->axles, "vehicles",
 				  (json_int_t)l->vehicles, "flagged", (json_int_t)l->flagged,
 				  "steer_drift_factor", l->steer_drift_factor, "channels_faulty",
-				  (int)l->channels_faulty, "zero_resets", (json_int_t)l->zero_resets));
+				  (int)l->channels_faulty, "zero_resets", (json_int_t)l->zero_resets,
+				  "deconv_used", (json_int_t)l->deconv_used, "deconv_refused",
+				  (json_int_t)l->deconv_refused, "deconv_fit_ratio", l->deconv_fit_ratio));
 	}
 	for (uint32_t i = 0; i < s->streams._length; i++) {
 		const wim_StreamHealth *st = &s->streams._buffer[i];

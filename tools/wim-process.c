@@ -122,10 +122,17 @@ static void print_health(const struct wim_pipeline_health *h)
 		fprintf(stderr,
 			"  lane %d: %llu events, %llu axles, %llu vehicles (%llu flagged), gap %.1f mm%s, "
 			"%llu "
-			"zero resets\n",
+			"zero resets",
 			l->lane, (unsigned long long)l->events, (unsigned long long)l->axles,
 			(unsigned long long)l->vehicles, (unsigned long long)l->flagged, l->gap_mm,
 			l->gap_ok ? "" : " (sensor missing: nominal)", (unsigned long long)l->zero_resets);
+		if (l->deconv_used || l->deconv_refused)
+			fprintf(stderr,
+				", speed from the joint's response for %llu axles (%llu refused; its misfit "
+				"%.3g times the noise's)",
+				(unsigned long long)l->deconv_used, (unsigned long long)l->deconv_refused,
+				l->deconv_fit_ratio);
+		fprintf(stderr, "\n");
 	}
 	if (h->unknown_stream_frames)
 		fprintf(stderr, "  %llu frames of streams not in the configuration\n",

@@ -701,7 +701,8 @@ static void wiener4(const struct lane_data *d, const struct wim_response *r, con
 			tt.yl = y_best;
 		}
 		if (inv_places == 4) /* the correction stage's own search (a side counts by its place) */
-			wim_deconv_track(dc, yl / seg, 0.75 / seg, 1.10 / seg, 0.01 / seg, tt.lo, tt.hi, p);
+			wim_deconv_track(dc, yl / seg, 0.75 / seg, 1.10 / seg, 0.01 / seg, tt.lo, tt.hi, p,
+					 NULL);
 		else
 			try_track(&tt, half, p);
 		clock_gettime(CLOCK_MONOTONIC, &t1);

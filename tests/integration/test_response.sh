@@ -10,7 +10,8 @@
 # misfit, on 2026-12-25); and through wim-process with the configuration's response_file the
 # vehicles above 90 km/h on 300 s of class B traffic (30 of them) are within 1 % of their speed
 # for 85 % or more (96.7 % when written), 30 points above the same without it (uncalibrated,
-# 23.3 %); bad input exits 1 with a message, usage errors 2.
+# 23.3 %); the lanes' health counts those axles and shows a response 1 % off the joint's modes
+# fitting them far worse; bad input exits 1 with a message, usage errors 2.
 # Usage: test_response.sh WIM_SIM WIM_CALIBRATE JOINT_MODEL_FIT WIM_PROCESS SOURCE_ROOT
 set -euo pipefail
 sim=$1
@@ -110,6 +111,32 @@ w_plain=$(within "$tmp/se-plain.txt")
 echo "vehicles above 90 km/h within 1 %: $w_resp % with the response, $w_plain % without"
 awk -v a="$w_resp" -v b="$w_plain" 'BEGIN { exit !(a >= 85 && a > b + 30) }' ||
 	fail "with the response $w_resp %, without $w_plain %"
+# the lane's health: the fast axles' speed from the response, and how well it fits them; a
+# response whose modes are 1 % off the joint's (a joint that has changed since its campaign)
+# fits the same traffic more than five times worse (about 14 times when written)
+python3 - "$tmp/response.jsonl" "$tmp/shifted.jsonl" <<'PY'
+import json, sys
+with open(sys.argv[2], "w") as out:
+    for line in open(sys.argv[1]):
+        r = json.loads(line)
+        for m in r["modes"]:
+            m["f_hz"] *= 0.99
+        out.write(json.dumps(r) + "\n")
+PY
+{ cat "$cfg"; echo "response_file: $tmp/shifted.jsonl"; } >"$tmp/shifted.yaml"
+"$proc" "$tmp/b.wcap" --config "$tmp/resp.yaml" -o /dev/null --quiet --health 2>"$tmp/h-resp.txt"
+"$proc" "$tmp/b.wcap" --config "$tmp/shifted.yaml" -o /dev/null --quiet --health 2>"$tmp/h-shifted.txt"
+grep "lane [12]:" "$tmp/h-resp.txt" "$tmp/h-shifted.txt"
+python3 - "$tmp/h-resp.txt" "$tmp/h-shifted.txt" <<'PY' || fail "the response's fit in the lanes' health"
+import re, sys
+pat = r"lane (\d): .* speed from the joint's response for (\d+) axles \((\d+) refused; its misfit ([0-9.e+]+) times"
+good = {m[0]: m[1:] for m in re.findall(pat, open(sys.argv[1]).read())}
+shifted = {m[0]: m[1:] for m in re.findall(pat, open(sys.argv[2]).read())}
+assert set(good) == {"1", "2"} and set(shifted) == {"1", "2"}, (good, shifted)
+for lane, (used, refused, fit) in good.items():
+    assert int(used) >= 20 and int(used) > 2 * int(refused), (lane, used, refused)
+    assert float(shifted[lane][2]) > 5 * float(fit), (lane, fit, shifted[lane][2])
+PY
 # a lane the response does not fit, a broken line, a missing file: refused with a message
 sed 's/"segment_length_m":[0-9.e+-]*/"segment_length_m":9.9/' "$tmp/response.jsonl" >"$tmp/bad-resp.jsonl"
 { cat "$cfg"; echo "response_file: $tmp/bad-resp.jsonl"; } >"$tmp/bad.yaml"

@@ -378,8 +378,8 @@ static void track_case(const struct wim_response *r, double s_c, double half_s, 
 	assert_int_equal(wim_deconv_create(r, n, 0.1, f_max_hz, &d), 0);
 	wim_deconv_set_outputs(d, y);
 	assert_true(isnan(wim_deconv_misfit_band(d, 0, n))); /* before a solve */
-	double half =
-		wim_deconv_track(d, s_c, 0.75 / 3.5, 1.10 / 3.5, 0.01 / 3.5, n / 2 - 200, n / 2 + 450, est);
+	double half = wim_deconv_track(d, s_c, 0.75 / 3.5, 1.10 / 3.5, 0.01 / 3.5, n / 2 - 200, n / 2 + 450,
+				       est, NULL);
 	fprintf(stderr, "track search at %.0f Hz: half-track %.4f (true %.4f), loads within %.2e\n", f_max_hz,
 		half, half_s, crossing_error(est, p, n));
 	assert_true(fabs(half - half_s) < 0.01 / 3.5);

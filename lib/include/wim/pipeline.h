@@ -63,6 +63,15 @@ struct wim_lane_health {
 	double steer_drift_factor; /* steer-axle drift tracking (reported, never applied) */
 	uint64_t steer_samples;
 	uint64_t zero_resets; /* zeros taken again after an event cut at max_event_s while loaded */
+	/* with the joint's response: the axles from deconv_min_kmh whose speed came from it, and
+	 * those it was tried on and not used (no passage found, or 10 % or more off the moments'
+	 * speed); a response that no longer fits the joint shows in the second */
+	uint64_t deconv_used, deconv_refused;
+	/* the misfit the response leaves over a fast axle's crossing, over what the load cells'
+	 * idle noise alone would leave: a geometric mean over about the last 32 such axles, 0
+	 * before the first. Its level depends on the site and its traffic (on the rig 0.7-50); a
+	 * response whose modes are 1 % off the joint's raises it about tenfold */
+	double deconv_fit_ratio;
 };
 
 struct wim_pipeline_health {

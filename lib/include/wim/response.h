@@ -147,8 +147,12 @@ int wim_deconv_two_tyres_moments(int n_lamellae, double s_left, double s_right,
 /* On the outputs set: the loads p (n_lamellae × n; may be NULL) of two tyres at s_c ± the
  * half-track in [half_min_s, half_max_s] (s units) whose loads leave the least misfit in the band
  * over [lo, hi) (wim_deconv_misfit_band): a grid over the range, then parabolic steps until one
- * is shorter than about tol_s; returns that half-track. */
+ * is shorter than about tol_s; returns that half-track, and its misfit in ret_misfit (may be
+ * NULL). */
 double wim_deconv_track(struct wim_deconv *d, double s_c, double half_min_s, double half_max_s, double tol_s,
-			int lo, int hi, double *p);
+			int lo, int hi, double *p, double *ret_misfit);
+/* The share of the band solved in the outputs' spectrum (kmax bins of the half spectrum): white
+ * noise of variance σ² leaves about σ² · this share per sample and output in the band's misfit. */
+double wim_deconv_band_share(const struct wim_deconv *d);
 
 #endif
