@@ -10,8 +10,8 @@
 # misfit, on 2026-12-25); and through wim-process with the configuration's response_file the
 # vehicles above 90 km/h on 300 s of class B traffic (30 of them) are within 1 % of their speed
 # for 85 % or more (96.7 % when written), 30 points above the same without it (uncalibrated,
-# 23.3 %); the lanes' health counts those axles and shows a response 1 % off the joint's modes
-# fitting them far worse; bad input exits 1 with a message, usage errors 2.
+# 23.3 %); the lanes' health counts those axles and shows the response fitting them far worse
+# once the joint has stiffened; bad input exits 1 with a message, usage errors 2.
 # Usage: test_response.sh WIM_SIM WIM_CALIBRATE JOINT_MODEL_FIT WIM_PROCESS SOURCE_ROOT
 set -euo pipefail
 sim=$1
@@ -111,21 +111,15 @@ w_plain=$(within "$tmp/se-plain.txt")
 echo "vehicles above 90 km/h within 1 %: $w_resp % with the response, $w_plain % without"
 awk -v a="$w_resp" -v b="$w_plain" 'BEGIN { exit !(a >= 85 && a > b + 30) }' ||
 	fail "with the response $w_resp %, without $w_plain %"
-# the lane's health: the fast axles' speed from the response, and how well it fits them; a
-# response whose modes are 1 % off the joint's (a joint that has changed since its campaign)
-# fits the same traffic more than five times worse (about 14 times when written)
-python3 - "$tmp/response.jsonl" "$tmp/shifted.jsonl" <<'PY'
-import json, sys
-with open(sys.argv[2], "w") as out:
-    for line in open(sys.argv[1]):
-        r = json.loads(line)
-        for m in r["modes"]:
-            m["f_hz"] *= 0.99
-        out.write(json.dumps(r) + "\n")
-PY
-{ cat "$cfg"; echo "response_file: $tmp/shifted.jsonl"; } >"$tmp/shifted.yaml"
+# the lane's health: the fast axles' speed from the response, and how well it fits them; the
+# same traffic over a joint whose elastomer mounts have stiffened by 4 % since the campaign
+# (the rig's mount stiffnesses in the scenario's joint key) fits more than five times worse
+# (about 25 times when written, and 43 % of the vehicles within 1 % instead of 97 %)
+sed "s|^vehicle_dir: .*|vehicle_dir: $src/config/vehicles|" "$src/config/scenarios/bench-class-b.yaml" >"$tmp/stiff.yaml"
+echo "joint: {mount_lb_k_n_m: 6.24e7, mount_bb_k_n_m: 2.86e8, mount_br_k_n_m: 2.86e8}" >>"$tmp/stiff.yaml"
+"$sim" traffic "$tmp/stiff.yaml" --duration 300 -o "$tmp/stiff.wcap" -t "$tmp/stiff.truth.jsonl"
 "$proc" "$tmp/b.wcap" --config "$tmp/resp.yaml" -o /dev/null --quiet --health 2>"$tmp/h-resp.txt"
-"$proc" "$tmp/b.wcap" --config "$tmp/shifted.yaml" -o /dev/null --quiet --health 2>"$tmp/h-shifted.txt"
+"$proc" "$tmp/stiff.wcap" --config "$tmp/resp.yaml" -o /dev/null --quiet --health 2>"$tmp/h-shifted.txt"
 grep "lane [12]:" "$tmp/h-resp.txt" "$tmp/h-shifted.txt"
 python3 - "$tmp/h-resp.txt" "$tmp/h-shifted.txt" <<'PY' || fail "the response's fit in the lanes' health"
 import re, sys
