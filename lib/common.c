@@ -1,8 +1,9 @@
-/* common.c: diagnostics and error strings shared by the core. */
+/* common.c: diagnostics, error strings, UTC times and JSON-lines files shared by the core. */
 #include "wim/common.h"
 
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
@@ -82,4 +83,51 @@ const char *wim_time_format_utc(int64_t t_ns, char *buf, size_t len)
 	snprintf(buf, len, "%04d-%02d-%02dT%02d:%02d:%02d.%06dZ", tm.tm_year + 1900, tm.tm_mon + 1,
 		 tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, (int)(ns / 1000));
 	return buf;
+}
+
+int wim_jsonl_read(const char *path, size_t elem,
+		   int (*parse)(const char *line, size_t len, void *elem, struct wim_diag *d), void **ret,
+		   int *ret_n, struct wim_diag *d)
+{
+	FILE *f = fopen(path, "r");
+	if (!f)
+		return wim_diag_set(d, -errno, path, 0, 0, "%s", strerror(errno));
+	char *line = NULL, *arr = NULL;
+	size_t cap = 0, n = 0, n_alloc = 0;
+	ssize_t len;
+	int lineno = 0, e = 0;
+	while ((len = getline(&line, &cap, f)) >= 0) {
+		lineno++;
+		while (len > 0 && (line[len - 1] == '\n' || line[len - 1] == '\r' || line[len - 1] == ' '))
+			line[--len] = 0;
+		if (len == 0)
+			continue;
+		if (n == n_alloc) {
+			size_t na = n_alloc ? 2 * n_alloc : 256;
+			char *nb = realloc(arr, na * elem);
+			if (!nb) {
+				e = wim_diag_set(d, -ENOMEM, path, lineno, 0, "out of memory");
+				break;
+			}
+			arr = nb;
+			n_alloc = na;
+		}
+		struct wim_diag ld = { 0 };
+		if (parse(line, (size_t)len, arr + n * elem, &ld)) {
+			e = wim_diag_set(d, -EINVAL, path, lineno, ld.column, "%s", ld.msg);
+			break;
+		}
+		n++;
+	}
+	if (!e && ferror(f))
+		e = wim_diag_set(d, -EIO, path, 0, 0, "read error");
+	free(line);
+	fclose(f);
+	if (e) {
+		free(arr);
+		return e;
+	}
+	*ret = arr;
+	*ret_n = (int)n;
+	return 0;
 }

@@ -50,55 +50,17 @@ static int usage_error(const char *fmt, ...)
 	return EXIT_USAGE;
 }
 
-/* One JSON object a line; blank lines skipped. parse(line, len, slot) fills one element. */
+/* a JSON-lines file through wim_jsonl_read; -1 with a message */
 static int read_jsonl(const char *path, size_t elem,
 		      int (*parse)(const char *, size_t, void *, struct wim_diag *), void **ret, int *ret_n)
 {
-	FILE *f = fopen(path, "r");
-	if (!f) {
-		fprintf(stderr, "wim-accuracy: %s: %s\n", path, strerror(errno));
+	struct wim_diag d = { 0 };
+	char msg[1024];
+	if (wim_jsonl_read(path, elem, parse, ret, ret_n, &d)) {
+		fprintf(stderr, "wim-accuracy: %s\n", wim_diag_format(&d, msg, sizeof(msg)));
 		return -1;
 	}
-	char *line = NULL, *arr = NULL;
-	size_t cap = 0, n = 0, n_alloc = 0;
-	ssize_t len;
-	int lineno = 0, rc = -1;
-	while ((len = getline(&line, &cap, f)) >= 0) {
-		lineno++;
-		while (len > 0 && (line[len - 1] == '\n' || line[len - 1] == '\r' || line[len - 1] == ' '))
-			line[--len] = 0;
-		if (len == 0)
-			continue;
-		if (n == n_alloc) {
-			size_t na = n_alloc ? 2 * n_alloc : 256;
-			char *nb = realloc(arr, na * elem);
-			if (!nb) {
-				fprintf(stderr, "wim-accuracy: out of memory\n");
-				goto out;
-			}
-			arr = nb;
-			n_alloc = na;
-		}
-		struct wim_diag d = { 0 };
-		if (parse(line, (size_t)len, arr + n * elem, &d)) {
-			fprintf(stderr, "wim-accuracy: %s:%d: %s\n", path, lineno, d.msg);
-			goto out;
-		}
-		n++;
-	}
-	if (ferror(f)) {
-		fprintf(stderr, "wim-accuracy: %s: read error\n", path);
-		goto out;
-	}
-	*ret = arr;
-	*ret_n = (int)n;
-	arr = NULL;
-	rc = 0;
-out:
-	free(arr);
-	free(line);
-	fclose(f);
-	return rc;
+	return 0;
 }
 
 static int parse_truth(const char *s, size_t len, void *slot, struct wim_diag *d)

@@ -1660,46 +1660,21 @@ struct resp_ctx {
 	bool verbose;
 };
 
+static int parse_hit(const char *line, size_t len, void *elem, struct wim_diag *d)
+{
+	return wim_hammer_from_json(line, len, elem, d);
+}
+
 static int hammer_read(const char *path, struct wim_hammer_hit **ret, int *ret_n)
 {
-	FILE *f = fopen(path, "r");
-	if (!f)
-		return fail("%s: %s", path, strerror(errno));
-	char *line = NULL;
-	size_t cap = 0;
-	ssize_t len;
-	int n = 0, cap_h = 0, lineno = 0, r = 0;
-	struct wim_hammer_hit *h = NULL;
-	while ((len = getline(&line, &cap, f)) > 0) {
-		lineno++;
-		if (len <= 1)
-			continue;
-		if (n == cap_h) {
-			cap_h = cap_h ? 2 * cap_h : 256;
-			struct wim_hammer_hit *nh = realloc(h, sizeof(*h) * (size_t)cap_h);
-			if (!nh) {
-				r = fail("out of memory");
-				break;
-			}
-			h = nh;
-		}
-		struct wim_diag d = { 0 };
-		if (wim_hammer_from_json(line, (size_t)len, &h[n], &d)) {
-			r = fail("%s:%d:%d: %s", path, lineno, d.column, d.msg);
-			break;
-		}
-		n++;
+	struct wim_diag d = { 0 };
+	if (wim_jsonl_read(path, sizeof(**ret), parse_hit, (void **)ret, ret_n, &d))
+		return diag_fail(&d);
+	if (*ret_n == 0) {
+		free(*ret);
+		*ret = NULL;
+		return fail("%s: no hits", path);
 	}
-	free(line);
-	fclose(f);
-	if (!r && n == 0)
-		r = fail("%s: no hits", path);
-	if (r) {
-		free(h);
-		return r;
-	}
-	*ret = h;
-	*ret_n = n;
 	return 0;
 }
 

@@ -4,7 +4,8 @@
  * where there is none; the statistics match tabulated values; site files round-trip, override a configuration
  * and report file:line:col; loads files are read and records matched to their trucks; the heavy-vehicle term
  * (factor and kN over speed) is recovered from synthetic reference axles, applied with its speed held to the
- * calibrated range, and its configuration round-trips and is refused where implausible. */
+ * calibrated range, and its configuration round-trips and is refused where implausible; the hammer
+ * log round-trips through a JSON-lines file and a bad line is refused with its number. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -686,6 +687,77 @@ static void heavy_term_applied(void **state)
 		     wim_class_is_heavy(""));
 }
 
+/* the hammer log's lines round-trip through a JSON-lines file (wim_jsonl_read: blank lines
+ * skipped, a bad line refused with its number), and the hit's force is its half-sine */
+static int parse_hit(const char *line, size_t len, void *elem, struct wim_diag *d)
+{
+	return wim_hammer_from_json(line, len, elem, d);
+}
+
+static void hammer_log_file(void **state)
+{
+	struct wim_hammer_hit h[2] = {
+		{ .t_ns = INT64_C(1780000000000000000),
+		  .lane = 1,
+		  .lamella = 2,
+		  .y_m = 1.25,
+		  .force_kn = 20,
+		  .duration_ms = 0.5 },
+		{ .t_ns = INT64_C(1780000001000000000),
+		  .lane = 2,
+		  .lamella = 3,
+		  .y_m = 3.5,
+		  .force_kn = 18.5,
+		  .duration_ms = 1 },
+	};
+	char path[] = "/tmp/wim-test-hammer-XXXXXX";
+	int fd = mkstemp(path);
+	assert_true(fd >= 0);
+	FILE *f = fdopen(fd, "w");
+	for (int i = 0; i < 2; i++) {
+		char *j = wim_hammer_to_json(&h[i]);
+		assert_non_null(j);
+		fprintf(f, "%s\n\n", j);
+		free(j);
+	}
+	fclose(f);
+	struct wim_hammer_hit *got = NULL;
+	int n = 0;
+	struct wim_diag d = { 0 };
+	assert_int_equal(wim_jsonl_read(path, sizeof(*got), parse_hit, (void **)&got, &n, &d), 0);
+	assert_int_equal(n, 2);
+	for (int i = 0; i < 2; i++) {
+		assert_true(got[i].t_ns == h[i].t_ns);
+		assert_int_equal(got[i].lane, h[i].lane);
+		assert_int_equal(got[i].lamella, h[i].lamella);
+		assert_float_equal(got[i].y_m, h[i].y_m, 1e-9);
+		assert_float_equal(got[i].force_kn, h[i].force_kn, 1e-9);
+		assert_float_equal(got[i].duration_ms, h[i].duration_ms, 1e-9);
+	}
+	free(got);
+	/* a hit on lamella 9 on the file's fifth line */
+	f = fopen(path, "a");
+	fprintf(f, "{\"schema\":\"wim-hammer/1\",\"t_ns\":1,\"lane\":1,\"lamella\":9,\"y_m\":1,"
+		   "\"force_kn\":20,\"duration_ms\":0.5}\n");
+	fclose(f);
+	got = NULL;
+	assert_int_equal(wim_jsonl_read(path, sizeof(*got), parse_hit, (void **)&got, &n, &d), -EINVAL);
+	assert_null(got);
+	assert_int_equal(d.line, 5);
+	assert_string_equal(d.file, path);
+	assert_non_null(strstr(d.msg, "implausible hit"));
+	unlink(path);
+	assert_true(wim_jsonl_read(path, sizeof(*got), parse_hit, (void **)&got, &n, &d) == -ENOENT);
+	/* the force: a half-sine of the hit's duration from its time, zero outside */
+	double force[8];
+	wim_hammer_force(&h[0], h[0].t_ns - 200000, 4000, force, 8); /* 0.25 ms a sample */
+	assert_float_equal(force[0], 0, 1e-12); /* 0.2 ms before the hit */
+	assert_float_equal(force[1], 20 * sin(M_PI * 0.05 / 0.5), 1e-9);
+	assert_float_equal(force[2], 20 * sin(M_PI * 0.3 / 0.5), 1e-9);
+	for (int i = 3; i < 8; i++) /* 0.55 ms on: over */
+		assert_float_equal(force[i], 0, 1e-12);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -693,6 +765,7 @@ int main(void)
 		cmocka_unit_test(esprit_noise_free_is_exact),
 		cmocka_unit_test(esprit_acc_across_decays),
 		cmocka_unit_test(cluster_across_decays),
+		cmocka_unit_test(hammer_log_file),
 		cmocka_unit_test(factor_fit_recovers_speed_dependence),
 		cmocka_unit_test(statistics),
 		cmocka_unit_test(site_round_trip),

@@ -33,6 +33,13 @@ int wim_time_parse_utc(const char *s, int64_t *ret_t_ns);
 /* Writes "YYYY-MM-DDTHH:MM:SS.ffffffZ" (microseconds) into buf (at least 32 bytes). */
 const char *wim_time_format_utc(int64_t t_ns, char *buf, size_t len);
 
+/* A file of one JSON object a line (blank lines and trailing whitespace skipped): parse fills
+ * the next element of elem bytes from each line; *ret (to free) and *ret_n. Errors carry the
+ * file, the line and parse's column; a file without a line is not an error. */
+int wim_jsonl_read(const char *path, size_t elem,
+		   int (*parse)(const char *line, size_t len, void *elem, struct wim_diag *d), void **ret,
+		   int *ret_n, struct wim_diag *d);
+
 /* strerror for the negative errno values the library returns. */
 const char *wim_strerror(int err);
 
