@@ -25,6 +25,16 @@ static int cmp_pole_f(const void *a, const void *b)
 	return (x->f_hz > y->f_hz) - (x->f_hz < y->f_hz);
 }
 
+/* a pole z = e^{sΔt} of the upper half plane as a damped mode (its energies zero) */
+static void pole_from_z(double complex z, double dt_s, struct wim_pole *pl)
+{
+	double complex s = clog(z) / dt_s;
+	double w0 = cabs(s);
+	memset(pl, 0, sizeof(*pl));
+	pl->f_hz = w0 / (2 * M_PI);
+	pl->zeta = w0 > 0 ? -creal(s) / w0 : 0;
+}
+
 /* ESPRIT's shift invariance: the first order columns of the signal subspace U (L rows, stride
  * ldu) shifted by one row against themselves, solved by least squares; its eigenvalues are the
  * poles z = e^{sΔt} (order of them into z) */
@@ -119,12 +129,8 @@ int wim_esprit(const double *x, int n_ch, int n, double dt_s, int order, int row
 	for (int k = 0; k < order && m < max; k++) {
 		if (col_of[k] < 0 || cimag(z[k]) <= 0)
 			continue;
-		double complex s = clog(z[k]) / dt_s;
-		double w0 = cabs(s);
 		struct wim_pole *pl = &ret[m];
-		memset(pl, 0, sizeof(*pl));
-		pl->f_hz = w0 / (2 * M_PI);
-		pl->zeta = w0 > 0 ? -creal(s) / w0 : 0;
+		pole_from_z(z[k], dt_s, pl);
 		int j = col_of[k];
 		for (int c = 0; c < n_ch; c++) {
 			double a = C[(size_t)j * n_ch + c], b = C[(size_t)(j + 1) * n_ch + c], e = 0;
@@ -240,12 +246,7 @@ int wim_esprit_acc_poles(const struct wim_esprit_acc *a, double dt_s, int order,
 	for (int k = 0; k < order && m < max; k++) {
 		if (cimag(z[k]) <= 0 || cabs(z[k]) == 0)
 			continue;
-		double complex s = clog(z[k]) / dt_s;
-		double w0 = cabs(s);
-		memset(&ret[m], 0, sizeof(ret[m]));
-		ret[m].f_hz = w0 / (2 * M_PI);
-		ret[m].zeta = w0 > 0 ? -creal(s) / w0 : 0;
-		m++;
+		pole_from_z(z[k], dt_s, &ret[m++]);
 	}
 	qsort(ret, (size_t)m, sizeof(*ret), cmp_pole_f);
 	*ret_n = m;
