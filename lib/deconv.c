@@ -28,11 +28,21 @@ static inline void set_complex(fftw_complex *z, double re, double im)
 	p[1] = im;
 }
 
+/* a block's first nq bins (re + i im) · scale into z; a full block's loop has a constant count */
+static inline void store_block(fftw_complex *z, dc_vec re, dc_vec im, double scale, int nq)
+{
+	if (nq == DC_KB)
+		for (int q = 0; q < DC_KB; q++)
+			set_complex(&z[q], re[q] * scale, im[q] * scale);
+	else
+		for (int q = 0; q < nq; q++)
+			set_complex(&z[q], re[q] * scale, im[q] * scale);
+}
+
 struct wim_deconv {
 	int n, nb, n_out, n_lam, n_in;
 	int kmax; /* bins solved; above, the loads and the model's outputs are zero */
 	int n_blk; /* blocks of DC_KB bins covering kmax; a padding bin has H = Y = 0 */
-	double lambda;
 	double inv_n; /* 1/n, exact (n a power of two): a product, not a division, per bin */
 	dc_vec *Hs; /* the model's frequency responses: block b, output o, input in at
 		     * ((b · n_out + o) · n_in + in) · 2 (real parts, then imaginary) */
@@ -77,7 +87,6 @@ int wim_deconv_create(const struct wim_response *r, int n, double lambda, double
 	d->n_out = r->n_out;
 	d->n_lam = r->n_lamellae;
 	d->n_in = ni;
-	d->lambda = lambda;
 	size_t nbins = (size_t)d->n_blk * DC_KB;
 	d->Hs = aligned_alloc(DC_ALIGN, sizeof(dc_vec) * 2 * (size_t)d->n_blk * r->n_out * ni);
 	d->Ys = aligned_alloc(DC_ALIGN, sizeof(dc_vec) * 2 * (size_t)d->n_blk * r->n_out);
@@ -164,6 +173,14 @@ void wim_deconv_free(struct wim_deconv *d)
 	free(d);
 }
 
+/* a half spectrum (nb bins, times 1/n) back in time: the n samples in buf */
+static const double *to_time(struct wim_deconv *d, const fftw_complex *spectrum)
+{
+	memcpy(d->P, spectrum, sizeof(fftw_complex) * (size_t)d->nb);
+	fftw_execute_dft_c2r(d->inv, d->P, d->buf);
+	return d->buf;
+}
+
 void wim_deconv_set_outputs(struct wim_deconv *d, const double *y)
 {
 	int n = d->n, nb = d->nb;
@@ -235,8 +252,7 @@ static void solve_block(struct wim_deconv *d, int blk, const dc_vec (*mv)[WIM_RE
 		dc_vec gd = { 0 }; /* the diagonal: real */
 		for (int o = 0; o < no; o++)
 			gd += hr[o][j] * hr[o][j] + hi[o][j] * hi[o][j];
-		lr[j][j] = gd;
-		lr[j][j] += d->reg[blk] + 1e-9 * norm + 1e-300;
+		lr[j][j] = gd + (d->reg[blk] + 1e-9 * norm + 1e-300);
 	}
 	/* A = L Lᴴ (lower, in place; the diagonal real) */
 	for (int j = 0; j < nl; j++) {
@@ -286,23 +302,10 @@ static void solve_block(struct wim_deconv *d, int blk, const dc_vec (*mv)[WIM_RE
 		}
 		const dc_vec rr = Y[2 * o] - mr, ri = Y[2 * o + 1] - mi;
 		e += rr * rr + ri * ri;
-		fftw_complex *R = d->R + (size_t)o * nb + k0;
-		if (nq == DC_KB)
-			for (int q = 0; q < DC_KB; q++)
-				set_complex(&R[q], rr[q] * d->inv_n, ri[q] * d->inv_n);
-		else
-			for (int q = 0; q < nq; q++)
-				set_complex(&R[q], rr[q] * d->inv_n, ri[q] * d->inv_n);
+		store_block(d->R + (size_t)o * nb + k0, rr, ri, d->inv_n, nq);
 	}
-	for (int j = 0; j < nl; j++) {
-		fftw_complex *S = d->S + (size_t)j * nb + k0;
-		if (nq == DC_KB)
-			for (int q = 0; q < DC_KB; q++)
-				set_complex(&S[q], br[j][q] * d->inv_n, bi[j][q] * d->inv_n);
-		else
-			for (int q = 0; q < nq; q++)
-				set_complex(&S[q], br[j][q] * d->inv_n, bi[j][q] * d->inv_n);
-	}
+	for (int j = 0; j < nl; j++)
+		store_block(d->S + (size_t)j * nb + k0, br[j], bi[j], d->inv_n, nq);
 	*ret_e = e;
 }
 
@@ -338,11 +341,8 @@ int wim_deconv_solve(struct wim_deconv *d, const double (*mom)[WIM_RESP_POWERS],
 	if (ret_misfit)
 		*ret_misfit = misfit;
 	d->have_run = 1;
-	for (int j = 0; p && j < nl; j++) {
-		memcpy(d->P, d->S + (size_t)j * nb, sizeof(fftw_complex) * (size_t)nb);
-		fftw_execute_dft_c2r(d->inv, d->P, d->buf);
-		memcpy(p + (size_t)j * n, d->buf, sizeof(double) * (size_t)n);
-	}
+	for (int j = 0; p && j < nl; j++)
+		memcpy(p + (size_t)j * n, to_time(d, d->S + (size_t)j * nb), sizeof(double) * (size_t)n);
 	return 0;
 }
 
@@ -352,10 +352,9 @@ double wim_deconv_misfit(struct wim_deconv *d, int i0, int i1)
 		return NAN;
 	double e = 0;
 	for (int o = 0; o < d->n_out; o++) {
-		memcpy(d->P, d->R + (size_t)o * d->nb, sizeof(fftw_complex) * (size_t)d->nb);
-		fftw_execute_dft_c2r(d->inv, d->P, d->buf);
+		const double *r = to_time(d, d->R + (size_t)o * d->nb);
 		for (int i = i0; i < i1; i++)
-			e += d->buf[i] * d->buf[i];
+			e += r[i] * r[i];
 	}
 	return e;
 }
@@ -475,11 +474,9 @@ double wim_deconv_track(struct wim_deconv *d, double s_c, double half_min_s, dou
 		nx++;
 	}
 	/* the best misfit's loads, solved already */
-	for (int j = 0; p && j < d->n_lam; j++) {
-		memcpy(d->P, d->S_best + (size_t)j * d->nb, sizeof(fftw_complex) * (size_t)d->nb);
-		fftw_execute_dft_c2r(d->inv, d->P, d->buf);
-		memcpy(p + (size_t)j * d->n, d->buf, sizeof(double) * (size_t)d->n);
-	}
+	for (int j = 0; p && j < d->n_lam; j++)
+		memcpy(p + (size_t)j * d->n, to_time(d, d->S_best + (size_t)j * d->nb),
+		       sizeof(double) * (size_t)d->n);
 	if (ret_misfit)
 		*ret_misfit = best;
 	return half;
