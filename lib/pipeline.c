@@ -179,9 +179,11 @@ int wim_pipeline_create(const struct wim_config *cfg, const struct wim_pipeline_
 					     l->lane, s / 2 + 1, s % 2 ? "rear" : "front");
 				goto fail;
 			}
-		if (cfg->response_file[0] && (e = lane_response(p, l, diag)))
+		int er = cfg->response_file[0] ? lane_response(p, l, diag) : 0;
+		if (er) {
+			e = er;
 			goto fail;
-		e = -EINVAL;
+		}
 	}
 	*ret = p;
 	return 0;
