@@ -72,8 +72,16 @@ struct lane_state {
 	double scale[CH_PER_LANE_MAX];
 	/* the loads applied this sample by the left and the right wheels, and Σ load · place
 	 * across the segment per side (wim_rig_sink.loads) */
-	double lamella_n[2][WIM_MAX_LAMELLAE], side_ny[2], lamella_s_n[WIM_MAX_LAMELLAE][5];
+	double lamella_n[2][WIM_MAX_LAMELLAE], side_ny[2], lamella_s_n[WIM_MAX_LAMELLAE][WIM_RIG_S_POWERS];
 };
+
+/* a force f_n on lamella j at y_m across the segment into its Σ f · s^e */
+static void add_s_moments(struct lane_state *ls, int j, double y_m, double f_n)
+{
+	double sp = y_m / ls->geom.segment_length_m - 0.5, sk = 1;
+	for (int e = 0; e < WIM_RIG_S_POWERS; e++, sk *= sp)
+		ls->lamella_s_n[j][e] += f_n * sk;
+}
 
 struct wim_rig {
 	const struct wim_scenario *s;
@@ -505,10 +513,7 @@ static int advance_vehicle(struct wim_rig *r, struct active *a, int64_t t_ns)
 						lam_n[j] += fj;
 						ls->lamella_n[side][j] += fj;
 						ls->side_ny[side] += fj * ty->y_local_m;
-						double sp = ty->y_local_m / ls->geom.segment_length_m - 0.5,
-						       sk = 1;
-						for (int e = 0; e < 5; e++, sk *= sp)
-							ls->lamella_s_n[j][e] += fj * sk;
+						add_s_moments(ls, j, ty->y_local_m, fj);
 						a->lam_w[i][j] += fj;
 						a->lam_t[i][j] += fj * tj_s;
 						share += pt->share_lamella[j] / a->tps[i];
@@ -678,13 +683,11 @@ int wim_rig_run(struct wim_rig *r, int64_t t_end_ns, const struct wim_rig_sink *
 			for (int l = 0; l < r->n_lanes; l++)
 				if (r->lanes[l].lane == im->lane) {
 					struct lane_state *ls = &r->lanes[l];
-					double f = im->force_n * sin(M_PI * tau / im->duration_s),
-					       sp = im->y_m / ls->geom.segment_length_m - 0.5, sk = 1;
+					double f = im->force_n * sin(M_PI * tau / im->duration_s);
 					wim_joint_add_load(ls->joint, im->lamella, im->y_m, f);
 					ls->loaded = 1;
 					if (im->lamella < WIM_MAX_LAMELLAE)
-						for (int e = 0; e < 5; e++, sk *= sp)
-							ls->lamella_s_n[im->lamella][e] += f * sk;
+						add_s_moments(ls, im->lamella, im->y_m, f);
 				}
 		}
 		double temp_phase = sin(2 * M_PI * (double)(t - s->start_t_ns) * 1e-9 / s->gap_period_s);

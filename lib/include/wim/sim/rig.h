@@ -17,6 +17,8 @@
  * the direction of travel), where across the segment each side's load acts (the load-weighted
  * mean of its tyres' places, segment coordinates, m; NAN without load), and the bearing forces
  * less their preload (N, bearing 2·bar + end, front 0). */
+#define WIM_RIG_S_POWERS 5 /* s⁰..s⁴ in wim_rig_loads.lamella_s_n */
+
 struct wim_rig_loads {
 	int lane;
 	uint64_t k; /* sample, from 0 */
@@ -27,7 +29,7 @@ struct wim_rig_loads {
 	 * segment over the segment's length, from the middle (the joint's load shapes are quartic
 	 * in s, so the bearing forces are linear in these); a hammer impulse's force counts here
 	 * too (not in lamella_n) */
-	double lamella_s_n[WIM_MAX_LAMELLAE][5];
+	double lamella_s_n[WIM_MAX_LAMELLAE][WIM_RIG_S_POWERS];
 	double bearing_n[WIM_JOINT_MAX_BEARINGS];
 };
 
